@@ -1,0 +1,40 @@
+# SPDX-License-Identifier: Apache-2.0
+cmake_minimum_required(VERSION 3.21)
+project(limo_calib VERSION 0.1.0 LANGUAGES CXX)
+
+option(LIMO_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(LIMO_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" OFF)
+option(LIMO_BUILD_APPS "Build the limo command-line tool" ON)
+option(LIMO_WERROR "Treat compiler warnings as errors" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(LimoHelpers)
+
+# Every dependency is a Debian 12 package; nothing is downloaded at build time.
+limo_require(Eigen3 3.4 libeigen3-dev NO_MODULE)
+limo_require(Ceres 2.1 libceres-dev)
+limo_require(TBB "" libtbb-dev)
+limo_require(yaml-cpp "" libyaml-cpp-dev)
+limo_require(nanoflann "" libnanoflann-dev)
+limo_require(liblzf "" liblzf-dev)
+
+set(LIMO_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+add_subdirectory(src)
+if(LIMO_BUILD_APPS)
+  limo_require(CLI11 "" libcli11-dev)
+  add_subdirectory(apps)
+endif()
+if(LIMO_BUILD_TESTS)
+  enable_testing()
+  limo_require(GTest "" libgtest-dev)
+  add_subdirectory(tests)
+endif()
+if(LIMO_BUILD_BENCHMARKS)
+  limo_require(benchmark "" libbenchmark-dev)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+#pragma once
+
+/// @file
+/// @brief The library's entry point: LiMo-Calib on one scan and its encoder stream.
+
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "limo/config.hpp"
+#include "limo/types.hpp"
+
+namespace limo {
+
+/// @brief Wall time of one pipeline stage, summed over the outer passes.
+struct StageTiming {
+  std::string name;
+  double seconds = 0.0;
+};
+
+/// @brief What one outer pass (re-assemble, re-extract, solve) did.
+struct PassReport {
+  int level = 0;                  ///< index into OuterLoopConfig::levels
+  double voxel_size_m = 0.0;      ///< [m]
+  std::size_t points = 0;         ///< |P|: points the neighbourhoods were drawn from
+  int k = 0;                      ///< neighbourhood size of eq. 6 (kNN mode)
+  std::size_t kernels = 0;        ///< voxel kernels
+  std::size_t planes = 0;         ///< primitives passing the planarity filters
+  std::size_t selected = 0;       ///< primitives kept by normal homogenization
+  std::size_t occupied_bins = 0;  ///< non-empty normal bins
+  std::size_t residuals = 0;      ///< correspondences (pairs, or points for point-to-plane)
+  double cost_before = 0.0;       ///< Ceres cost at the start of the solve
+  double cost_after = 0.0;        ///< Ceres cost at the end of the solve
+  int solver_iterations = 0;
+  Extrinsic estimate;          ///< after the pass
+  double time_offset_s = 0.0;  ///< after the pass
+  double seconds = 0.0;
+};
+
+/// @brief Uncertainty and observability of the estimated parameters.
+struct Uncertainty {
+  std::vector<std::string> names;               ///< roll_deg, pitch_deg, x_m, y_m[, time_offset_s]
+  std::vector<double> stddev;                   ///< 1-sigma in the units of the name
+  Eigen::MatrixXd covariance;                   ///< in radians, metres, seconds, order of `names`
+  std::vector<double> information_eigenvalues;  ///< of the normalised information matrix
+  double condition_number = 0.0;                ///< of the normalised information matrix
+  std::vector<std::string> verdict;             ///< per parameter: "ok", "weak" or "unconstrained"
+};
+
+/// @brief Result of Calibrate().
+struct CalibrationResult {
+  Rig rig;                 ///< calibrated rig (yaw, z and the motor model kept)
+  Rig initial;             ///< the rig the run started from
+  bool converged = false;  ///< the outer loop met its tolerances
+  bool time_offset_estimated = false;
+  std::string time_offset_note;  ///< why dt was or was not estimated
+  std::size_t input_points = 0;  ///< points in the scan
+  std::size_t used_points = 0;   ///< points left after preprocessing
+  std::size_t dropped_range = 0;
+  std::size_t dropped_no_encoder = 0;  ///< outside the encoder span or in an encoder gap
+  std::size_t dropped_speed = 0;
+  std::size_t kernels = 0;     ///< final pass
+  std::size_t planes = 0;      ///< final pass
+  std::size_t selected = 0;    ///< final pass
+  std::size_t residuals = 0;   ///< final pass
+  double initial_cost = 0.0;   ///< first solve, start
+  double final_cost = 0.0;     ///< last solve, end
+  double initial_rms_m = 0.0;  ///< robust rms of the final residual set at the initial rig
+  double final_rms_m = 0.0;    ///< the same at the calibrated rig
+  int outer_iterations = 0;
+  int solver_iterations = 0;  ///< summed over passes
+  std::vector<PassReport> passes;
+  std::vector<StageTiming> timings;
+  Uncertainty uncertainty;
+  std::vector<std::string> warnings;
+  double runtime_s = 0.0;  ///< wall time of Calibrate()
+};
+
+/// @brief Receives one line per stage and pass. Called from the calling thread only.
+using LogCallback = std::function<void(const std::string& line)>;
+
+/// @brief Calibrates roll, pitch, x, y (and, per SolverConfig::time_offset, the encoder time
+/// offset) of T_motor_lidar. yaw and z are gauge freedoms and keep their initial values.
+///
+/// @param scan     LiDAR-frame points with times on the encoder's clock (before time offset)
+/// @param encoder  raw encoder samples, interpreted through initial.motor
+/// @param initial  initial guess; also supplies the motor model
+/// @param config   validated here (throws limo::Error(kInvalidConfig))
+/// @param log      optional progress sink
+/// @note Deterministic: the same input, config and seed give bit-identical results for a given
+/// thread count.
+/// @throws limo::Error kInvalidInput (unusable data), kDegenerate (too few primitives or
+/// normals), kNotConverged (solver failure).
+CalibrationResult Calibrate(const Scan& scan,
+                            const EncoderSamples& encoder,
+                            const Rig& initial,
+                            const CalibrationConfig& config,
+                            const LogCallback& log = {});
+
+}  // namespace limo

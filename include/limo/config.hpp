@@ -1,0 +1,161 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+#pragma once
+
+/// @file
+/// @brief Every parameter of the calibration, one plain struct per pipeline stage.
+///
+/// The in-class initialisers below are the only place where defaults live. `config/default.yaml`
+/// mirrors these structs one to one (section = struct, key = field) and a test checks that it
+/// matches them. Units are given in brackets.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace limo {
+
+/// @brief Stage 0: which points enter the calibration.
+struct PreprocessConfig {
+  double min_range_m = 1.0;        ///< [m] drop closer points (robot body, mount, slip ring)
+  double max_range_m = 40.0;       ///< [m] drop farther points (Mid-360: 40 m at 10 % reflectivity)
+  double max_encoder_gap_s = 0.1;  ///< [s] drop points whose bracketing encoder samples are
+                                   ///< farther apart than this (encoder dropouts)
+  double max_motor_speed_rad_s = 0.0;  ///< [rad/s] drop points where |omega| exceeds this; 0 = off
+};
+
+/// @brief Stage 2 (paper IV-A): voxel kernels.
+struct KernelConfig {
+  double voxel_size_m = 1.0;      ///< [m] voxel edge; a kernel is the centroid of one voxel
+  int min_points_per_voxel = 10;  ///< voxels with fewer points give no kernel
+};
+
+/// @brief How the neighbourhood of a kernel is formed.
+enum class NeighborhoodMode {
+  kAdaptiveKnn,  ///< paper eq. 6: the k nearest points, k = min(k_max, floor(gamma * |P|))
+  kRadius,       ///< vanilla baseline: all points within radius_factor * voxel (capped)
+};
+
+/// @brief Stage 3 (paper eq. 6): neighbourhood of each kernel.
+struct NeighborConfig {
+  NeighborhoodMode mode = NeighborhoodMode::kAdaptiveKnn;
+  int k_max = 50;       ///< upper bound on k (paper: 50)
+  double gamma = 0.01;  ///< k = floor(gamma * |P|), |P| = points that entered this outer pass
+  int k_min = 10;       ///< fewer neighbours than this: no primitive
+  double radius_factor = 1.5;   ///< radius mode: radius = factor * voxel_size_m
+  int max_radius_points = 400;  ///< radius mode: nearest points kept at most
+};
+
+/// @brief Which spectrum eq. 8 is evaluated on.
+enum class Spectrum {
+  kCovarianceEigenvalues,  ///< eigenvalues of the (weighted) 3x3 covariance, as the paper says
+  kPointSingularValues,    ///< singular values of the centred point matrix, as the published code
+};
+
+/// @brief Stage 4-5 (paper eqs. 7-9): local plane fit, planarity and filters.
+struct PlaneFitConfig {
+  bool distance_weighting = true;  ///< eq. 7: w = 1 - sqrt(d_i / d_max) on squared distances
+  Spectrum spectrum = Spectrum::kCovarianceEigenvalues;  ///< the s_i of eq. 8
+  double min_planarity = 0.5;     ///< keep alpha = 2(s1 - s2)/(s0 + s1 + s2) >= this (eq. 8)
+  double max_condition = 0.0;     ///< discard s0/s2 above this; 0 = off (see docs/method.md)
+  double max_linearity = 0.0;     ///< discard (s0 - s1)/s0 above this; 0 = off (vanilla: 0.5)
+  double max_thickness_m = 0.0;   ///< discard planes whose rms thickness exceeds this; 0 = off
+  bool planarity_weights = true;  ///< eq. 9: w_i = alpha_i in the cost (false: w_i = 1)
+};
+
+/// @brief Stage 6: normal homogenization over (theta, phi) bins.
+struct HomogenizeConfig {
+  bool enabled = true;
+  double bin_deg = 10.0;  ///< [deg] bin edge for theta = acos(n_z) and phi = atan2(n_y, n_x)
+};
+
+/// @brief How the point pairs of one primitive are formed.
+enum class PairStrategy {
+  kStar,    ///< every point against the point nearest the kernel (the published code)
+  kRandom,  ///< every point against a random partner (seeded); no shared reference
+};
+
+/// @brief Which residual the solver minimises.
+enum class ResidualModel {
+  kPointPair,     ///< paper eq. 4: r = n^T [p_B(t_m) - p_B(t_n)]
+  kPointToPlane,  ///< r = n^T [p_B(t_j) - c], c the primitive's centroid moving with the estimate
+};
+
+/// @brief Stage 7 (paper eq. 4): correspondences.
+struct CorrespondenceConfig {
+  double min_angle_gap_deg = 60.0;  ///< [deg] |wrap(theta_m - theta_n)| must reach this
+  PairStrategy pairing = PairStrategy::kRandom;
+  int pairs_per_point = 1;      ///< random pairing: partners drawn per point
+  int max_pairs_per_plane = 0;  ///< cap per primitive; 0 = no cap
+};
+
+/// @brief When the encoder-to-LiDAR time offset is estimated.
+enum class TimeOffsetMode {
+  kOff,   ///< held at the rig's motor.time_offset_s
+  kOn,    ///< always estimated
+  kAuto,  ///< estimated when the motor speed varies enough to make it observable
+};
+
+/// @brief Stage 8: the Ceres problem.
+struct SolverConfig {
+  ResidualModel residual = ResidualModel::kPointPair;
+  double huber_m = 0.05;    ///< [m] Huber scale: about 2.5 sigma of a pair residual at 2 cm noise
+  int max_iterations = 50;  ///< Levenberg-Marquardt iterations per solve
+  double function_tolerance = 1e-6;  ///< relative cost change that ends a solve (paper)
+  int threads = 0;                   ///< 0 = hardware concurrency
+  TimeOffsetMode time_offset = TimeOffsetMode::kAuto;
+  double min_speed_variation = 0.05;     ///< auto: std(omega)/mean|omega| needed to estimate dt
+  double max_time_offset_step_s = 0.05;  ///< [s] bound of |dt - dt_initial|
+};
+
+/// @brief One level of the coarse-to-fine schedule.
+struct LevelConfig {
+  double voxel_size_m = 1.0;     ///< [m] kernel voxel edge at this level
+  double sample_fraction = 1.0;  ///< fraction of the points the neighbourhoods are taken from
+  int max_outer_iterations = 5;  ///< re-extractions at this level at most
+};
+
+/// @brief Stage 9: outer loop (re-assemble, re-extract, re-solve).
+struct OuterLoopConfig {
+  /// Levels run in order; empty means one level at KernelConfig::voxel_size_m.
+  std::vector<LevelConfig> levels = {{2.0, 0.125, 4}, {1.0, 1.0, 8}};
+  double relative_cost_tolerance = 1e-6;  ///< paper: stop when |dc|/c falls below this
+  double rotation_tolerance_deg = 1e-4;   ///< [deg] stop when a pass moves roll/pitch less
+  double translation_tolerance_m = 1e-5;  ///< [m] stop when a pass moves x/y less
+};
+
+/// @brief Everything the calibration needs besides the data and the initial rig.
+struct CalibrationConfig {
+  std::string method = "limo";  ///< "limo" or "vanilla" (informational; see MakeVanillaConfig)
+  PreprocessConfig preprocess;
+  KernelConfig kernels;
+  NeighborConfig neighbors;
+  PlaneFitConfig plane;
+  HomogenizeConfig homogenize;
+  CorrespondenceConfig correspondences;
+  SolverConfig solver;
+  OuterLoopConfig outer;
+  std::uint64_t seed = 1;  ///< seeds every random choice (sub-sampling, pairing, bins)
+};
+
+/// @brief The paper's baseline: every planar primitive, no reweighting, no homogenization,
+/// radius neighbourhoods on 1.0 m voxels, unweighted covariance, star pairs.
+CalibrationConfig MakeVanillaConfig(CalibrationConfig base = {});
+
+/// @brief Checks ranges and consistency; throws limo::Error(kInvalidConfig) listing every problem.
+void Validate(const CalibrationConfig& config);
+
+/// @brief Names used in YAML and on the command line.
+const char* ToString(NeighborhoodMode v);
+const char* ToString(Spectrum v);
+const char* ToString(PairStrategy v);
+const char* ToString(ResidualModel v);
+const char* ToString(TimeOffsetMode v);
+/// @brief Parses the names above; throws limo::Error(kInvalidConfig) on an unknown name.
+void FromString(const std::string& s, NeighborhoodMode* v);
+void FromString(const std::string& s, Spectrum* v);
+void FromString(const std::string& s, PairStrategy* v);
+void FromString(const std::string& s, ResidualModel* v);
+void FromString(const std::string& s, TimeOffsetMode* v);
+
+}  // namespace limo

@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+#pragma once
+
+/// @file
+/// @brief Readers and writers for plain files: PCD / PLY scans, encoder CSV.
+///
+/// Every reader validates what it reads and throws limo::Error (kIo, kParse or kInvalidInput)
+/// with a message naming the file and, where it applies, the line, field or byte offset.
+
+#include <string>
+
+#include "limo/types.hpp"
+
+namespace limo {
+
+/// @brief Unit of the per-point time field.
+enum class TimeUnit {
+  kAuto,  ///< integer fields: nanoseconds; floating fields: seconds, or nanoseconds if > 1e12
+  kSeconds,
+  kMilliseconds,
+  kMicroseconds,
+  kNanoseconds,
+};
+
+/// @brief Options of ReadPointCloud.
+struct PointReadOptions {
+  /// Name of the per-point time field; empty: the first of `t`, `time`, `timestamp`,
+  /// `offset_time` found in the file.
+  std::string time_field;
+  TimeUnit time_unit = TimeUnit::kAuto;
+  bool drop_zero_points = true;  ///< drop exact (0,0,0) points (no-return placeholders)
+  bool require_time = true;      ///< throw if no time field is found
+};
+
+/// @brief Statistics of one read, for the verbose report.
+struct PointReadInfo {
+  std::string format;      ///< e.g. "pcd binary_compressed", "ply binary_little_endian"
+  std::string time_field;  ///< the field used ("" if none)
+  std::string time_unit;   ///< the unit applied ("s", "ns", ...)
+  std::size_t points_in_file = 0;
+  std::size_t dropped_zero = 0;       ///< no-return (0,0,0) points dropped
+  std::size_t dropped_nonfinite = 0;  ///< points with NaN/Inf coordinates or time dropped
+};
+
+/// @brief Reads a PCD (ascii, binary, binary_compressed) or PLY (ascii, binary_little_endian)
+/// file, chosen by its magic line. Fields x y z [m] are required; `intensity` is optional.
+Scan ReadPointCloud(const std::string& path,
+                    const PointReadOptions& options = {},
+                    PointReadInfo* info = nullptr);
+
+/// @brief Output encodings of WritePointCloud.
+enum class CloudFormat {
+  kPcdAscii,
+  kPcdBinary,
+  kPcdBinaryCompressed,
+  kPlyAscii,
+  kPlyBinary,  ///< binary_little_endian
+};
+
+/// @brief Parses "pcd-ascii", "pcd-binary", "pcd-binary-compressed", "ply-ascii", "ply-binary".
+CloudFormat CloudFormatFromString(const std::string& s);
+const char* ToString(CloudFormat f);
+
+/// @brief Writes x y z (float32), intensity (float32, if present) and the time field `t`
+/// as float64 absolute seconds.
+void WritePointCloud(const std::string& path, const Scan& scan, CloudFormat format);
+
+/// @brief Reads an encoder CSV with a header row `time,angle` (time in seconds, angle in the
+/// rig's units). Blank lines and lines starting with '#' are skipped. Times must be finite and
+/// strictly increasing; angles finite.
+EncoderSamples ReadEncoderCsv(const std::string& path);
+
+/// @brief Writes `time,angle` with enough digits to round-trip doubles.
+void WriteEncoderCsv(const std::string& path, const EncoderSamples& samples);
+
+}  // namespace limo

@@ -1,0 +1,79 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+#pragma once
+
+/// @file
+/// @brief Ground-truth simulator: a Livox Mid-360 on a spinning motor in a seeded scene.
+///
+/// The simulated point obeys the library's model exactly:
+///   p_B = Rz(theta_true(t)) * (R_true * p_L + t_true)   (+ mount vibration, noise, outliers)
+/// and the encoder reports theta_true through the rig's motor model (sign, offset, units,
+/// quantisation, rate, time offset). The truth file is the true rig.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "limo/types.hpp"
+
+namespace limo {
+
+/// @brief Scene families, like the paper's three sites, plus scenes seeded from a real scan.
+enum class SceneKind {
+  kRoom,   ///< walls and floors (Site 1): a hall with a ceiling, pillars, boxes
+  kTrees,  ///< few planes, trees and clutter (Site 2): ground, one facade, trunks, crowns
+  kPipes,  ///< pipes and overhead structures (Site 3): floor, columns, overhead pipes, beams
+  kReal,   ///< surfels fitted to a real scan (SimulationConfig::real_scan_path)
+};
+const char* ToString(SceneKind k);
+SceneKind SceneKindFromString(const std::string& s);
+
+/// @brief Everything the simulator needs. Defaults give the benchmark's standard scene.
+struct SimulationConfig {
+  SceneKind scene = SceneKind::kRoom;
+  std::string real_scan_path;       ///< kReal: PCD/PLY of a real scan to build surfels from
+  std::uint64_t seed = 1;           ///< seeds the scene, the truth offsets and every noise draw
+  std::size_t num_points = 500000;  ///< returns to produce (points without a return don't count)
+  std::string beam_table_path;      ///< Livox mid360 CSV; empty: LIMO_DEFAULT_BEAM_TABLE
+
+  // Sensor (Mid-360 from the Livox beam table, 200 kHz, extended by rotating each replay).
+  double point_rate_hz = 200000.0;             ///< [1/s] firing rate of the table rows
+  double replay_azimuth_step_deg = 137.50776;  ///< [deg] azimuth turn of each 10k-row replay
+  double range_noise_m = 0.02;                 ///< [m] 1-sigma range noise
+  double angular_noise_deg = 0.02;             ///< [deg] 1-sigma beam direction noise
+  double outlier_fraction = 0.002;     ///< share of returns replaced by a uniform random range
+  double min_range_m = 0.1;            ///< [m] sensor blind zone
+  double max_range_m = 40.0;           ///< [m] no return beyond this
+  double start_time_s = 1700000000.0;  ///< [s] absolute time of the first firing
+
+  // Motor.
+  double motor_speed_rad_s = 2.513274;  ///< [rad/s] mean speed (one turn per 2.5 s = 500k pts)
+  double speed_ripple = 0.0;            ///< relative amplitude of the sinusoidal speed ripple
+  double speed_ripple_hz = 0.8;         ///< [Hz] ripple frequency
+  double encoder_rate_hz = 500.0;       ///< [Hz] encoder sample rate
+  std::int64_t encoder_counts_per_rev = 65536;  ///< quantisation (0: none)
+  double encoder_time_offset_s = 0.0;  ///< [s] true motor.time_offset_s written in the truth
+  bool encoder_wraps = true;           ///< raw angle wraps at one turn (else accumulates)
+  MotorModel motor;                    ///< how the raw encoder value is recorded (units, sign)
+
+  // Mount: nominal rig and random truth offsets drawn uniformly in +-max.
+  Extrinsic nominal{0.0, -60.0 * 3.14159265358979323846 / 180.0, 0.0, Eigen::Vector3d::Zero()};
+  double max_angle_offset_deg = 3.0;       ///< [deg] roll and pitch offsets of the truth
+  double max_translation_offset_m = 0.03;  ///< [m] x and y offsets of the truth
+  double vibration_deg = 0.005;            ///< [deg] 1-sigma mount vibration (roll/pitch), 20-80 Hz
+  double vibration_m = 0.0002;             ///< [m] 1-sigma mount vibration (translation)
+};
+
+/// @brief A simulated recording.
+struct Simulation {
+  Scan scan;               ///< LiDAR-frame points with absolute times
+  EncoderSamples encoder;  ///< raw encoder samples in motor.units
+  Rig truth;               ///< the true rig (motor model included)
+  Rig initial;             ///< the nominal rig a user would start from (truth's motor model)
+};
+
+/// @brief Runs the simulator. Deterministic for a given config (seed included).
+/// Throws limo::Error(kInvalidConfig) on bad parameters, kIo/kParse on unreadable tables.
+Simulation Simulate(const SimulationConfig& config);
+
+}  // namespace limo

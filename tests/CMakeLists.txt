@@ -1,0 +1,23 @@
+# SPDX-License-Identifier: Apache-2.0
+include(GoogleTest)
+set(LIMO_TESTS
+  test_config
+  test_io
+  test_rig_io
+  test_motor
+  test_stages
+  test_residuals
+  test_simulate
+  test_calibrate
+)
+foreach(name IN LISTS LIMO_TESTS)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE limo::limo GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(${name} PRIVATE LIMO_DATA_DIR="${LIMO_DATA_DIR}"
+                                              LIMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  limo_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endforeach()
+# test_residuals checks analytic Jacobians against Ceres' automatic differentiation.
+target_link_libraries(test_residuals PRIVATE Ceres::ceres)

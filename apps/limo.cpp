@@ -1,1 +1,46 @@
-int main() { return 0; }
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+//
+// `limo`: LiDAR-motor calibration from plain files, and the ground-truth simulator.
+//   limo calibrate --points scan.pcd --encoder encoder.csv --rig rig.yaml --output result.yaml
+//   limo simulate --scene room --out sim/
+//   limo demo            (simulate a scene, calibrate it, compare with the truth)
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "commands.hpp"
+#include "limo/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"limo: on-site LiDAR-motor calibration (LiMo-Calib) and a ground-truth simulator"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "limo 0.1.0");
+  limo::cli::CalibrateOptions calibrate;
+  limo::cli::SimulateOptions simulate;
+  limo::cli::DemoOptions demo;
+  limo::cli::ConfigOptions config;
+  limo::cli::AddCalibrate(&app, &calibrate);
+  limo::cli::AddSimulate(&app, &simulate);
+  limo::cli::AddDemo(&app, &demo);
+  limo::cli::AddConfig(&app, &config);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : limo::cli::kExitUsage;
+  }
+  try {
+    if (app.got_subcommand("calibrate")) return limo::cli::RunCalibrate(calibrate);
+    if (app.got_subcommand("simulate")) return limo::cli::RunSimulate(simulate);
+    if (app.got_subcommand("demo")) return limo::cli::RunDemo(demo);
+    if (app.got_subcommand("config")) return limo::cli::RunConfig(config);
+  } catch (const limo::Error& e) {
+    std::cerr << "limo: " << limo::ToString(e.code()) << ": " << e.what() << "\n";
+    return limo::cli::ExitCodeOf(e.code());
+  } catch (const std::exception& e) {
+    std::cerr << "limo: internal error: " << e.what() << "\n";
+    return limo::cli::kExitInternal;
+  }
+  return limo::cli::kExitUsage;
+}

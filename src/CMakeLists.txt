@@ -20,6 +20,7 @@ add_library(limo
   plane_fit.cpp
   homogenize.cpp
   correspondences.cpp
+  residuals.cpp
   solve.cpp
   uncertainty.cpp
   calibrate.cpp

@@ -1,2 +1,387 @@
 // SPDX-License-Identifier: Apache-2.0
 // Copyright (c) 2026 the limo-calib authors
+//
+// The orchestrator: LiMo-Calib as the paper describes it (Sec. IV), one call per stage.
+
+#include "limo/calibrate.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <map>
+
+#include "limo/assemble.hpp"
+#include "limo/correspondences.hpp"
+#include "limo/error.hpp"
+#include "limo/homogenize.hpp"
+#include "limo/kernels.hpp"
+#include "limo/motor.hpp"
+#include "limo/neighbors.hpp"
+#include "limo/plane_fit.hpp"
+#include "limo/preprocess.hpp"
+#include "limo/solve.hpp"
+#include "limo/uncertainty.hpp"
+
+namespace limo {
+
+namespace {
+
+// Fewer usable points than this cannot give enough primitives at any voxel size.
+constexpr std::size_t kMinPoints = 1000;
+
+class Clock {
+ public:
+  Clock() : start_(std::chrono::steady_clock::now()) {}
+  double Seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_;
+};
+
+// Wall time per stage, summed over passes, in first-use order.
+class Timings {
+ public:
+  void Add(const std::string& name, double s) {
+    if (!index_.count(name)) {
+      index_[name] = list_.size();
+      list_.push_back({name, 0.0});
+    }
+    list_[index_[name]].seconds += s;
+  }
+  const std::vector<StageTiming>& list() const { return list_; }
+
+ private:
+  std::map<std::string, std::size_t> index_;
+  std::vector<StageTiming> list_;
+};
+
+std::string Format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+std::string Format(const char* fmt, ...) {
+  char buf[512];
+  va_list args;
+  va_start(args, fmt);
+  std::vsnprintf(buf, sizeof(buf), fmt, args);
+  va_end(args);
+  return buf;
+}
+
+std::uint64_t Mix(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t h = a * 0x9E3779B97F4A7C15ull ^ (b + 0x632BE59BD9B4E019ull + (a << 6) + (a >> 2));
+  h ^= h >> 31;
+  return h * 0xBF58476D1CE4E5B9ull;
+}
+
+// Bernoulli sub-sample by hashing the index: deterministic and order-independent.
+std::vector<std::uint32_t> SampleSubset(std::size_t n, double fraction, std::uint64_t seed) {
+  std::vector<std::uint32_t> subset;
+  if (fraction >= 1.0) return subset;  // empty = all points
+  const auto threshold = static_cast<std::uint64_t>(fraction * 18446744073709551615.0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (Mix(seed, i) <= threshold) subset.push_back(static_cast<std::uint32_t>(i));
+  return subset;
+}
+
+SolveState StateOf(const Rig& rig) {
+  SolveState s;
+  s.q_motor_lidar = Eigen::Quaterniond(rig.extrinsic.Rotation());
+  s.t_motor_lidar = rig.extrinsic.translation;
+  s.time_offset_s = rig.motor.time_offset_s;
+  return s;
+}
+
+Extrinsic ExtrinsicOf(const SolveState& s) {
+  return Extrinsic::FromRotation(s.q_motor_lidar.toRotationMatrix(), s.t_motor_lidar);
+}
+
+void CheckScan(const Scan& scan) {
+  if (scan.points.empty()) throw Error(ErrorCode::kInvalidInput, "scan: no points");
+  if (scan.times.size() != scan.points.size())
+    throw Error(ErrorCode::kInvalidInput,
+                "scan: " + std::to_string(scan.points.size()) + " points but " +
+                    std::to_string(scan.times.size()) + " times");
+  if (!scan.intensity.empty() && scan.intensity.size() != scan.points.size())
+    throw Error(ErrorCode::kInvalidInput, "scan: intensity count differs from point count");
+}
+
+// Data-dependent decision of SolverConfig::time_offset (auto: only when observable).
+bool DecideTimeOffset(const PreparedScan& scan, const SolverConfig& c, std::string* note) {
+  const SpeedProfile sp = MeasureSpeed(scan);
+  const std::string speed = Format("motor speed %.3f rad/s, variation %.1f %%%s",
+                                   sp.mean,
+                                   100.0 * sp.variation,
+                                   sp.both_directions ? ", both directions" : "");
+  const bool observable = sp.variation >= c.min_speed_variation || sp.both_directions;
+  switch (c.time_offset) {
+    case TimeOffsetMode::kOff:
+      *note = "held at the rig value (solver.time_offset: off); " + speed;
+      return false;
+    case TimeOffsetMode::kOn:
+      *note = "estimated (solver.time_offset: on); " + speed +
+              (observable ? "" : "; WARNING: constant speed makes it a yaw gauge, unobservable");
+      return true;
+    case TimeOffsetMode::kAuto:
+      *note = observable ? "estimated: the speed varies enough to observe it; " + speed
+                         : "held at the rig value: at constant speed a time offset is only a yaw "
+                           "rotation (gauge), unobservable; " +
+                               speed;
+      return observable;
+  }
+  return false;
+}
+
+struct PassContext {
+  const PreparedScan* scan;
+  const CalibrationConfig* config;
+  const LevelConfig* level;
+  bool estimate_dt;
+  double dt_lo, dt_hi;
+  std::uint64_t seed;
+};
+
+// One outer pass: eq. 1 assembly, IV-A kernels, eq. 6 neighbourhoods, eqs. 7-8 planes,
+// homogenization, eq. 4 correspondences, eqs. 9-12 solve.
+PassReport RunPass(const PassContext& ctx,
+                   SolveState* state,
+                   SolveReport* solve_report,
+                   Timings* timings,
+                   const LogCallback& log) {
+  const CalibrationConfig& cfg = *ctx.config;
+  PassReport rep;
+  rep.voxel_size_m = ctx.level->voxel_size_m;
+  Clock pass_clock, clock;
+  const auto lap = [&](const char* name) {
+    timings->Add(name, clock.Seconds());
+    clock = Clock();
+  };
+  // Eq. 1: every point into B with the current estimate and its interpolated motor angle.
+  std::vector<Eigen::Vector3d> p_base;
+  AssembleBase(*ctx.scan, state->q_motor_lidar.toRotationMatrix(), state->t_motor_lidar, &p_base);
+  lap("assemble");
+  // IV-A: kernels are the centroids of the occupied voxels (of this level's |P|).
+  const std::vector<std::uint32_t> subset =
+      SampleSubset(p_base.size(), ctx.level->sample_fraction, Mix(ctx.seed, 1));
+  rep.points = subset.empty() ? p_base.size() : subset.size();
+  const VoxelGrid grid(p_base, subset, ctx.level->voxel_size_m);
+  const std::vector<Kernel> kernels = SelectKernels(grid, p_base, cfg.kernels);
+  rep.kernels = kernels.size();
+  lap("kernels");
+  // Eq. 6: k = min(k_max, floor(gamma |P|)) nearest neighbours of each kernel.
+  rep.k = AdaptiveK(cfg.neighbors, rep.points);
+  const Neighborhoods nb = FindNeighborhoods(p_base, grid, kernels, cfg.neighbors, rep.points);
+  lap("neighbors");
+  // Eqs. 7-8: distance-weighted covariance, normal, planarity alpha and the filters.
+  PlaneFitStats fit_stats;
+  const std::vector<Plane> planes = FitPlanes(p_base, nb, cfg.plane, &fit_stats);
+  rep.planes = planes.size();
+  lap("plane_fit");
+  // IV-A: normal homogenization decides which primitives enter the solver.
+  HomogenizeStats hstats;
+  std::vector<std::uint32_t> selected =
+      Homogenize(planes, cfg.homogenize, Mix(ctx.seed, 2), &hstats);
+  rep.selected = selected.size();
+  rep.occupied_bins = hstats.occupied_bins;
+  lap("homogenize");
+  // Eq. 4: points of one primitive seen at motor angles at least the gap apart.
+  std::vector<PointPair> pairs;
+  if (cfg.solver.residual == ResidualModel::kPointPair)
+    pairs = BuildPairs(planes, selected, nb, *ctx.scan, cfg.correspondences, Mix(ctx.seed, 3));
+  else
+    selected = PlanesWithAngleSpread(planes, selected, nb, *ctx.scan, cfg.correspondences);
+  lap("correspondences");
+  // Eqs. 9-12: weighted (w_i = alpha_i), Huber-robust Levenberg-Marquardt in Ceres.
+  SolveProblem problem{ctx.scan, &planes, &nb, &selected, &pairs, cfg.plane.planarity_weights};
+  *solve_report = Solve(problem, cfg.solver, ctx.estimate_dt, ctx.dt_lo, ctx.dt_hi, state);
+  lap("solve");
+  rep.residuals = solve_report->residuals;
+  rep.cost_before = solve_report->cost_before;
+  rep.cost_after = solve_report->cost_after;
+  rep.solver_iterations = solve_report->iterations;
+  rep.seconds = pass_clock.Seconds();
+  if (log) {
+    log(
+        Format("  |P| %zu, k %d, kernels %zu, planes %zu (alpha<%.2f: %zu), selected %zu in %zu "
+               "bins, residuals %zu",
+               rep.points,
+               rep.k,
+               rep.kernels,
+               rep.planes,
+               cfg.plane.min_planarity,
+               fit_stats.planarity,
+               rep.selected,
+               rep.occupied_bins,
+               rep.residuals));
+  }
+  return rep;
+}
+
+bool PassConverged(const Extrinsic& a,
+                   const Extrinsic& b,
+                   const PassReport& rep,
+                   const OuterLoopConfig& c) {
+  const double rot =
+      std::max(std::abs(a.roll_rad - b.roll_rad), std::abs(a.pitch_rad - b.pitch_rad));
+  const double trans = (a.translation - b.translation).head<2>().norm();
+  const bool params =
+      rot * 180.0 / M_PI < c.rotation_tolerance_deg && trans < c.translation_tolerance_m;
+  const double rel = rep.cost_before > 0 ? (rep.cost_before - rep.cost_after) / rep.cost_before : 0;
+  return params || rel < c.relative_cost_tolerance;
+}
+
+}  // namespace
+
+CalibrationResult Calibrate(const Scan& scan,
+                            const EncoderSamples& encoder,
+                            const Rig& initial,
+                            const CalibrationConfig& config,
+                            const LogCallback& log) {
+  const Clock total;
+  Validate(config);
+  CheckScan(scan);
+  CalibrationResult result;
+  result.initial = initial;
+  result.input_points = scan.size();
+  Timings timings;
+  Clock clock;
+
+  // theta(t) = sign * angle + offset from the encoder, unwrapped, interpolated per point.
+  const MotorTrajectory motor(encoder, initial.motor);
+  PreprocessStats pstats;
+  const double margin = config.solver.max_time_offset_step_s;
+  PreparedScan prepared =
+      Preprocess(scan, motor, initial.motor.time_offset_s, margin, config.preprocess, &pstats);
+  timings.Add("preprocess", clock.Seconds());
+  result.used_points = pstats.kept;
+  result.dropped_range = pstats.range + pstats.nonfinite;
+  result.dropped_no_encoder = pstats.no_encoder;
+  result.dropped_speed = pstats.speed;
+  if (log)
+    log(
+        Format("preprocess: %zu points, kept %zu (range %zu, no encoder %zu, speed %zu, "
+               "non-finite %zu) in %.3f s",
+               pstats.input,
+               pstats.kept,
+               pstats.range,
+               pstats.no_encoder,
+               pstats.speed,
+               pstats.nonfinite,
+               clock.Seconds()));
+  if (prepared.size() < kMinPoints) {
+    throw Error(ErrorCode::kInvalidInput,
+                Format("only %zu of %zu points are usable (%zu outside the range limits, %zu "
+                       "without encoder coverage); check that point and encoder times share one "
+                       "clock and unit (point times %.6f..%.6f s, encoder %.6f..%.6f s)",
+                       pstats.kept,
+                       pstats.input,
+                       pstats.range,
+                       pstats.no_encoder,
+                       scan.times.front(),
+                       scan.times.back(),
+                       motor.start_time(),
+                       motor.end_time()));
+  }
+  const bool estimate_dt = DecideTimeOffset(prepared, config.solver, &result.time_offset_note);
+  result.time_offset_estimated = estimate_dt;
+  if (log) log("time offset: " + result.time_offset_note);
+
+  SolveState state = StateOf(initial);
+  const double yaw0 = initial.extrinsic.yaw_rad;
+  const double dt0 = initial.motor.time_offset_s;
+  std::vector<LevelConfig> levels = config.outer.levels;
+  if (levels.empty()) levels.push_back({config.kernels.voxel_size_m, 1.0, 5});
+
+  SolveReport last_solve;
+  for (std::size_t li = 0; li < levels.size(); ++li) {
+    bool level_converged = false;
+    for (int pass = 0; pass < levels[li].max_outer_iterations && !level_converged; ++pass) {
+      if (log)
+        log(Format("level %zu (voxel %.2f m, sample %.3f) pass %d",
+                   li,
+                   levels[li].voxel_size_m,
+                   levels[li].sample_fraction,
+                   pass));
+      // Re-look-up theta(t + dt) when the time offset moved (stage 1 re-assembly).
+      if (estimate_dt && prepared.time_offset_s != state.time_offset_s) {
+        clock = Clock();
+        UpdateMotorAngles(motor, state.time_offset_s, &prepared);
+        timings.Add("preprocess", clock.Seconds());
+      }
+      const Extrinsic before = ExtrinsicOf(state);
+      const PassContext ctx{&prepared,
+                            &config,
+                            &levels[li],
+                            estimate_dt,
+                            dt0 - margin,
+                            dt0 + margin,
+                            Mix(config.seed, li * 1000 + static_cast<std::size_t>(pass))};
+      SolveReport solve;
+      PassReport rep = RunPass(ctx, &state, &solve, &timings, log);
+      if (!solve.usable) {
+        throw Error(solve.residuals == 0 ? ErrorCode::kDegenerate : ErrorCode::kNotConverged,
+                    Format("level %zu pass %d: %s (%zu planes, %zu residuals); the scene may lack "
+                           "planar structure at %.2f m or the initial rig is far off",
+                           li,
+                           pass,
+                           solve.message.c_str(),
+                           rep.planes,
+                           rep.residuals,
+                           levels[li].voxel_size_m));
+      }
+      // Gauge: bring yaw back to its initial value (rotates t with it; the cost is invariant).
+      FixYawGauge(yaw0, &state);
+      rep.level = static_cast<int>(li);
+      rep.estimate = ExtrinsicOf(state);
+      rep.time_offset_s = state.time_offset_s;
+      level_converged = PassConverged(before, rep.estimate, rep, config.outer);
+      if (log)
+        log(
+            Format("  cost %.6g -> %.6g in %d iterations; roll %.5f pitch %.5f deg, x %.5f y "
+                   "%.5f m, dt %.6f s; %.3f s",
+                   rep.cost_before,
+                   rep.cost_after,
+                   rep.solver_iterations,
+                   rep.estimate.roll_rad * 180 / M_PI,
+                   rep.estimate.pitch_rad * 180 / M_PI,
+                   rep.estimate.translation.x(),
+                   rep.estimate.translation.y(),
+                   rep.time_offset_s,
+                   rep.seconds));
+      result.passes.push_back(rep);
+      result.solver_iterations += rep.solver_iterations;
+      last_solve = solve;
+    }
+    result.converged = level_converged;
+  }
+
+  // Result: calibrated roll, pitch, x, y (+ dt); yaw, z and the motor model as given.
+  const PassReport& last = result.passes.back();
+  result.rig = initial;
+  result.rig.extrinsic = last.estimate;
+  result.rig.extrinsic.yaw_rad = yaw0;
+  result.rig.extrinsic.translation.z() = initial.extrinsic.translation.z();
+  result.rig.motor.time_offset_s = state.time_offset_s;
+  result.outer_iterations = static_cast<int>(result.passes.size());
+  result.initial_cost = result.passes.front().cost_before;
+  result.final_cost = last.cost_after;
+  result.kernels = last.kernels;
+  result.planes = last.planes;
+  result.selected = last.selected;
+  result.residuals = last.residuals;
+  result.uncertainty =
+      EstimateUncertainty(last_solve, state, yaw0, estimate_dt, config.observability);
+  for (std::size_t i = 0; i < result.uncertainty.verdict.size(); ++i) {
+    if (result.uncertainty.verdict[i] != "ok")
+      result.warnings.push_back(result.uncertainty.names[i] + " is " +
+                                result.uncertainty.verdict[i] + " (1-sigma " +
+                                Format("%.3g", result.uncertainty.stddev[i]) + ")");
+  }
+  if (!result.converged)
+    result.warnings.push_back("outer loop hit its iteration limit before the tolerances");
+  result.timings = timings.list();
+  result.runtime_s = total.Seconds();
+  return result;
+}
+
+}  // namespace limo

@@ -115,6 +115,15 @@ void Validate(const CalibrationConfig& c) {
           "outer.rotation_tolerance_deg must be >= 0");
   p.Check(Finite(c.outer.translation_tolerance_m) && c.outer.translation_tolerance_m >= 0.0,
           "outer.translation_tolerance_m must be >= 0");
+  const auto& ob = c.observability;
+  p.Check(Finite(ob.weak_rotation_deg) && ob.weak_rotation_deg > 0.0,
+          "observability.weak_rotation_deg must be > 0");
+  p.Check(Finite(ob.weak_translation_m) && ob.weak_translation_m > 0.0,
+          "observability.weak_translation_m must be > 0");
+  p.Check(Finite(ob.weak_time_offset_s) && ob.weak_time_offset_s > 0.0,
+          "observability.weak_time_offset_s must be > 0");
+  p.Check(Finite(ob.unconstrained_factor) && ob.unconstrained_factor >= 1.0,
+          "observability.unconstrained_factor must be >= 1");
   p.ThrowIfAny();
 }
 

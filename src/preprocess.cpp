@@ -1,2 +1,137 @@
 // SPDX-License-Identifier: Apache-2.0
 // Copyright (c) 2026 the limo-calib authors
+#include "limo/preprocess.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "limo/error.hpp"
+
+namespace limo {
+
+namespace {
+
+enum class Verdict : std::uint8_t { kKeep, kNonFinite, kRange, kNoEncoder, kSpeed };
+
+Verdict Classify(const Eigen::Vector3d& p,
+                 double t,
+                 const MotorTrajectory& motor,
+                 double offset,
+                 double margin,
+                 const PreprocessConfig& c,
+                 double* theta,
+                 double* omega,
+                 std::size_t* hint) {
+  if (!p.allFinite() || !std::isfinite(t)) return Verdict::kNonFinite;
+  const double r = p.norm();
+  if (r < c.min_range_m || r > c.max_range_m) return Verdict::kRange;
+  const double te = t + offset;
+  if (te - margin < motor.start_time() || te + margin > motor.end_time())
+    return Verdict::kNoEncoder;
+  if (!motor.Interpolate(te, c.max_encoder_gap_s, theta, omega, hint)) return Verdict::kNoEncoder;
+  if (c.max_motor_speed_rad_s > 0.0 && std::abs(*omega) > c.max_motor_speed_rad_s)
+    return Verdict::kSpeed;
+  return Verdict::kKeep;
+}
+
+}  // namespace
+
+PreparedScan Preprocess(const Scan& scan,
+                        const MotorTrajectory& motor,
+                        double time_offset_s,
+                        double time_margin_s,
+                        const PreprocessConfig& config,
+                        PreprocessStats* stats) {
+  const std::size_t n = scan.size();
+  if (scan.times.size() != n)
+    throw Error(ErrorCode::kInvalidInput, "scan: points and times differ in length");
+  std::vector<Verdict> verdict(n);
+  std::vector<double> theta(n), omega(n);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& r) {
+    std::size_t hint = 0;
+    for (std::size_t i = r.begin(); i != r.end(); ++i)
+      verdict[i] = Classify(scan.points[i],
+                            scan.times[i],
+                            motor,
+                            time_offset_s,
+                            time_margin_s,
+                            config,
+                            &theta[i],
+                            &omega[i],
+                            &hint);
+  });
+  PreprocessStats s;
+  s.input = n;
+  PreparedScan out;
+  out.time_offset_s = time_offset_s;
+  for (std::size_t i = 0; i < n; ++i) {
+    switch (verdict[i]) {
+      case Verdict::kNonFinite:
+        ++s.nonfinite;
+        continue;
+      case Verdict::kRange:
+        ++s.range;
+        continue;
+      case Verdict::kNoEncoder:
+        ++s.no_encoder;
+        continue;
+      case Verdict::kSpeed:
+        ++s.speed;
+        continue;
+      case Verdict::kKeep:
+        break;
+    }
+    out.p_lidar.push_back(scan.points[i]);
+    out.time.push_back(scan.times[i]);
+    out.theta.push_back(theta[i]);
+    out.omega.push_back(omega[i]);
+    out.source.push_back(static_cast<std::uint32_t>(i));
+  }
+  s.kept = out.size();
+  double sum = 0.0;
+  for (double w : out.omega) sum += w;
+  out.mean_omega = out.size() ? sum / static_cast<double>(out.size()) : 0.0;
+  if (stats) *stats = s;
+  return out;
+}
+
+void UpdateMotorAngles(const MotorTrajectory& motor, double time_offset_s, PreparedScan* scan) {
+  const std::size_t n = scan->size();
+  const double huge_gap = std::numeric_limits<double>::infinity();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& r) {
+    std::size_t hint = 0;
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      // Preprocess kept a margin, so the shifted time stays inside the span.
+      motor.Interpolate(
+          scan->time[i] + time_offset_s, huge_gap, &scan->theta[i], &scan->omega[i], &hint);
+    }
+  });
+  scan->time_offset_s = time_offset_s;
+  double sum = 0.0;
+  for (double w : scan->omega) sum += w;
+  scan->mean_omega = n ? sum / static_cast<double>(n) : 0.0;
+}
+
+SpeedProfile MeasureSpeed(const PreparedScan& scan) {
+  SpeedProfile p;
+  const std::size_t n = scan.size();
+  if (n == 0) return p;
+  double sum = 0.0, sum2 = 0.0, lo = scan.omega[0], hi = scan.omega[0];
+  for (double w : scan.omega) {
+    sum += w;
+    sum2 += w * w;
+    lo = std::min(lo, w);
+    hi = std::max(hi, w);
+  }
+  p.mean = sum / static_cast<double>(n);
+  p.stddev = std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - p.mean * p.mean));
+  p.variation = std::abs(p.mean) > 1e-9 ? p.stddev / std::abs(p.mean) : 0.0;
+  p.both_directions = lo < -1e-3 && hi > 1e-3;
+  return p;
+}
+
+}  // namespace limo

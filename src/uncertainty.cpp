@@ -1,2 +1,81 @@
 // SPDX-License-Identifier: Apache-2.0
 // Copyright (c) 2026 the limo-calib authors
+#include "limo/uncertainty.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <cmath>
+#include <limits>
+
+#include "residuals.hpp"
+
+namespace limo {
+
+namespace {
+
+// Reported parameters as a function of a tangent step: (roll, pitch, x, y[, dt]) after the
+// step and the gauge fix.
+Eigen::VectorXd Reported(const SolveState& s0, const Eigen::VectorXd& d, double yaw, bool dt) {
+  SolveState s = s0;
+  s.q_motor_lidar = internal::ExpQuaternion(Eigen::Vector3d(d(0), d(1), 0.0)) * s.q_motor_lidar;
+  s.t_motor_lidar.x() += d(2);
+  s.t_motor_lidar.y() += d(3);
+  FixYawGauge(yaw, &s);
+  const Extrinsic e = Extrinsic::FromRotation(s.q_motor_lidar.toRotationMatrix(), s.t_motor_lidar);
+  Eigen::VectorXd out(dt ? 5 : 4);
+  out << e.roll_rad, e.pitch_rad, e.translation.x(), e.translation.y();
+  if (dt) out(4) = s.time_offset_s + d(4);
+  return out;
+}
+
+}  // namespace
+
+Uncertainty EstimateUncertainty(const SolveReport& report,
+                                const SolveState& state,
+                                double yaw_rad,
+                                bool with_dt,
+                                const ObservabilityConfig& config) {
+  Uncertainty u;
+  u.names = {"roll_deg", "pitch_deg", "x_m", "y_m"};
+  if (with_dt) u.names.push_back("time_offset_s");
+  const int n = static_cast<int>(u.names.size());
+  const Eigen::MatrixXd& H = report.information;
+  if (H.rows() != n || report.sigma2 <= 0.0) return u;
+  // Scale-free information: which combinations are weak regardless of units.
+  const Eigen::VectorXd d = H.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd Hn = d.asDiagonal() * H * d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Hn);
+  const Eigen::VectorXd ev = eig.eigenvalues();
+  u.information_eigenvalues.assign(ev.data(), ev.data() + n);
+  u.condition_number = ev(0) > 0.0 ? ev(n - 1) / ev(0) : std::numeric_limits<double>::infinity();
+  // Tangent covariance, mapped by a central-difference Jacobian of the reported parameters.
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(H);
+  const bool invertible = lu.isInvertible() && ev(0) > 1e-12;
+  Eigen::MatrixXd cov_t = invertible ? Eigen::MatrixXd(report.sigma2 * lu.inverse())
+                                     : Eigen::MatrixXd::Constant(n, n, 0.0);
+  Eigen::MatrixXd G(n, n);
+  for (int j = 0; j < n; ++j) {
+    Eigen::VectorXd step = Eigen::VectorXd::Zero(n);
+    step(j) = 1e-6;
+    G.col(j) =
+        (Reported(state, step, yaw_rad, with_dt) - Reported(state, -step, yaw_rad, with_dt)) / 2e-6;
+  }
+  u.covariance = G * cov_t * G.transpose();
+  const double weak[5] = {config.weak_rotation_deg,
+                          config.weak_rotation_deg,
+                          config.weak_translation_m,
+                          config.weak_translation_m,
+                          config.weak_time_offset_s};
+  for (int i = 0; i < n; ++i) {
+    double sd = std::sqrt(std::max(0.0, u.covariance(i, i)));
+    if (i < 2) sd *= 180.0 / M_PI;
+    if (!invertible) sd = std::numeric_limits<double>::infinity();
+    u.stddev.push_back(sd);
+    u.verdict.push_back(sd > config.unconstrained_factor * weak[i] ? "unconstrained"
+                        : sd > weak[i]                             ? "weak"
+                                                                   : "ok");
+  }
+  return u;
+}
+
+}  // namespace limo

@@ -124,6 +124,14 @@ struct OuterLoopConfig {
   double translation_tolerance_m = 1e-5;  ///< [m] stop when a pass moves x/y less
 };
 
+/// @brief Thresholds of the per-parameter observability verdict (see docs/method.md).
+struct ObservabilityConfig {
+  double weak_rotation_deg = 0.01;     ///< [deg] 1-sigma of roll/pitch above this: "weak"
+  double weak_translation_m = 0.0005;  ///< [m] 1-sigma of x/y above this: "weak"
+  double weak_time_offset_s = 0.001;   ///< [s] 1-sigma of the time offset above this: "weak"
+  double unconstrained_factor = 20.0;  ///< 1-sigma above factor * weak threshold: "unconstrained"
+};
+
 /// @brief Everything the calibration needs besides the data and the initial rig.
 struct CalibrationConfig {
   std::string method = "limo";  ///< "limo" or "vanilla" (informational; see MakeVanillaConfig)
@@ -135,6 +143,7 @@ struct CalibrationConfig {
   CorrespondenceConfig correspondences;
   SolverConfig solver;
   OuterLoopConfig outer;
+  ObservabilityConfig observability;
   std::uint64_t seed = 1;  ///< seeds every random choice (sub-sampling, pairing, bins)
 };
 

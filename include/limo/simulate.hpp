@@ -31,7 +31,10 @@ SceneKind SceneKindFromString(const std::string& s);
 /// @brief Everything the simulator needs. Defaults give the benchmark's standard scene.
 struct SimulationConfig {
   SceneKind scene = SceneKind::kRoom;
-  std::string real_scan_path;       ///< kReal: PCD/PLY of a real scan to build surfels from
+  std::string real_scan_path;     ///< kReal: PCD/PLY of a real scan to build surfels from
+  double real_min_range_m = 0.5;  ///< [m] kReal: scan points closer than this are dropped
+  double real_voxel_m = 0.2;      ///< [m] kReal: one surfel per occupied voxel of this size
+  double real_surfel_radius_factor = 0.75;  ///< kReal: surfel disc radius / real_voxel_m
   std::uint64_t seed = 1;           ///< seeds the scene, the truth offsets and every noise draw
   std::size_t num_points = 500000;  ///< returns to produce (points without a return don't count)
   std::string beam_table_path;      ///< Livox mid360 CSV; empty: LIMO_DEFAULT_BEAM_TABLE
@@ -48,13 +51,17 @@ struct SimulationConfig {
 
   // Motor.
   double motor_speed_rad_s = 2.513274;  ///< [rad/s] mean speed (one turn per 2.5 s = 500k pts)
-  double speed_ripple = 0.0;            ///< relative amplitude of the sinusoidal speed ripple
-  double speed_ripple_hz = 0.8;         ///< [Hz] ripple frequency
-  double encoder_rate_hz = 500.0;       ///< [Hz] encoder sample rate
+  double speed_ripple = 0.0;         ///< relative amplitude of the sinusoidal speed ripple, [0, 1)
+  double speed_ripple_hz = 0.8;      ///< [Hz] ripple frequency
+  double encoder_rate_hz = 500.0;    ///< [Hz] encoder sample rate
+  double encoder_jitter_s = 2.0e-5;  ///< [s] sample-time jitter, uniform +- (< 1/4 period)
   std::int64_t encoder_counts_per_rev = 65536;  ///< quantisation (0: none)
   double encoder_time_offset_s = 0.0;  ///< [s] true motor.time_offset_s written in the truth
   bool encoder_wraps = true;           ///< raw angle wraps at one turn (else accumulates)
-  MotorModel motor;                    ///< how the raw encoder value is recorded (units, sign)
+  /// How the raw encoder value is recorded (units, sign, offset, counts_per_rev; for units =
+  /// counts, counts_per_rev = 0 means encoder_counts_per_rev). Its time_offset_s is ignored: the
+  /// truth's time offset is encoder_time_offset_s.
+  MotorModel motor;
 
   // Mount: nominal rig and random truth offsets drawn uniformly in +-max.
   Extrinsic nominal{0.0, -60.0 * 3.14159265358979323846 / 180.0, 0.0, Eigen::Vector3d::Zero()};

@@ -1,0 +1,396 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+#include "commands.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "limo/motor.hpp"
+#include "limo/rig_io.hpp"
+
+namespace limo::cli {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+TimeUnit ParseTimeUnit(const std::string& s) {
+  if (s == "auto") return TimeUnit::kAuto;
+  if (s == "s") return TimeUnit::kSeconds;
+  if (s == "ms") return TimeUnit::kMilliseconds;
+  if (s == "us") return TimeUnit::kMicroseconds;
+  if (s == "ns") return TimeUnit::kNanoseconds;
+  throw Error(ErrorCode::kInvalidConfig, "--time-unit must be auto, s, ms, us or ns");
+}
+
+CalibrationConfig BuildConfig(const CalibrateOptions& o) {
+  if (o.method != "limo" && o.method != "vanilla")
+    throw Error(ErrorCode::kInvalidConfig, "--method must be limo or vanilla, got " + o.method);
+  CalibrationConfig c = o.method == "vanilla" ? MakeVanillaConfig() : CalibrationConfig{};
+  if (!o.config.empty()) c = LoadConfig(o.config, c);
+  if (o.threads >= 0) c.solver.threads = o.threads;
+  if (o.seed >= 0) c.seed = static_cast<std::uint64_t>(o.seed);
+  if (!o.time_offset.empty()) FromString(o.time_offset, &c.solver.time_offset);
+  Validate(c);
+  return c;
+}
+
+// The truth expressed in the result's gauge (yaw and z of the initial rig).
+Extrinsic TruthInGauge(const Extrinsic& truth, const Extrinsic& initial) {
+  const Eigen::Matrix3d G = RotZ(initial.yaw_rad - truth.yaw_rad);
+  Extrinsic e = Extrinsic::FromRotation(G * truth.Rotation(), G * truth.translation);
+  e.translation.z() = initial.translation.z();
+  return e;
+}
+
+void PrintRow(const char* name,
+              double initial,
+              double value,
+              double sigma,
+              const std::string& verdict,
+              const double* truth,
+              int decimals) {
+  std::printf("  %-15s %12.*f %12.*f %10.*f  %-13s",
+              name,
+              decimals,
+              initial,
+              decimals,
+              value,
+              decimals,
+              sigma,
+              verdict.c_str());
+  if (truth) std::printf(" %12.*f %+11.*f", decimals, *truth, decimals, value - *truth);
+  std::printf("\n");
+}
+
+void PrintResult(const CalibrationResult& r, const Rig* truth_rig) {
+  const Extrinsic& e = r.rig.extrinsic;
+  const Extrinsic& i = r.initial.extrinsic;
+  Extrinsic t;
+  if (truth_rig) t = TruthInGauge(truth_rig->extrinsic, i);
+  const auto& u = r.uncertainty;
+  const auto sd = [&](std::size_t k) { return k < u.stddev.size() ? u.stddev[k] : NAN; };
+  const auto vd = [&](std::size_t k) { return k < u.verdict.size() ? u.verdict[k] : "n/a"; };
+  std::printf("\n  %-15s %12s %12s %10s  %-13s",
+              "parameter",
+              "initial",
+              "calibrated",
+              "1-sigma",
+              "observability");
+  if (truth_rig) std::printf(" %12s %11s", "truth", "error");
+  std::printf("\n");
+  const double tv[4] = {
+      t.roll_rad * kRadToDeg, t.pitch_rad * kRadToDeg, t.translation.x(), t.translation.y()};
+  PrintRow("roll [deg]",
+           i.roll_rad * kRadToDeg,
+           e.roll_rad * kRadToDeg,
+           sd(0),
+           vd(0),
+           truth_rig ? &tv[0] : nullptr,
+           4);
+  PrintRow("pitch [deg]",
+           i.pitch_rad * kRadToDeg,
+           e.pitch_rad * kRadToDeg,
+           sd(1),
+           vd(1),
+           truth_rig ? &tv[1] : nullptr,
+           4);
+  PrintRow(
+      "x [m]", i.translation.x(), e.translation.x(), sd(2), vd(2), truth_rig ? &tv[2] : nullptr, 5);
+  PrintRow(
+      "y [m]", i.translation.y(), e.translation.y(), sd(3), vd(3), truth_rig ? &tv[3] : nullptr, 5);
+  if (r.time_offset_estimated) {
+    const double tt = truth_rig ? truth_rig->motor.time_offset_s : 0.0;
+    PrintRow("time offset [s]",
+             r.initial.motor.time_offset_s,
+             r.rig.motor.time_offset_s,
+             sd(4),
+             vd(4),
+             truth_rig ? &tt : nullptr,
+             5);
+  }
+  std::printf("  yaw %.4f deg and z %.4f m held at their initial values (gauge freedoms)\n",
+              e.yaw_rad * kRadToDeg,
+              e.translation.z());
+  std::printf("  time offset: %s\n", r.time_offset_note.c_str());
+  std::printf("  points %zu used of %zu, primitives %zu of %zu planar, residuals %zu\n",
+              r.used_points,
+              r.input_points,
+              r.selected,
+              r.planes,
+              r.residuals);
+  std::printf("  cost %.6g -> %.6g, %d passes, %d solver iterations, %s, %.3f s\n",
+              r.initial_cost,
+              r.final_cost,
+              r.outer_iterations,
+              r.solver_iterations,
+              r.converged ? "converged" : "NOT converged",
+              r.runtime_s);
+  for (const auto& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
+}
+
+void WriteDeskewed(const std::string& path,
+                   const Scan& scan,
+                   const EncoderSamples& encoder,
+                   const Rig& rig) {
+  const MotorTrajectory motor(encoder, rig.motor);
+  const Eigen::Isometry3d T = rig.extrinsic.Transform();
+  Scan out;
+  std::size_t hint = 0;
+  for (std::size_t k = 0; k < scan.size(); ++k) {
+    double theta = 0.0, omega = 0.0;
+    if (!motor.Interpolate(scan.times[k] + rig.motor.time_offset_s, 1e9, &theta, &omega, &hint))
+      continue;
+    out.points.push_back(RotZ(theta) * (T * scan.points[k]));
+    out.times.push_back(scan.times[k]);
+    if (!scan.intensity.empty()) out.intensity.push_back(scan.intensity[k]);
+  }
+  WritePointCloud(path, out, CloudFormat::kPcdBinary);
+}
+
+bool Unconstrained(const CalibrationResult& r) {
+  for (const auto& v : r.uncertainty.verdict)
+    if (v == "unconstrained") return true;
+  return false;
+}
+
+}  // namespace
+
+int ExitCodeOf(ErrorCode code) {
+  switch (code) {
+    case ErrorCode::kInvalidConfig:
+      return kExitConfig;
+    case ErrorCode::kIo:
+      return kExitIo;
+    case ErrorCode::kParse:
+      return kExitParse;
+    case ErrorCode::kInvalidInput:
+      return kExitInput;
+    case ErrorCode::kDegenerate:
+      return kExitDegenerate;
+    case ErrorCode::kNotConverged:
+      return kExitNotConverged;
+  }
+  return kExitInternal;
+}
+
+void AddCalibrate(CLI::App* app, CalibrateOptions* o) {
+  CLI::App* c = app->add_subcommand("calibrate", "calibrate T_motor_lidar from one scan");
+  c->add_option("--points", o->points, "scan: PCD (ascii/binary/binary_compressed) or PLY")
+      ->required();
+  c->add_option("--encoder", o->encoder, "encoder CSV with header time,angle")->required();
+  c->add_option("--rig", o->rig, "initial rig YAML (extrinsic + motor); a result file works too")
+      ->required();
+  c->add_option("--output,-o", o->output, "write the calibrated rig and report (YAML)");
+  c->add_option("--method", o->method, "limo (default) or vanilla (the paper's baseline)")
+      ->check(CLI::IsMember({"limo", "vanilla"}));
+  c->add_option("--config", o->config, "parameter YAML (see config/default.yaml)");
+  c->add_option("--time-field", o->time_field, "per-point time field (default: t|time|timestamp)");
+  c->add_option("--time-unit", o->time_unit, "auto|s|ms|us|ns (auto: integers are ns)")
+      ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}));
+  c->add_option("--time-offset", o->time_offset, "estimate the encoder time offset: auto|on|off")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
+  c->add_option("--truth", o->truth, "true rig YAML: print the error of the result");
+  c->add_option("--deskewed", o->deskewed, "write the base-frame cloud under the result (PCD)");
+  c->add_option("--threads", o->threads, "worker threads (0: all cores)");
+  c->add_option("--seed", o->seed, "seed of every random choice");
+  c->add_flag("--verbose,-v", o->verbose, "print each stage's counts and time");
+  c->add_flag("--quiet,-q", o->quiet, "print nothing but errors");
+}
+
+int RunCalibrate(const CalibrateOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const CalibrationConfig config = BuildConfig(o);
+  const Rig rig = ReadRig(o.rig);
+  PointReadOptions ro;
+  ro.time_field = o.time_field;
+  ro.time_unit = ParseTimeUnit(o.time_unit);
+  PointReadInfo info;
+  const Scan scan = ReadPointCloud(o.points, ro, &info);
+  const EncoderSamples encoder = ReadEncoderCsv(o.encoder);
+  const double load_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (o.verbose)
+    std::cerr << "read " << info.points_in_file << " points (" << info.format << ", time field '"
+              << info.time_field << "' in " << info.time_unit << ", " << info.dropped_zero
+              << " no-return zeros dropped) and " << encoder.size() << " encoder samples in "
+              << load_s << " s\n";
+  const bool tty = isatty(STDERR_FILENO);
+  LogCallback log;
+  if (o.verbose) {
+    log = [](const std::string& line) { std::cerr << line << "\n"; };
+  } else if (tty && !o.quiet) {
+    log = [](const std::string& line) {
+      if (line.rfind("level", 0) == 0) std::cerr << "\r" << line << "   " << std::flush;
+    };
+  }
+  const CalibrationResult result = Calibrate(scan, encoder, rig, config, log);
+  if (tty && !o.quiet && !o.verbose) std::cerr << "\r" << std::string(60, ' ') << "\r";
+  std::unique_ptr<Rig> truth;
+  if (!o.truth.empty()) truth = std::make_unique<Rig>(ReadRig(o.truth));
+  if (!o.quiet) {
+    std::printf("limo calibrate (%s): %s\n", config.method.c_str(), o.points.c_str());
+    PrintResult(result, truth.get());
+    if (o.verbose) {
+      std::printf("  stage times:");
+      for (const auto& s : result.timings) std::printf(" %s %.3f s;", s.name.c_str(), s.seconds);
+      std::printf(" file loading %.3f s\n", load_s);
+    }
+  }
+  if (!o.output.empty()) {
+    WriteResult(o.output, result, config);
+    if (!o.quiet) std::printf("  wrote %s\n", o.output.c_str());
+  }
+  if (!o.deskewed.empty()) WriteDeskewed(o.deskewed, scan, encoder, result.rig);
+  if (Unconstrained(result)) {
+    std::cerr << "limo: the scene does not constrain every parameter (see 'observability'); "
+                 "add structure facing other directions or more motor travel\n";
+    return kExitUnconstrained;
+  }
+  return kExitOk;
+}
+
+void AddSimulate(CLI::App* app, SimulateOptions* o) {
+  CLI::App* c = app->add_subcommand("simulate", "write a simulated scan, encoder and true rig");
+  c->add_option("--out", o->out, "output directory")->capture_default_str();
+  c->add_option("--scene", o->scene, "room | trees | pipes | real")->capture_default_str();
+  c->add_option("--real-scan", o->config.real_scan_path, "scene from a real scan (scene real)");
+  c->add_option("--format",
+                o->format,
+                "pcd-ascii | pcd-binary | pcd-binary-compressed | ply-ascii | ply-binary")
+      ->capture_default_str();
+  c->add_option("--points", o->config.num_points, "returns to simulate")->capture_default_str();
+  c->add_option("--seed", o->config.seed, "scene, truth and noise seed")->capture_default_str();
+  c->add_option("--speed-rpm", o->speed_rpm, "motor speed [rev/min] (default 24: 1 turn/2.5 s)");
+  c->add_option("--ripple", o->config.speed_ripple, "relative speed ripple amplitude")
+      ->capture_default_str();
+  c->add_option("--range-noise", o->config.range_noise_m, "1-sigma range noise [m]")
+      ->capture_default_str();
+  c->add_option("--angular-noise", o->config.angular_noise_deg, "1-sigma beam noise [deg]")
+      ->capture_default_str();
+  c->add_option("--outliers", o->config.outlier_fraction, "outlier fraction")
+      ->capture_default_str();
+  c->add_option("--encoder-rate", o->config.encoder_rate_hz, "encoder rate [Hz]")
+      ->capture_default_str();
+  c->add_option("--encoder-counts", o->config.encoder_counts_per_rev, "counts per turn (0: none)")
+      ->capture_default_str();
+  c->add_option("--time-offset", o->config.encoder_time_offset_s, "true encoder time offset [s]")
+      ->capture_default_str();
+  c->add_option("--units", o->units, "encoder units written: rad | deg | counts")
+      ->capture_default_str();
+  c->add_option(
+       "--max-angle-offset", o->config.max_angle_offset_deg, "truth roll/pitch offset bound [deg]")
+      ->capture_default_str();
+  c->add_option(
+       "--max-translation-offset", o->config.max_translation_offset_m, "truth x/y offset bound [m]")
+      ->capture_default_str();
+  c->add_flag("--quiet,-q", o->quiet, "print nothing but errors");
+}
+
+namespace {
+
+struct SimulatedFiles {
+  std::string points, encoder, truth, initial;
+};
+
+SimulatedFiles WriteSimulation(const SimulateOptions& o) {
+  SimulationConfig sc = o.config;
+  sc.scene = SceneKindFromString(o.scene);
+  if (o.speed_rpm > 0.0) sc.motor_speed_rad_s = o.speed_rpm * 2.0 * M_PI / 60.0;
+  if (o.units == "deg") {
+    sc.motor.units = AngleUnits::kDeg;
+  } else if (o.units == "counts") {
+    sc.motor.units = AngleUnits::kCounts;
+    sc.motor.counts_per_rev = sc.encoder_counts_per_rev > 0 ? sc.encoder_counts_per_rev : 65536;
+  } else if (o.units != "rad") {
+    throw Error(ErrorCode::kInvalidConfig, "--units must be rad, deg or counts");
+  }
+  const CloudFormat format = CloudFormatFromString(o.format);
+  const Simulation sim = Simulate(sc);
+  std::error_code ec;
+  std::filesystem::create_directories(o.out, ec);
+  if (ec) throw Error(ErrorCode::kIo, "cannot create directory " + o.out + ": " + ec.message());
+  const bool ply = format == CloudFormat::kPlyAscii || format == CloudFormat::kPlyBinary;
+  SimulatedFiles f{o.out + (ply ? "/scan.ply" : "/scan.pcd"),
+                   o.out + "/encoder.csv",
+                   o.out + "/truth.yaml",
+                   o.out + "/initial.yaml"};
+  WritePointCloud(f.points, sim.scan, format);
+  WriteEncoderCsv(f.encoder, sim.encoder);
+  WriteRig(f.truth, sim.truth);
+  WriteRig(f.initial, sim.initial);
+  if (!o.quiet) {
+    const Extrinsic& t = sim.truth.extrinsic;
+    std::printf("simulated %s scene (seed %llu): %zu points over %.2f s, %zu encoder samples\n",
+                o.scene.c_str(),
+                static_cast<unsigned long long>(sc.seed),
+                sim.scan.size(),
+                sim.scan.times.back() - sim.scan.times.front(),
+                sim.encoder.size());
+    std::printf("  truth: roll %.4f pitch %.4f deg, x %.5f y %.5f m, time offset %.4f s\n",
+                t.roll_rad * kRadToDeg,
+                t.pitch_rad * kRadToDeg,
+                t.translation.x(),
+                t.translation.y(),
+                sim.truth.motor.time_offset_s);
+    std::printf("  wrote %s %s %s %s\n",
+                f.points.c_str(),
+                f.encoder.c_str(),
+                f.truth.c_str(),
+                f.initial.c_str());
+  }
+  return f;
+}
+
+}  // namespace
+
+int RunSimulate(const SimulateOptions& o) {
+  WriteSimulation(o);
+  return kExitOk;
+}
+
+void AddDemo(CLI::App* app, DemoOptions* o) {
+  CLI::App* c = app->add_subcommand(
+      "demo", "simulate a scene, calibrate it from its files and compare with the truth");
+  c->add_option("--out", o->out, "working directory")->capture_default_str();
+  c->add_option("--scene", o->scene, "room | trees | pipes")->capture_default_str();
+  c->add_option("--method", o->method, "limo | vanilla")->capture_default_str();
+  c->add_option("--seed", o->seed, "simulation seed")->capture_default_str();
+  c->add_option("--points", o->points, "points to simulate")->capture_default_str();
+  c->add_flag("--verbose,-v", o->verbose, "print each stage's counts and time");
+}
+
+int RunDemo(const DemoOptions& o) {
+  SimulateOptions s;
+  s.out = o.out;
+  s.scene = o.scene;
+  s.config.seed = static_cast<std::uint64_t>(o.seed);
+  s.config.num_points = o.points;
+  const SimulatedFiles f = WriteSimulation(s);
+  CalibrateOptions c;
+  c.points = f.points;
+  c.encoder = f.encoder;
+  c.rig = f.initial;
+  c.truth = f.truth;
+  c.method = o.method;
+  c.output = o.out + "/result.yaml";
+  c.verbose = o.verbose;
+  return RunCalibrate(c);
+}
+
+void AddConfig(CLI::App* app, ConfigOptions* o) {
+  CLI::App* c = app->add_subcommand("config", "print the default parameters as YAML");
+  c->add_option("--method", o->method, "limo | vanilla")->capture_default_str();
+}
+
+int RunConfig(const ConfigOptions& o) {
+  std::cout << DumpConfig(o.method == "vanilla" ? MakeVanillaConfig() : CalibrationConfig{});
+  return kExitOk;
+}
+
+}  // namespace limo::cli

@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+#pragma once
+
+/// @file
+/// @brief Stage 0: select the usable points and attach the motor angle to each one.
+
+#include <cstdint>
+#include <vector>
+
+#include "limo/config.hpp"
+#include "limo/motor.hpp"
+#include "limo/types.hpp"
+
+namespace limo {
+
+/// @brief The points that enter the calibration, with their motor angles.
+struct PreparedScan {
+  std::vector<Eigen::Vector3d> p_lidar;  ///< [m] point in L
+  std::vector<double> time;              ///< [s] LiDAR-clock point time (no offset applied)
+  std::vector<double> theta;             ///< [rad] motor angle at time + time_offset
+  std::vector<double> omega;             ///< [rad/s] motor speed at time + time_offset
+  std::vector<std::uint32_t> source;     ///< index of the point in the input Scan
+  double time_offset_s = 0.0;            ///< the offset theta/omega were looked up with
+  double mean_omega = 0.0;               ///< [rad/s] mean of omega over the points
+  std::size_t size() const { return p_lidar.size(); }
+};
+
+/// @brief Why points were dropped.
+struct PreprocessStats {
+  std::size_t input = 0;
+  std::size_t nonfinite = 0;   ///< NaN/Inf coordinates or time
+  std::size_t range = 0;       ///< outside [min_range_m, max_range_m]
+  std::size_t no_encoder = 0;  ///< outside the encoder span (with margin) or in an encoder gap
+  std::size_t speed = 0;       ///< |omega| above max_motor_speed_rad_s
+  std::size_t kept = 0;
+};
+
+/// @brief Filters the scan and looks up theta(t + time_offset_s) for every kept point.
+/// @param time_margin_s points closer than this to either end of the encoder span are dropped,
+/// so that a later change of the time offset by up to this much never leaves the span.
+PreparedScan Preprocess(const Scan& scan,
+                        const MotorTrajectory& motor,
+                        double time_offset_s,
+                        double time_margin_s,
+                        const PreprocessConfig& config,
+                        PreprocessStats* stats);
+
+/// @brief Re-looks-up theta and omega of every prepared point with a new time offset.
+void UpdateMotorAngles(const MotorTrajectory& motor, double time_offset_s, PreparedScan* scan);
+
+/// @brief Statistics of the motor speed over the prepared points.
+struct SpeedProfile {
+  double mean = 0.0;       ///< [rad/s] mean omega
+  double stddev = 0.0;     ///< [rad/s]
+  double variation = 0.0;  ///< stddev / |mean| (0 when the motor stands still)
+  bool both_directions = false;
+};
+SpeedProfile MeasureSpeed(const PreparedScan& scan);
+
+}  // namespace limo

@@ -59,15 +59,17 @@ std::vector<Candidate> Knn(const std::vector<Eigen::Vector3d>& points,
                            std::size_t k) {
   std::vector<Candidate> cand;
   const Eigen::Vector3i c = grid.CoordOf(center);
-  for (int shell = 0; shell <= kMaxShell; ++shell) {
+  bool exact = false;
+  for (int shell = 0; shell <= kMaxShell && !exact; ++shell) {
     GatherShell(points, grid, c, shell, center, &cand);
-    if (cand.size() < k || shell == 0) continue;
+    if (cand.size() < k) continue;
     std::nth_element(cand.begin(), cand.begin() + static_cast<std::ptrdiff_t>(k - 1), cand.end());
     const double kth = cand[k - 1].first;
     const double clear = BlockClearance(center, c, shell, grid.voxel_size());
-    if (kth <= clear * clear || shell == kMaxShell) break;
+    exact = kth <= clear * clear;
   }
-  if (cand.size() < k) return {};
+  // Not provably the k nearest within kMaxShell voxels: too sparse to be a local plane patch.
+  if (!exact) return {};
   std::partial_sort(cand.begin(), cand.begin() + static_cast<std::ptrdiff_t>(k), cand.end());
   cand.resize(k);
   return cand;

@@ -1,2 +1,969 @@
 // SPDX-License-Identifier: Apache-2.0
 // Copyright (c) 2026 the limo-calib authors
+#include "limo/rig_io.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <numeric>
+#include <set>
+#include <string>
+#include <system_error>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "limo/calibrate.hpp"
+#include "limo/error.hpp"
+
+namespace limo {
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Field tables: the single description of the config YAML. Dump, Parse and the key check all
+// walk these; defaults come only from the structs' initialisers. To add a field, add one line.
+// ---------------------------------------------------------------------------------------------
+
+template <class S, class T>
+using IfIs = std::enable_if_t<std::is_same_v<std::remove_const_t<S>, T>>;
+
+template <class V, class S>
+IfIs<S, PreprocessConfig> Fields(V& v, S& c) {
+  v("min_range_m", c.min_range_m);
+  v("max_range_m", c.max_range_m);
+  v("max_encoder_gap_s", c.max_encoder_gap_s);
+  v("max_motor_speed_rad_s", c.max_motor_speed_rad_s);
+}
+
+template <class V, class S>
+IfIs<S, KernelConfig> Fields(V& v, S& c) {
+  v("voxel_size_m", c.voxel_size_m);
+  v("min_points_per_voxel", c.min_points_per_voxel);
+}
+
+template <class V, class S>
+IfIs<S, NeighborConfig> Fields(V& v, S& c) {
+  v("mode", c.mode);
+  v("k_max", c.k_max);
+  v("gamma", c.gamma);
+  v("k_min", c.k_min);
+  v("radius_factor", c.radius_factor);
+  v("max_radius_points", c.max_radius_points);
+}
+
+template <class V, class S>
+IfIs<S, PlaneFitConfig> Fields(V& v, S& c) {
+  v("distance_weighting", c.distance_weighting);
+  v("spectrum", c.spectrum);
+  v("min_planarity", c.min_planarity);
+  v("max_condition", c.max_condition);
+  v("max_linearity", c.max_linearity);
+  v("max_thickness_m", c.max_thickness_m);
+  v("planarity_weights", c.planarity_weights);
+}
+
+template <class V, class S>
+IfIs<S, HomogenizeConfig> Fields(V& v, S& c) {
+  v("enabled", c.enabled);
+  v("bin_deg", c.bin_deg);
+}
+
+template <class V, class S>
+IfIs<S, CorrespondenceConfig> Fields(V& v, S& c) {
+  v("min_angle_gap_deg", c.min_angle_gap_deg);
+  v("pairing", c.pairing);
+  v("pairs_per_point", c.pairs_per_point);
+  v("max_pairs_per_plane", c.max_pairs_per_plane);
+}
+
+template <class V, class S>
+IfIs<S, SolverConfig> Fields(V& v, S& c) {
+  v("residual", c.residual);
+  v("huber_m", c.huber_m);
+  v("max_iterations", c.max_iterations);
+  v("function_tolerance", c.function_tolerance);
+  v("threads", c.threads);
+  v("time_offset", c.time_offset);
+  v("min_speed_variation", c.min_speed_variation);
+  v("max_time_offset_step_s", c.max_time_offset_step_s);
+}
+
+template <class V, class S>
+IfIs<S, LevelConfig> Fields(V& v, S& c) {
+  v("voxel_size_m", c.voxel_size_m);
+  v("sample_fraction", c.sample_fraction);
+  v("max_outer_iterations", c.max_outer_iterations);
+}
+
+template <class V, class S>
+IfIs<S, OuterLoopConfig> Fields(V& v, S& c) {
+  v("levels", c.levels);
+  v("relative_cost_tolerance", c.relative_cost_tolerance);
+  v("rotation_tolerance_deg", c.rotation_tolerance_deg);
+  v("translation_tolerance_m", c.translation_tolerance_m);
+}
+
+template <class V, class S>
+IfIs<S, ObservabilityConfig> Fields(V& v, S& c) {
+  v("weak_rotation_deg", c.weak_rotation_deg);
+  v("weak_translation_m", c.weak_translation_m);
+  v("weak_time_offset_s", c.weak_time_offset_s);
+  v("unconstrained_factor", c.unconstrained_factor);
+}
+
+template <class V, class S>
+IfIs<S, CalibrationConfig> Fields(V& v, S& c) {
+  v("method", c.method);
+  v("seed", c.seed);
+  v("preprocess", c.preprocess);
+  v("kernels", c.kernels);
+  v("neighbors", c.neighbors);
+  v("plane", c.plane);
+  v("homogenize", c.homogenize);
+  v("correspondences", c.correspondences);
+  v("solver", c.solver);
+  v("outer", c.outer);
+  v("observability", c.observability);
+}
+
+template <class T>
+struct IsVector : std::false_type {};
+template <class T, class A>
+struct IsVector<std::vector<T, A>> : std::true_type {};
+
+/// A field that is itself a table (a struct with a Fields overload).
+template <class T>
+constexpr bool kIsSection =
+    std::is_class_v<T> && !std::is_same_v<T, std::string> && !IsVector<T>::value;
+
+// ---------------------------------------------------------------------------------------------
+// Scalars to text.
+// ---------------------------------------------------------------------------------------------
+
+constexpr double kPi = 3.14159265358979323846;
+
+double DegToRad(double deg) { return deg * kPi / 180.0; }
+double RadToDeg(double rad) { return rad * 180.0 / kPi; }
+
+std::string ToChars(double v, int precision) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, precision);
+  return std::string(buf, r.ptr);
+}
+
+double FromChars(const std::string& s) {
+  double v = 0.0;
+  std::from_chars(s.data(), s.data() + s.size(), v);
+  return v;
+}
+
+/// "60" -> "60.0", "1e-06" -> "1.0e-06": a float also for YAML 1.1 readers (PyYAML).
+std::string AsYamlFloat(std::string s) {
+  if (s.find('.') != std::string::npos) return s;
+  const std::size_t e = s.find('e');
+  return e == std::string::npos ? s + ".0" : s.insert(e, ".0");
+}
+
+/// Fewest significant digits (at most 17) whose value satisfies `reproduces`, in fixed notation
+/// for magnitudes in [1e-4, 1e16).
+template <class Pred>
+std::string ShortestReal(double v, const Pred& reproduces) {
+  if (std::isnan(v)) return ".nan";
+  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
+  int p = 1;
+  while (p < 17 && !reproduces(FromChars(ToChars(v, p)))) ++p;
+  std::string s = ToChars(v, p);
+  const std::size_t e = s.find('e');
+  if (e != std::string::npos) {
+    const int exponent = std::stoi(s.substr(e + 1));
+    if (exponent >= 0 && exponent < 16) s = ToChars(FromChars(s), exponent + 1);
+  }
+  return AsYamlFloat(s);
+}
+
+/// Shortest text that reads back as exactly `v`.
+std::string FormatDouble(double v) {
+  return ShortestReal(v, [v](double r) { return r == v; });
+}
+
+/// Degrees whose DegToRad gives back exactly `rad` (when one of the nearest doubles does).
+std::string FormatDegrees(double rad) {
+  const auto exact = [rad](double deg) { return DegToRad(deg) == rad; };
+  double deg = RadToDeg(rad);
+  if (std::isfinite(deg) && !exact(deg)) {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    for (const double dir : {kInf, -kInf}) {
+      double c = deg;
+      for (int i = 0; i < 4 && !exact(c); ++i) c = std::nextafter(c, dir);
+      if (exact(c)) {
+        deg = c;
+        break;
+      }
+    }
+  }
+  return ShortestReal(deg, exact);
+}
+
+std::string Quote(const std::string& s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (ch == '\n') {
+      out += "\\n";
+    } else if (ch == '\t') {
+      out += "\\t";
+    } else if (u < 0x20 || u == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof(buf), "\\x%02x", u);
+      out += buf;
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
+bool IsReservedWord(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  static const char* const kWords[] = {"y", "n", "yes", "no", "true", "false", "on", "off", "null"};
+  return std::any_of(std::begin(kWords), std::end(kWords), [&](const char* w) { return s == w; });
+}
+
+/// Identifiers stay plain; anything else (and YAML 1.1 booleans such as "off") is quoted.
+std::string PlainOrQuoted(const std::string& s) {
+  const auto word_char = [](unsigned char c) {
+    return std::isalnum(c) || c == '_' || c == '-' || c == '.';
+  };
+  const bool plain = !s.empty() &&
+                     (std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_') &&
+                     std::all_of(s.begin(), s.end(), word_char) && !IsReservedWord(s);
+  return plain ? s : Quote(s);
+}
+
+template <class T>
+std::string ToYaml(const T& v) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return v ? "true" : "false";
+  } else if constexpr (std::is_enum_v<T>) {
+    return PlainOrQuoted(ToString(v));
+  } else if constexpr (std::is_integral_v<T>) {
+    return std::to_string(v);
+  } else if constexpr (std::is_floating_point_v<T>) {
+    return FormatDouble(v);
+  } else {
+    return PlainOrQuoted(v);
+  }
+}
+
+template <class T>
+std::string FlowList(const std::vector<T>& values) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < values.size(); ++i) out += (i ? ", " : "") + ToYaml(values[i]);
+  return out + "]";
+}
+
+// ---------------------------------------------------------------------------------------------
+// A minimal block-style YAML writer (full control over numbers and comments).
+// ---------------------------------------------------------------------------------------------
+
+class Writer {
+ public:
+  void Comment(const std::string& text) { out_ += "# " + text + "\n"; }
+  void Open(const std::string& key, const std::string& comment = "") {
+    Line(key + ":", comment);
+    indent_ += 2;
+  }
+  void Close() { indent_ -= 2; }
+  void Value(const std::string& key, const std::string& text, const std::string& comment = "") {
+    Line(key + ": " + text, comment);
+  }
+  /// The next line starts a list item ("- "); the item's lines are indented under it.
+  void BeginItem() {
+    indent_ += 2;
+    dash_ = true;
+  }
+  void EndItem() {
+    indent_ -= 2;
+    dash_ = false;
+  }
+  void Item(const std::string& text) {
+    BeginItem();
+    Line(text, "");
+    EndItem();
+  }
+  std::string Take() { return std::move(out_); }
+
+ private:
+  static constexpr std::size_t kCommentColumn = 22;
+  void Line(const std::string& body, const std::string& comment) {
+    std::string line(indent_, ' ');
+    if (dash_) line.replace(indent_ - 2, 2, "- ");
+    dash_ = false;
+    line += body;
+    if (!comment.empty()) {
+      line.resize(std::max(line.size() + 2, kCommentColumn), ' ');
+      line += "# " + comment;
+    }
+    out_ += line + "\n";
+  }
+  std::string out_;
+  std::size_t indent_ = 0;
+  bool dash_ = false;
+};
+
+class DumpVisitor {
+ public:
+  explicit DumpVisitor(Writer* w) : w_(w) {}
+  template <class T>
+  void operator()(const char* name, const T& value) {
+    if constexpr (kIsSection<T>) {
+      w_->Open(name);
+      Fields(*this, value);
+      w_->Close();
+    } else if constexpr (IsVector<T>::value) {
+      DumpList(name, value);
+    } else {
+      w_->Value(name, ToYaml(value));
+    }
+  }
+
+ private:
+  template <class T>
+  void DumpList(const char* name, const std::vector<T>& list) {
+    if constexpr (!kIsSection<T>) {
+      w_->Value(name, FlowList(list));
+    } else if (list.empty()) {
+      w_->Value(name, "[]");
+    } else {
+      w_->Open(name);
+      for (const T& item : list) {
+        w_->BeginItem();
+        Fields(*this, item);
+        w_->EndItem();
+      }
+      w_->Close();
+    }
+  }
+  Writer* w_;
+};
+
+void DumpConfigTo(Writer* w, const CalibrationConfig& config) {
+  DumpVisitor v(w);
+  Fields(v, config);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading helpers shared by the rig and the config.
+// ---------------------------------------------------------------------------------------------
+
+std::string AtLine(const YAML::Mark& mark) {
+  return mark.is_null() ? "" : " at line " + std::to_string(mark.line + 1);
+}
+
+std::string Describe(const YAML::Node& node) {
+  if (node.IsMap()) return "a map";
+  if (node.IsSequence()) return "a list";
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  return "nothing";
+}
+
+Error WrongType(ErrorCode code,
+                const std::string& path,
+                const YAML::Mark& mark,
+                const YAML::Node& node,
+                const std::string& expected) {
+  return Error(code,
+               "wrong type for '" + path + "'" + AtLine(mark) + ": expected " + expected +
+                   ", got " + Describe(node));
+}
+
+/// A value looked up by key, with the key's position (a null value has none of its own).
+struct Lookup {
+  bool present = false;
+  YAML::Node value;
+  YAML::Mark mark = YAML::Mark::null_mark();
+};
+
+Lookup Find(const YAML::Node& map, const std::string& key) {
+  if (!map.IsMap()) return {};
+  for (const auto& kv : map) {
+    if (kv.first.IsScalar() && kv.first.Scalar() == key) return {true, kv.second, kv.first.Mark()};
+  }
+  return {};
+}
+
+template <class T>
+const char* Expected() {
+  if constexpr (std::is_same_v<T, bool>) return "true or false";
+  if constexpr (std::is_floating_point_v<T>) return "a number";
+  if constexpr (std::is_integral_v<T> && std::is_unsigned_v<T>) return "a non-negative integer";
+  if constexpr (std::is_integral_v<T>) return "an integer";
+  return "a string";
+}
+
+template <class T>
+void Decode(const YAML::Node& node,
+            const YAML::Mark& mark,
+            const std::string& path,
+            ErrorCode code,
+            T* out) {
+  T value{};
+  if (!node.IsScalar() || !YAML::convert<T>::decode(node, value)) {
+    throw WrongType(code, path, mark, node, Expected<T>());
+  }
+  *out = value;
+}
+
+YAML::Node LoadYaml(const std::string& text) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw Error(ErrorCode::kParse, "malformed YAML" + AtLine(e.mark) + ": " + e.msg);
+  }
+}
+
+/// The C library's reason for the last failed file operation, if it left one.
+std::string Reason() { return errno != 0 ? std::string(": ") + std::strerror(errno) : ""; }
+
+std::string ReadText(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw Error(ErrorCode::kIo, "cannot read '" + path + "': is a directory");
+  }
+  errno = 0;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(ErrorCode::kIo, "cannot open '" + path + "' for reading" + Reason());
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw Error(ErrorCode::kIo, "error while reading '" + path + "'");
+  return text;
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  errno = 0;
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw Error(ErrorCode::kIo, "cannot open '" + path + "' for writing" + Reason());
+  out << text;
+  out.close();
+  if (!out) throw Error(ErrorCode::kIo, "error while writing '" + path + "'");
+}
+
+/// Prefixes every message with the file (or source) it is about.
+template <class F>
+auto WithSource(const std::string& source, F&& body) {
+  try {
+    return body();
+  } catch (const Error& e) {
+    throw Error(e.code(), source + ": " + e.what());
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Config parsing: walks the same tables as the dump.
+// ---------------------------------------------------------------------------------------------
+
+std::size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  std::iota(row.begin(), row.end(), std::size_t{0});
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1 : 0)});
+      diagonal = above;
+    }
+  }
+  return row.back();
+}
+
+std::string Suggestion(const std::string& key, const std::vector<std::string>& names) {
+  const std::size_t limit = std::max<std::size_t>(2, key.size() / 3);
+  std::string best;
+  std::size_t best_distance = limit + 1;
+  for (const auto& name : names) {
+    const std::size_t d = EditDistance(key, name);
+    if (d < best_distance) {
+      best = name;
+      best_distance = d;
+    }
+  }
+  if (!best.empty()) return "; did you mean '" + best + "'?";
+  std::string list;
+  for (const auto& name : names) list += (list.empty() ? "" : ", ") + name;
+  return " (expected one of: " + list + ")";
+}
+
+std::string Join(const std::string& prefix, const std::string& key) {
+  return prefix.empty() ? key : prefix + "." + key;
+}
+
+void RejectUnknownKeys(const YAML::Node& map,
+                       const std::string& path,
+                       const std::vector<std::string>& names) {
+  std::set<std::string> seen;
+  for (const auto& kv : map) {
+    const std::string key =
+        kv.first.IsScalar() ? kv.first.Scalar() : "<" + Describe(kv.first) + ">";
+    const std::string at = Join(path, key);
+    if (std::find(names.begin(), names.end(), key) == names.end()) {
+      throw Error(ErrorCode::kInvalidConfig,
+                  "unknown key '" + at + "'" + AtLine(kv.first.Mark()) + Suggestion(key, names));
+    }
+    if (!seen.insert(key).second) {
+      throw Error(ErrorCode::kInvalidConfig,
+                  "duplicate key '" + at + "'" + AtLine(kv.first.Mark()));
+    }
+  }
+}
+
+struct NameVisitor {
+  std::vector<std::string> names;
+  template <class T>
+  void operator()(const char* name, const T&) {
+    names.emplace_back(name);
+  }
+};
+
+template <class S>
+std::vector<std::string> FieldNames() {
+  NameVisitor v;
+  const S s{};
+  Fields(v, s);
+  return v.names;
+}
+
+template <class T>
+void ParseScalar(const YAML::Node& node, const YAML::Mark& mark, const std::string& path, T* out) {
+  if constexpr (std::is_enum_v<T>) {
+    std::string name;
+    Decode(node, mark, path, ErrorCode::kInvalidConfig, &name);
+    try {
+      FromString(name, out);
+    } catch (const Error& e) {
+      throw Error(ErrorCode::kInvalidConfig, "'" + path + "'" + AtLine(mark) + ": " + e.what());
+    }
+  } else {
+    Decode(node, mark, path, ErrorCode::kInvalidConfig, out);
+  }
+}
+
+template <class S>
+void ParseSection(const YAML::Node& node, const YAML::Mark& mark, const std::string& path, S* s);
+template <class T>
+void ParseList(const YAML::Node& node,
+               const YAML::Mark& mark,
+               const std::string& path,
+               std::vector<T>* list);
+
+class ParseVisitor {
+ public:
+  ParseVisitor(const YAML::Node& map, std::string path) : map_(map), path_(std::move(path)) {}
+  template <class T>
+  void operator()(const char* name, T& value) {
+    const Lookup found = Find(map_, name);
+    if (!found.present) return;  // absent keys keep the base value
+    const std::string path = Join(path_, name);
+    if constexpr (kIsSection<T>) {
+      ParseSection(found.value, found.mark, path, &value);
+    } else if constexpr (IsVector<T>::value) {
+      ParseList(found.value, found.mark, path, &value);
+    } else {
+      ParseScalar(found.value, found.mark, path, &value);
+    }
+  }
+
+ private:
+  YAML::Node map_;
+  std::string path_;
+};
+
+template <class S>
+void ParseSection(const YAML::Node& node, const YAML::Mark& mark, const std::string& path, S* s) {
+  if (node.IsNull()) return;  // "solver:" with every key commented out
+  if (!node.IsMap()) throw WrongType(ErrorCode::kInvalidConfig, path, mark, node, "a map");
+  RejectUnknownKeys(node, path, FieldNames<S>());
+  ParseVisitor v(node, path);
+  Fields(v, *s);
+}
+
+/// A list replaces the base list; each entry starts from the item type's defaults.
+template <class T>
+void ParseList(const YAML::Node& node,
+               const YAML::Mark& mark,
+               const std::string& path,
+               std::vector<T>* list) {
+  if (!node.IsSequence()) throw WrongType(ErrorCode::kInvalidConfig, path, mark, node, "a list");
+  std::vector<T> parsed;
+  for (const auto& entry : node) {
+    const std::string at = path + "[" + std::to_string(parsed.size()) + "]";
+    T item{};
+    if constexpr (kIsSection<T>) {
+      if (!entry.IsMap()) {
+        throw WrongType(ErrorCode::kInvalidConfig, at, entry.Mark(), entry, "a map");
+      }
+      ParseSection(entry, entry.Mark(), at, &item);
+    } else {
+      ParseScalar(entry, entry.Mark(), at, &item);
+    }
+    parsed.push_back(item);
+  }
+  *list = std::move(parsed);
+}
+
+CalibrationConfig ParseConfigText(const std::string& text, CalibrationConfig config) {
+  const YAML::Node root = LoadYaml(text);
+  if (!root.IsNull() && !root.IsMap()) {
+    throw Error(ErrorCode::kInvalidConfig,
+                "expected a map of sections at the top level, got " + Describe(root));
+  }
+  ParseSection(root, root.Mark(), "", &config);
+  Validate(config);
+  return config;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Rig.
+// ---------------------------------------------------------------------------------------------
+
+const std::pair<const char*, AngleUnits> kUnitNames[] = {
+    {"rad", AngleUnits::kRad}, {"deg", AngleUnits::kDeg}, {"counts", AngleUnits::kCounts}};
+
+const char* UnitsName(AngleUnits units) {
+  for (const auto& [name, value] : kUnitNames) {
+    if (value == units) return name;
+  }
+  return "?";
+}
+
+/// Reads section.key if present; false when absent.
+bool ReadNumber(const YAML::Node& section, const std::string& path, double* out) {
+  const std::string key = path.substr(path.find('.') + 1);
+  const Lookup found = Find(section, key);
+  if (!found.present) return false;
+  Decode(found.value, found.mark, path, ErrorCode::kParse, out);
+  if (!std::isfinite(*out)) {
+    throw Error(ErrorCode::kInvalidInput,
+                "'" + path + "'" + AtLine(found.mark) + " must be finite");
+  }
+  return true;
+}
+
+void ReadAngle(const YAML::Node& section, const std::string& path, double* rad) {
+  double deg = 0.0;
+  if (ReadNumber(section, path, &deg)) *rad = DegToRad(deg);
+}
+
+YAML::Node RigSection(const YAML::Node& root, const std::string& name) {
+  const Lookup found = Find(root, name);
+  if (!found.present || found.value.IsNull()) return YAML::Node();
+  if (!found.value.IsMap()) {
+    throw WrongType(ErrorCode::kParse, name, found.mark, found.value, "a map");
+  }
+  return found.value;
+}
+
+Extrinsic ParseExtrinsic(const YAML::Node& node) {
+  Extrinsic e;
+  ReadAngle(node, "extrinsic.roll_deg", &e.roll_rad);
+  ReadAngle(node, "extrinsic.pitch_deg", &e.pitch_rad);
+  ReadAngle(node, "extrinsic.yaw_deg", &e.yaw_rad);
+  ReadNumber(node, "extrinsic.x_m", &e.translation.x());
+  ReadNumber(node, "extrinsic.y_m", &e.translation.y());
+  ReadNumber(node, "extrinsic.z_m", &e.translation.z());
+  return e;
+}
+
+void ParseSign(const YAML::Node& node, MotorModel* m) {
+  double sign = m->sign;
+  if (!ReadNumber(node, "motor.sign", &sign)) return;
+  if (sign != 1.0 && sign != -1.0) {
+    throw Error(ErrorCode::kInvalidInput,
+                "'motor.sign'" + AtLine(Find(node, "sign").mark) + " must be 1 or -1, got " +
+                    Find(node, "sign").value.Scalar());
+  }
+  m->sign = static_cast<int>(sign);
+}
+
+void ParseUnits(const YAML::Node& node, MotorModel* m) {
+  const Lookup found = Find(node, "units");
+  if (!found.present) return;
+  std::string name;
+  Decode(found.value, found.mark, "motor.units", ErrorCode::kParse, &name);
+  for (const auto& [text, value] : kUnitNames) {
+    if (name == text) {
+      m->units = value;
+      return;
+    }
+  }
+  throw Error(
+      ErrorCode::kInvalidInput,
+      "'motor.units'" + AtLine(found.mark) + " must be rad, deg or counts, got '" + name + "'");
+}
+
+void ParseCounts(const YAML::Node& node, MotorModel* m) {
+  const Lookup found = Find(node, "counts_per_rev");
+  if (found.present) {
+    Decode(found.value, found.mark, "motor.counts_per_rev", ErrorCode::kParse, &m->counts_per_rev);
+  }
+  if (m->counts_per_rev < 0) {
+    throw Error(ErrorCode::kInvalidInput,
+                "'motor.counts_per_rev'" + AtLine(found.mark) + " must be >= 0");
+  }
+  if (m->units == AngleUnits::kCounts && m->counts_per_rev <= 0) {
+    const YAML::Mark mark = found.present ? found.mark : Find(node, "units").mark;
+    throw Error(
+        ErrorCode::kInvalidInput,
+        "'motor.counts_per_rev'" + AtLine(mark) + " must be > 0 when motor.units is counts");
+  }
+}
+
+MotorModel ParseMotor(const YAML::Node& node) {
+  MotorModel m;
+  ParseSign(node, &m);
+  ReadAngle(node, "motor.offset_deg", &m.offset_rad);
+  ReadNumber(node, "motor.time_offset_s", &m.time_offset_s);
+  ParseUnits(node, &m);
+  ParseCounts(node, &m);
+  return m;
+}
+
+Rig ParseRigText(const std::string& text) {
+  const YAML::Node root = LoadYaml(text);
+  if (!root.IsNull() && !root.IsMap()) {
+    throw Error(ErrorCode::kParse,
+                "expected a map with 'extrinsic' and 'motor' sections, got " + Describe(root));
+  }
+  const YAML::Node extrinsic = RigSection(root, "extrinsic");
+  if (!extrinsic.IsMap()) throw Error(ErrorCode::kInvalidInput, "no extrinsic section");
+  Rig rig;
+  rig.extrinsic = ParseExtrinsic(extrinsic);
+  rig.motor = ParseMotor(RigSection(root, "motor"));
+  return rig;
+}
+
+void WriteExtrinsicValues(Writer* w, const Extrinsic& e) {
+  w->Value("roll_deg", FormatDegrees(e.roll_rad));
+  w->Value("pitch_deg", FormatDegrees(e.pitch_rad));
+  w->Value("yaw_deg", FormatDegrees(e.yaw_rad));
+  w->Value("x_m", FormatDouble(e.translation.x()));
+  w->Value("y_m", FormatDouble(e.translation.y()));
+  w->Value("z_m", FormatDouble(e.translation.z()));
+}
+
+void WriteRigSections(Writer* w, const Rig& rig) {
+  w->Open("extrinsic", "T_motor_lidar: p_M = R p_L + t, R = Rz(yaw) Ry(pitch) Rx(roll)");
+  WriteExtrinsicValues(w, rig.extrinsic);
+  w->Close();
+  const MotorModel& m = rig.motor;
+  w->Open("motor");
+  w->Value("sign",
+           std::to_string(m.sign),
+           "theta = sign * angle + offset, counter-clockwise about +z of the base");
+  w->Value("offset_deg", FormatDegrees(m.offset_rad));
+  w->Value("time_offset_s",
+           FormatDouble(m.time_offset_s),
+           "added to LiDAR point times before the encoder is looked up");
+  w->Value("units", UnitsName(m.units), "rad | deg | counts");
+  w->Value("counts_per_rev", std::to_string(m.counts_per_rev), "for units: counts");
+  w->Close();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Result.
+// ---------------------------------------------------------------------------------------------
+
+void WriteMatrix(Writer* w, const Extrinsic& e) {
+  const Eigen::Matrix4d T = e.Transform().matrix();
+  w->Open("matrix", "T_motor_lidar, 4x4 row-major: p_M = T p_L");
+  for (int r = 0; r < 4; ++r)
+    w->Item(FlowList(std::vector<double>{T(r, 0), T(r, 1), T(r, 2), T(r, 3)}));
+  w->Close();
+}
+
+void WriteCounts(Writer* w, const CalibrationResult& r) {
+  w->Open("counts");
+  w->Value("input_points", ToYaml(r.input_points));
+  w->Value("used_points", ToYaml(r.used_points));
+  w->Value("dropped_range", ToYaml(r.dropped_range));
+  w->Value("dropped_no_encoder", ToYaml(r.dropped_no_encoder));
+  w->Value("dropped_speed", ToYaml(r.dropped_speed));
+  w->Value("kernels", ToYaml(r.kernels));
+  w->Value("planes", ToYaml(r.planes));
+  w->Value("selected", ToYaml(r.selected));
+  w->Value("residuals", ToYaml(r.residuals));
+  w->Close();
+}
+
+void WriteTimings(Writer* w, const std::vector<StageTiming>& timings) {
+  if (timings.empty()) {
+    w->Value("timings", "{}", "[s] per stage");
+    return;
+  }
+  w->Open("timings", "[s] per stage, summed over passes");
+  for (const auto& t : timings) w->Value(PlainOrQuoted(t.name), FormatDouble(t.seconds));
+  w->Close();
+}
+
+template <class T>
+void WritePerName(Writer* w,
+                  const std::string& key,
+                  const std::vector<std::string>& names,
+                  const std::vector<T>& values,
+                  const std::string& comment) {
+  const std::size_t n = std::min(names.size(), values.size());
+  if (n == 0) {
+    w->Value(key, "{}", comment);
+    return;
+  }
+  w->Open(key, comment);
+  for (std::size_t i = 0; i < n; ++i) w->Value(PlainOrQuoted(names[i]), ToYaml(values[i]));
+  w->Close();
+}
+
+void WriteUncertainty(Writer* w, const Uncertainty& u) {
+  w->Open("uncertainty");
+  WritePerName(w, "stddev", u.names, u.stddev, "1 sigma, in the unit of the name");
+  w->Value("condition_number", FormatDouble(u.condition_number));
+  w->Value("information_eigenvalues", FlowList(u.information_eigenvalues));
+  WritePerName(w, "verdict", u.names, u.verdict, "ok | weak | unconstrained");
+  w->Close();
+}
+
+void WritePass(Writer* w, const PassReport& p) {
+  w->BeginItem();
+  w->Value("level", ToYaml(p.level));
+  w->Value("voxel_size_m", FormatDouble(p.voxel_size_m));
+  w->Value("points", ToYaml(p.points));
+  w->Value("k", ToYaml(p.k));
+  w->Value("kernels", ToYaml(p.kernels));
+  w->Value("planes", ToYaml(p.planes));
+  w->Value("selected", ToYaml(p.selected));
+  w->Value("occupied_bins", ToYaml(p.occupied_bins));
+  w->Value("residuals", ToYaml(p.residuals));
+  w->Value("cost_before", FormatDouble(p.cost_before));
+  w->Value("cost_after", FormatDouble(p.cost_after));
+  w->Value("solver_iterations", ToYaml(p.solver_iterations));
+  w->Open("estimate");
+  w->Value("roll_deg", FormatDegrees(p.estimate.roll_rad));
+  w->Value("pitch_deg", FormatDegrees(p.estimate.pitch_rad));
+  w->Value("x_m", FormatDouble(p.estimate.translation.x()));
+  w->Value("y_m", FormatDouble(p.estimate.translation.y()));
+  w->Close();
+  w->Value("time_offset_s", FormatDouble(p.time_offset_s));
+  w->Value("seconds", FormatDouble(p.seconds));
+  w->EndItem();
+}
+
+void WritePasses(Writer* w, const std::vector<PassReport>& passes) {
+  if (passes.empty()) {
+    w->Value("passes", "[]");
+    return;
+  }
+  w->Open("passes", "one entry per outer pass");
+  for (const auto& p : passes) WritePass(w, p);
+  w->Close();
+}
+
+void WriteStrings(Writer* w, const std::string& key, const std::vector<std::string>& items) {
+  if (items.empty()) {
+    w->Value(key, "[]");
+    return;
+  }
+  w->Open(key);
+  for (const auto& s : items) w->Item(Quote(s));
+  w->Close();
+}
+
+void WriteInitial(Writer* w, const Rig& initial) {
+  w->Open("initial", "the rig the run started from");
+  WriteExtrinsicValues(w, initial.extrinsic);
+  w->Value("time_offset_s", FormatDouble(initial.motor.time_offset_s));
+  w->Close();
+}
+
+void WriteSummary(Writer* w, const CalibrationResult& r) {
+  w->Value("converged", ToYaml(r.converged));
+  WriteCounts(w, r);
+  w->Value("initial_cost", FormatDouble(r.initial_cost));
+  w->Value("final_cost", FormatDouble(r.final_cost));
+  w->Value("initial_rms_m", FormatDouble(r.initial_rms_m));
+  w->Value("final_rms_m", FormatDouble(r.final_rms_m));
+  w->Value("outer_iterations", ToYaml(r.outer_iterations));
+  w->Value("solver_iterations", ToYaml(r.solver_iterations));
+  w->Value("runtime_s", FormatDouble(r.runtime_s));
+}
+
+void WriteCalibration(Writer* w, const CalibrationResult& r, const CalibrationConfig& config) {
+  w->Open("calibration");
+  w->Value("method", PlainOrQuoted(config.method));
+  w->Value("gauge", Quote("yaw and z held at their initial values"));
+  w->Value("time_offset_estimated", ToYaml(r.time_offset_estimated));
+  w->Value("time_offset_note", Quote(r.time_offset_note));
+  WriteInitial(w, r.initial);
+  WriteSummary(w, r);
+  WriteTimings(w, r.timings);
+  WriteUncertainty(w, r.uncertainty);
+  WritePasses(w, r.passes);
+  WriteStrings(w, "warnings", r.warnings);
+  w->Open("parameters", "the full configuration of the run (loadable with --config)");
+  DumpConfigTo(w, config);
+  w->Close();
+  w->Close();
+}
+
+}  // namespace
+
+Rig ParseRig(const std::string& yaml_text, const std::string& source_name) {
+  return WithSource(source_name, [&] { return ParseRigText(yaml_text); });
+}
+
+Rig ReadRig(const std::string& path) { return ParseRig(ReadText(path), path); }
+
+void WriteRig(const std::string& path, const Rig& rig) {
+  Writer w;
+  WriteRigSections(&w, rig);
+  WriteText(path, w.Take());
+}
+
+void WriteResult(const std::string& path,
+                 const CalibrationResult& result,
+                 const CalibrationConfig& config) {
+  Writer w;
+  w.Comment("limo-calib result; readable as a rig file (--rig)");
+  WriteRigSections(&w, result.rig);
+  WriteMatrix(&w, result.rig.extrinsic);
+  WriteCalibration(&w, result, config);
+  WriteText(path, w.Take());
+}
+
+CalibrationConfig LoadConfig(const std::string& path, CalibrationConfig base) {
+  return ParseConfig(ReadText(path), std::move(base), path);
+}
+
+CalibrationConfig ParseConfig(const std::string& yaml_text,
+                              CalibrationConfig base,
+                              const std::string& source_name) {
+  return WithSource(source_name, [&] { return ParseConfigText(yaml_text, std::move(base)); });
+}
+
+std::string DumpConfig(const CalibrationConfig& config) {
+  Writer w;
+  DumpConfigTo(&w, config);
+  return w.Take();
+}
+
+}  // namespace limo

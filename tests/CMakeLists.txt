@@ -21,3 +21,6 @@ foreach(name IN LISTS LIMO_TESTS)
 endforeach()
 # test_residuals checks analytic Jacobians against Ceres' automatic differentiation.
 target_link_libraries(test_residuals PRIVATE Ceres::ceres)
+# The YAML tests parse files with yaml-cpp directly.
+target_link_libraries(test_config PRIVATE yaml-cpp)
+target_link_libraries(test_rig_io PRIVATE yaml-cpp)

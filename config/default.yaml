@@ -37,6 +37,10 @@ plane:                              # stages 4-5 (paper eqs. 7-9): plane fit, pl
   max_condition: 0.0                # discard s0/s2 above this; 0 = off
   max_linearity: 0.0                # discard (s0 - s1)/s0 above this; 0 = off (vanilla: 0.5)
   max_thickness_m: 0.0              # [m] discard planes whose rms thickness exceeds this; 0 = off
+  trim_sigma: 3.0                   # drop members beyond this many robust sigmas from the plane, refit; 0 = off
+  trim_floor_m: 0.002               # [m] members this close to the plane are never dropped
+  max_trimmed_fraction: 0.3         # discard primitives that lose more of their members
+  max_relative_thickness: 2.0       # discard planes thicker than this x the median candidate; 0 = off
   planarity_weights: true           # eq. 9: w_i = alpha_i in the cost (false: w_i = 1)
 
 homogenize:                         # stage 6: normal homogenization over (theta, phi) bins
@@ -52,9 +56,6 @@ correspondences:                    # stage 7 (paper eq. 4): point pairs of each
   max_pairs_per_plane: 0            # cap per primitive; 0 = no cap
 
 solver:                             # stage 8: the Ceres problem
-  # point_pair: eq. 4, r = n^T [p_B(t_m) - p_B(t_n)]
-  # point_to_plane: r = n^T [p_B(t_j) - c], c the centroid moving with the estimate
-  residual: point_pair
   huber_m: 0.05                     # [m] Huber scale: ~2.5 sigma of a pair residual at 2 cm noise
   max_iterations: 50                # Levenberg-Marquardt iterations per solve
   function_tolerance: 1.0e-06       # relative cost change that ends a solve (paper)
@@ -70,9 +71,15 @@ outer:                              # stage 9: outer loop (re-assemble, re-extra
     - voxel_size_m: 2.0             # [m] kernel voxel edge at this level
       sample_fraction: 0.125        # fraction of the points the neighbourhoods are taken from
       max_outer_iterations: 4       # re-extractions at this level at most
-    - voxel_size_m: 1.0
+      residual: point_pair          # point_pair (paper eq. 4) | point_to_plane (refinement)
+    - voxel_size_m: 1.0             # the paper's setting
       sample_fraction: 1.0
-      max_outer_iterations: 8
+      max_outer_iterations: 2
+      residual: point_pair
+    - voxel_size_m: 0.5             # refinement on the selected primitives
+      sample_fraction: 1.0
+      max_outer_iterations: 4
+      residual: point_to_plane
   relative_cost_tolerance: 1.0e-06  # paper: stop when |dc|/c falls below this
   rotation_tolerance_deg: 0.0001    # [deg] stop when a pass moves roll/pitch less
   translation_tolerance_m: 1.0e-05  # [m] stop when a pass moves x/y less

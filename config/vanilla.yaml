@@ -32,6 +32,10 @@ plane:
   max_condition: 0.0                # vanilla: off
   max_linearity: 0.5                # vanilla: discard (s0 - s1)/s0 above 0.5
   max_thickness_m: 0.0              # [m] off
+  trim_sigma: 0.0                   # off: every neighbour stays a member
+  trim_floor_m: 0.002               # [m] (unused when trim_sigma is 0)
+  max_trimmed_fraction: 0.3         # (unused when trim_sigma is 0)
+  max_relative_thickness: 0.0       # off
   planarity_weights: false          # vanilla: w_i = 1
 
 homogenize:
@@ -45,7 +49,6 @@ correspondences:
   max_pairs_per_plane: 0
 
 solver:
-  residual: point_pair              # vanilla: paper eq. 4
   huber_m: 0.05                     # [m]
   max_iterations: 50
   function_tolerance: 1.0e-06
@@ -59,6 +62,7 @@ outer:
     - voxel_size_m: 1.0
       sample_fraction: 1.0
       max_outer_iterations: 8
+      residual: point_pair
   relative_cost_tolerance: 1.0e-06
   rotation_tolerance_deg: 0.0001    # [deg]
   translation_tolerance_m: 1.0e-05  # [m]

@@ -18,7 +18,7 @@ void AssembleBase(const PreparedScan& scan,
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 8192), [&](const auto& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const Eigen::Vector3d p_motor = R_motor_lidar * scan.p_lidar[i] + t_motor_lidar;
-      const double c = std::cos(scan.theta[i]), s = std::sin(scan.theta[i]);
+      const double c = scan.cos_theta[i], s = scan.sin_theta[i];
       (*p_base)[i] = Eigen::Vector3d(
           c * p_motor.x() - s * p_motor.y(), s * p_motor.x() + c * p_motor.y(), p_motor.z());
     }

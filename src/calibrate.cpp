@@ -170,11 +170,12 @@ PassReport RunPass(const PassContext& ctx,
   lap("kernels");
   // Eq. 6: k = min(k_max, floor(gamma |P|)) nearest neighbours of each kernel.
   rep.k = AdaptiveK(cfg.neighbors, rep.points);
-  const Neighborhoods nb = FindNeighborhoods(p_base, grid, kernels, cfg.neighbors, rep.points);
+  const Neighborhoods nb = FindNeighborhoods(grid, kernels, cfg.neighbors, rep.points);
   lap("neighbors");
   // Eqs. 7-8: distance-weighted covariance, normal, planarity alpha and the filters.
   PlaneFitStats fit_stats;
-  const std::vector<Plane> planes = FitPlanes(p_base, nb, cfg.plane, &fit_stats);
+  Neighborhoods members;  // the neighbourhoods without the members trimmed off their plane
+  const std::vector<Plane> planes = FitPlanes(p_base, nb, cfg.plane, &fit_stats, &members);
   rep.planes = planes.size();
   lap("plane_fit");
   // IV-A: normal homogenization decides which primitives enter the solver.
@@ -186,14 +187,15 @@ PassReport RunPass(const PassContext& ctx,
   lap("homogenize");
   // Eq. 4: points of one primitive seen at motor angles at least the gap apart.
   std::vector<PointPair> pairs;
-  if (cfg.solver.residual == ResidualModel::kPointPair)
-    pairs = BuildPairs(planes, selected, nb, *ctx.scan, cfg.correspondences, Mix(ctx.seed, 3));
+  if (ctx.level->residual == ResidualModel::kPointPair)
+    pairs = BuildPairs(planes, selected, members, *ctx.scan, cfg.correspondences, Mix(ctx.seed, 3));
   else
-    selected = PlanesWithAngleSpread(planes, selected, nb, *ctx.scan, cfg.correspondences);
+    selected = PlanesWithAngleSpread(planes, selected, members, *ctx.scan, cfg.correspondences);
   lap("correspondences");
   // Eqs. 9-12: weighted (w_i = alpha_i), Huber-robust Levenberg-Marquardt in Ceres.
-  SolveProblem problem{ctx.scan, &planes, &nb, &selected, &pairs, cfg.plane.planarity_weights};
-  *solve_report = Solve(problem, cfg.solver, ctx.estimate_dt, ctx.dt_lo, ctx.dt_hi, state);
+  SolveProblem problem{ctx.scan, &planes, &members, &selected, &pairs, cfg.plane.planarity_weights};
+  *solve_report =
+      Solve(problem, ctx.level->residual, cfg.solver, ctx.estimate_dt, ctx.dt_lo, ctx.dt_hi, state);
   lap("solve");
   rep.residuals = solve_report->residuals;
   rep.cost_before = solve_report->cost_before;
@@ -202,14 +204,16 @@ PassReport RunPass(const PassContext& ctx,
   rep.seconds = pass_clock.Seconds();
   if (log) {
     log(
-        Format("  |P| %zu, k %d, kernels %zu, planes %zu (alpha<%.2f: %zu), selected %zu in %zu "
-               "bins, residuals %zu",
+        Format("  |P| %zu, k %d, kernels %zu, planes %zu (alpha<%.2f: %zu, trimmed out %zu, "
+               "points trimmed %zu), selected %zu in %zu bins, residuals %zu",
                rep.points,
                rep.k,
                rep.kernels,
                rep.planes,
                cfg.plane.min_planarity,
                fit_stats.planarity,
+               fit_stats.trimmed,
+               fit_stats.trimmed_points,
                rep.selected,
                rep.occupied_bins,
                rep.residuals));
@@ -315,7 +319,7 @@ CalibrationResult Calibrate(const Scan& scan,
                             estimate_dt,
                             dt0 - margin,
                             dt0 + margin,
-                            Mix(config.seed, li * 1000 + static_cast<std::size_t>(pass))};
+                            Mix(config.seed, li)};
       SolveReport solve;
       PassReport rep = RunPass(ctx, &state, &solve, &timings, log);
       if (!solve.usable) {

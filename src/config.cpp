@@ -21,10 +21,11 @@ CalibrationConfig MakeVanillaConfig(CalibrationConfig c) {
   c.plane.max_linearity = 0.5;
   c.plane.max_condition = 0.0;
   c.plane.planarity_weights = false;
+  c.plane.trim_sigma = 0.0;
+  c.plane.max_relative_thickness = 0.0;
   c.homogenize.enabled = false;
   c.correspondences.pairing = PairStrategy::kStar;
-  c.solver.residual = ResidualModel::kPointPair;
-  c.outer.levels = {{1.0, 1.0, 8}};
+  c.outer.levels = {{1.0, 1.0, 8, ResidualModel::kPointPair}};
   return c;
 }
 
@@ -82,6 +83,14 @@ void Validate(const CalibrationConfig& c) {
           "plane.max_linearity must be in [0, 1] (0 = off)");
   p.Check(Finite(pl.max_thickness_m) && pl.max_thickness_m >= 0.0,
           "plane.max_thickness_m must be >= 0 (0 = off)");
+  p.Check(Finite(pl.trim_sigma) && pl.trim_sigma >= 0.0, "plane.trim_sigma must be >= 0 (0 = off)");
+  p.Check(Finite(pl.trim_floor_m) && pl.trim_floor_m >= 0.0, "plane.trim_floor_m must be >= 0");
+  p.Check(Finite(pl.max_trimmed_fraction) && pl.max_trimmed_fraction >= 0.0 &&
+              pl.max_trimmed_fraction < 1.0,
+          "plane.max_trimmed_fraction must be in [0, 1)");
+  p.Check(Finite(pl.max_relative_thickness) &&
+              (pl.max_relative_thickness == 0.0 || pl.max_relative_thickness >= 1.0),
+          "plane.max_relative_thickness must be 0 (off) or >= 1");
   p.Check(
       Finite(c.homogenize.bin_deg) && c.homogenize.bin_deg > 0.0 && c.homogenize.bin_deg <= 90.0,
       "homogenize.bin_deg must be in (0, 90]");

@@ -87,6 +87,8 @@ VoxelGrid::VoxelGrid(const std::vector<Eigen::Vector3d>& points,
   order_.resize(n);
   std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i) order_[fill[voxel_of[i]]++] = index(i);
+  sorted_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) sorted_[i] = points[order_[i]].cast<float>();
 }
 
 std::vector<Kernel> SelectKernels(const VoxelGrid& grid,

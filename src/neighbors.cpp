@@ -21,20 +21,23 @@ constexpr int kMaxShell = 4;
 using Candidate = std::pair<float, std::uint32_t>;  // squared distance, point index
 
 // Appends the points of every voxel at Chebyshev distance exactly `shell` from `c`.
-void GatherShell(const std::vector<Eigen::Vector3d>& points,
-                 const VoxelGrid& grid,
+void GatherShell(const VoxelGrid& grid,
                  const Eigen::Vector3i& c,
                  int shell,
                  const Eigen::Vector3d& center,
                  std::vector<Candidate>* out) {
+  const Eigen::Vector3f cf = center.cast<float>();
   for (int dx = -shell; dx <= shell; ++dx) {
     for (int dy = -shell; dy <= shell; ++dy) {
       for (int dz = -shell; dz <= shell; ++dz) {
         if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != shell) continue;
         const std::int64_t v = grid.Find(c + Eigen::Vector3i(dx, dy, dz));
         if (v < 0) continue;
-        for (const std::uint32_t* it = grid.begin(v); it != grid.end(v); ++it)
-          out->emplace_back(static_cast<float>((points[*it] - center).squaredNorm()), *it);
+        const std::uint32_t* idx = grid.begin(v);
+        const Eigen::Vector3f* xyz = grid.coords_begin(v);
+        const std::size_t count = grid.count(v);
+        for (std::size_t i = 0; i < count; ++i)
+          out->emplace_back((xyz[i] - cf).squaredNorm(), idx[i]);
       }
     }
   }
@@ -53,15 +56,16 @@ double BlockClearance(const Eigen::Vector3d& center,
   return clearance;
 }
 
-std::vector<Candidate> Knn(const std::vector<Eigen::Vector3d>& points,
-                           const VoxelGrid& grid,
-                           const Eigen::Vector3d& center,
-                           std::size_t k) {
-  std::vector<Candidate> cand;
+void Knn(const VoxelGrid& grid,
+         const Eigen::Vector3d& center,
+         std::size_t k,
+         std::vector<Candidate>* out) {
+  std::vector<Candidate>& cand = *out;
+  cand.clear();
   const Eigen::Vector3i c = grid.CoordOf(center);
   bool exact = false;
   for (int shell = 0; shell <= kMaxShell && !exact; ++shell) {
-    GatherShell(points, grid, c, shell, center, &cand);
+    GatherShell(grid, c, shell, center, &cand);
     if (cand.size() < k) continue;
     std::nth_element(cand.begin(), cand.begin() + static_cast<std::ptrdiff_t>(k - 1), cand.end());
     const double kth = cand[k - 1].first;
@@ -69,27 +73,29 @@ std::vector<Candidate> Knn(const std::vector<Eigen::Vector3d>& points,
     exact = kth <= clear * clear;
   }
   // Not provably the k nearest within kMaxShell voxels: too sparse to be a local plane patch.
-  if (!exact) return {};
+  if (!exact) {
+    cand.clear();
+    return;
+  }
   std::partial_sort(cand.begin(), cand.begin() + static_cast<std::ptrdiff_t>(k), cand.end());
   cand.resize(k);
-  return cand;
 }
 
-std::vector<Candidate> InRadius(const std::vector<Eigen::Vector3d>& points,
-                                const VoxelGrid& grid,
-                                const Eigen::Vector3d& center,
-                                double radius,
-                                std::size_t max_points) {
-  std::vector<Candidate> cand;
+void InRadius(const VoxelGrid& grid,
+              const Eigen::Vector3d& center,
+              double radius,
+              std::size_t max_points,
+              std::vector<Candidate>* out) {
+  std::vector<Candidate>& cand = *out;
+  cand.clear();
   const Eigen::Vector3i c = grid.CoordOf(center);
   const int shells = static_cast<int>(std::ceil(radius / grid.voxel_size()));
-  for (int shell = 0; shell <= shells; ++shell) GatherShell(points, grid, c, shell, center, &cand);
+  for (int shell = 0; shell <= shells; ++shell) GatherShell(grid, c, shell, center, &cand);
   const auto r2 = static_cast<float>(radius * radius);
   cand.erase(std::remove_if(cand.begin(), cand.end(), [&](const auto& x) { return x.first > r2; }),
              cand.end());
   std::sort(cand.begin(), cand.end());
   if (cand.size() > max_points) cand.resize(max_points);
-  return cand;
 }
 
 }  // namespace
@@ -99,8 +105,7 @@ int AdaptiveK(const NeighborConfig& config, std::size_t num_points) {
   return static_cast<int>(std::min<double>(config.k_max, k));
 }
 
-Neighborhoods FindNeighborhoods(const std::vector<Eigen::Vector3d>& points,
-                                const VoxelGrid& grid,
+Neighborhoods FindNeighborhoods(const VoxelGrid& grid,
                                 const std::vector<Kernel>& kernels,
                                 const NeighborConfig& config,
                                 std::size_t num_points) {
@@ -110,18 +115,19 @@ Neighborhoods FindNeighborhoods(const std::vector<Eigen::Vector3d>& points,
   const auto min_count = static_cast<std::size_t>(config.k_min);
   const bool too_few = config.mode == NeighborhoodMode::kAdaptiveKnn && k < config.k_min;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16), [&](const auto& r) {
+    std::vector<Candidate> cand;  // reused across the kernels of this range
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       if (too_few) continue;  // eq. 6 gives fewer than k_min: every neighbourhood stays empty
       if (config.mode == NeighborhoodMode::kAdaptiveKnn) {
-        found[i] = Knn(points, grid, kernels[i].center, static_cast<std::size_t>(k));
+        Knn(grid, kernels[i].center, static_cast<std::size_t>(k), &cand);
       } else {
-        found[i] = InRadius(points,
-                            grid,
-                            kernels[i].center,
-                            config.radius_factor * grid.voxel_size(),
-                            static_cast<std::size_t>(config.max_radius_points));
+        InRadius(grid,
+                 kernels[i].center,
+                 config.radius_factor * grid.voxel_size(),
+                 static_cast<std::size_t>(config.max_radius_points),
+                 &cand);
       }
-      if (found[i].size() < min_count) found[i].clear();
+      if (cand.size() >= min_count) found[i].assign(cand.begin(), cand.end());
     }
   });
   Neighborhoods out;

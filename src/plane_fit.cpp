@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 namespace limo {
@@ -73,30 +74,106 @@ Reject Judge(const PlaneEstimate& e, const PlaneFitConfig& c) {
 
 }  // namespace
 
+namespace {
+
+// Drops members far from the plane (another surface at an edge, outliers) and refits.
+// The kept row (indices and squared distances) stays sorted by distance.
+PlaneEstimate TrimAndRefit(const std::vector<Eigen::Vector3d>& points,
+                           const std::uint32_t* index,
+                           const float* sq_dist,
+                           std::size_t count,
+                           const PlaneEstimate& first,
+                           const PlaneFitConfig& c,
+                           std::vector<std::uint32_t>* kept_index,
+                           std::vector<float>* kept_sq) {
+  std::vector<double> r(count), a(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    r[i] = std::abs(first.normal.dot(points[index[i]] - first.centroid));
+    a[i] = r[i];
+  }
+  std::nth_element(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(count / 2), a.end());
+  const double sigma = 1.4826 * a[count / 2];
+  const double limit = std::max(c.trim_sigma * sigma, c.trim_floor_m);
+  kept_index->clear();
+  kept_sq->clear();
+  for (std::size_t i = 0; i < count; ++i) {
+    if (r[i] > limit) continue;
+    kept_index->push_back(index[i]);
+    kept_sq->push_back(sq_dist[i]);
+  }
+  if (kept_index->size() == count) return first;
+  return EstimatePlane(points,
+                       kept_index->data(),
+                       kept_sq->data(),
+                       kept_index->size(),
+                       c.distance_weighting,
+                       c.spectrum);
+}
+
+}  // namespace
+
 std::vector<Plane> FitPlanes(const std::vector<Eigen::Vector3d>& points,
                              const Neighborhoods& nb,
                              const PlaneFitConfig& config,
-                             PlaneFitStats* stats) {
+                             PlaneFitStats* stats,
+                             Neighborhoods* members) {
   const std::size_t n = nb.size();
   std::vector<PlaneEstimate> fits(n);
   std::vector<Reject> verdict(n, Reject::kDegenerate);
+  std::vector<std::vector<std::uint32_t>> kept_index(n);
+  std::vector<std::vector<float>> kept_sq(n);
+  std::vector<std::uint8_t> trimmed_out(n, 0);
+  const bool trim = config.trim_sigma > 0.0;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64), [&](const auto& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      if (nb.count(i) == 0) continue;
-      fits[i] = EstimatePlane(points,
-                              nb.index.data() + nb.offsets[i],
-                              nb.sq_dist.data() + nb.offsets[i],
-                              nb.count(i),
-                              config.distance_weighting,
-                              config.spectrum);
+      const std::size_t count = nb.count(i);
+      if (count == 0) continue;
+      const std::uint32_t* idx = nb.index.data() + nb.offsets[i];
+      const float* sq = nb.sq_dist.data() + nb.offsets[i];
+      fits[i] = EstimatePlane(points, idx, sq, count, config.distance_weighting, config.spectrum);
+      if (trim && fits[i].valid) {
+        fits[i] =
+            TrimAndRefit(points, idx, sq, count, fits[i], config, &kept_index[i], &kept_sq[i]);
+        trimmed_out[i] = static_cast<double>(count - kept_index[i].size()) >
+                         config.max_trimmed_fraction * static_cast<double>(count);
+      } else {
+        kept_index[i].assign(idx, idx + count);
+        kept_sq[i].assign(sq, sq + count);
+      }
       verdict[i] = Judge(fits[i], config);
     }
   });
+  // Thickness relative to the typical plane of this cloud: edge and corner patches are thicker
+  // than the sensor noise that sets the median.
+  if (config.max_relative_thickness > 0.0) {
+    std::vector<double> th;
+    for (std::size_t i = 0; i < n; ++i)
+      if (verdict[i] == Reject::kNone && !trimmed_out[i]) th.push_back(fits[i].thickness_m);
+    if (!th.empty()) {
+      std::nth_element(
+          th.begin(), th.begin() + static_cast<std::ptrdiff_t>(th.size() / 2), th.end());
+      const double limit =
+          std::max(config.max_relative_thickness * th[th.size() / 2], config.trim_floor_m);
+      for (std::size_t i = 0; i < n; ++i)
+        if (verdict[i] == Reject::kNone && fits[i].thickness_m > limit)
+          verdict[i] = Reject::kThickness;
+    }
+  }
   PlaneFitStats s;
   std::vector<Plane> planes;
+  if (members) *members = Neighborhoods{};
   for (std::size_t i = 0; i < n; ++i) {
+    if (members) {
+      members->index.insert(members->index.end(), kept_index[i].begin(), kept_index[i].end());
+      members->sq_dist.insert(members->sq_dist.end(), kept_sq[i].begin(), kept_sq[i].end());
+      members->offsets.push_back(static_cast<std::uint32_t>(members->index.size()));
+    }
     if (nb.count(i) == 0) continue;
     ++s.candidates;
+    if (trimmed_out[i]) {
+      ++s.trimmed;
+      continue;
+    }
     switch (verdict[i]) {
       case Reject::kDegenerate:
         ++s.degenerate;
@@ -116,6 +193,7 @@ std::vector<Plane> FitPlanes(const std::vector<Eigen::Vector3d>& points,
       case Reject::kNone:
         break;
     }
+    s.trimmed_points += nb.count(i) - kept_index[i].size();
     Plane p;
     static_cast<PlaneEstimate&>(p) = fits[i];
     p.neighborhood = static_cast<std::uint32_t>(i);

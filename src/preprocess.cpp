@@ -38,6 +38,22 @@ Verdict Classify(const Eigen::Vector3d& p,
   return Verdict::kKeep;
 }
 
+// cos/sin of every theta, and the mean speed.
+void RefreshDerived(PreparedScan* scan) {
+  const std::size_t n = scan->size();
+  scan->cos_theta.resize(n);
+  scan->sin_theta.resize(n);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 8192), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      scan->cos_theta[i] = std::cos(scan->theta[i]);
+      scan->sin_theta[i] = std::sin(scan->theta[i]);
+    }
+  });
+  double sum = 0.0;
+  for (double w : scan->omega) sum += w;
+  scan->mean_omega = n ? sum / static_cast<double>(n) : 0.0;
+}
+
 }  // namespace
 
 PreparedScan Preprocess(const Scan& scan,
@@ -68,6 +84,13 @@ PreparedScan Preprocess(const Scan& scan,
   s.input = n;
   PreparedScan out;
   out.time_offset_s = time_offset_s;
+  const auto kept =
+      static_cast<std::size_t>(std::count(verdict.begin(), verdict.end(), Verdict::kKeep));
+  out.p_lidar.reserve(kept);
+  out.time.reserve(kept);
+  out.theta.reserve(kept);
+  out.omega.reserve(kept);
+  out.source.reserve(kept);
   for (std::size_t i = 0; i < n; ++i) {
     switch (verdict[i]) {
       case Verdict::kNonFinite:
@@ -92,9 +115,7 @@ PreparedScan Preprocess(const Scan& scan,
     out.source.push_back(static_cast<std::uint32_t>(i));
   }
   s.kept = out.size();
-  double sum = 0.0;
-  for (double w : out.omega) sum += w;
-  out.mean_omega = out.size() ? sum / static_cast<double>(out.size()) : 0.0;
+  RefreshDerived(&out);
   if (stats) *stats = s;
   return out;
 }
@@ -111,9 +132,7 @@ void UpdateMotorAngles(const MotorTrajectory& motor, double time_offset_s, Prepa
     }
   });
   scan->time_offset_s = time_offset_s;
-  double sum = 0.0;
-  for (double w : scan->omega) sum += w;
-  scan->mean_omega = n ? sum / static_cast<double>(n) : 0.0;
+  RefreshDerived(scan);
 }
 
 SpeedProfile MeasureSpeed(const PreparedScan& scan) {

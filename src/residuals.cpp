@@ -126,46 +126,42 @@ bool PointPairResidual::Evaluate(double const* const* parameters,
   return true;
 }
 
-PointToPlaneResidual::PointToPlaneResidual(const Eigen::Vector3d& normal,
-                                           std::vector<PointObservation> points,
+PointToPlaneResidual::PointToPlaneResidual(std::vector<PointObservation> points,
                                            double weight,
                                            double huber_m,
                                            double dt_ref)
-    : normal_(normal),
-      points_(std::move(points)),
-      weight_(weight),
-      huber_m_(huber_m),
-      dt_ref_(dt_ref) {
+    : points_(std::move(points)), weight_(weight), huber_m_(huber_m), dt_ref_(dt_ref) {
   set_num_residuals(static_cast<int>(points_.size()));
-  *mutable_parameter_block_sizes() = {4, 3, 1};
+  *mutable_parameter_block_sizes() = {4, 3, 1, 3};
 }
 
 bool PointToPlaneResidual::Evaluate(double const* const* parameters,
                                     double* residuals,
                                     double** jacobians) const {
   const Params p = Unpack(parameters);
+  const Eigen::Map<const Eigen::Vector3d> normal(parameters[3]);
   const double ddt = p.dt - dt_ref_;
   const std::size_t n = points_.size();
   const bool want = jacobians != nullptr;
-  std::vector<double> r(n);
+  std::vector<Eigen::Vector3d> b(n);
   std::vector<Eigen::Matrix<double, 1, 7>> J(want ? n : 0);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   Eigen::Matrix<double, 1, 7> J_mean = Eigen::Matrix<double, 1, 7>::Zero();
-  double r_mean = 0.0;
   PointJacobian Jp;
   for (std::size_t j = 0; j < n; ++j) {
-    const Eigen::Vector3d b = TransformPoint(points_[j], p.R, p.t, ddt, want ? &Jp : nullptr);
-    r[j] = normal_.dot(b);
-    r_mean += r[j];
+    b[j] = TransformPoint(points_[j], p.R, p.t, ddt, want ? &Jp : nullptr);
+    centroid += b[j];
     if (want) {
-      J[j] = normal_.transpose() * Jp;
+      J[j] = normal.transpose() * Jp;
       J_mean += J[j];
     }
   }
-  r_mean /= static_cast<double>(n);
+  centroid /= static_cast<double>(n);
   J_mean /= static_cast<double>(n);
   const double sw = std::sqrt(weight_);
   for (std::size_t j = 0; j < n; ++j) {
-    const double e = r[j] - r_mean;  // n^T (p_j - c), c the moving centroid
+    const Eigen::Vector3d d = b[j] - centroid;
+    const double e = normal.dot(d);  // n^T (p_j - c), c the moving centroid
     // sqrt-loss form of Huber: residual^2 = weight * rho(e^2), gradient exact.
     double scale = 1.0;
     double value = e;
@@ -176,25 +172,12 @@ bool PointToPlaneResidual::Evaluate(double const* const* parameters,
       scale = huber_m_ / std::sqrt(rho);
     }
     residuals[j] = sw * value;
-    if (want) WriteRow(sw * scale * (J[j] - J_mean), p.q, jacobians, static_cast<int>(j));
+    if (!want) continue;
+    WriteRow(sw * scale * (J[j] - J_mean), p.q, jacobians, static_cast<int>(j));
+    if (jacobians[3])
+      Eigen::Map<Eigen::Matrix<double, 1, 3>>(jacobians[3] + 3 * j) = sw * scale * d.transpose();
   }
   return true;
-}
-
-std::vector<double> PointToPlaneRaw(const Eigen::Vector3d& normal,
-                                    const std::vector<PointObservation>& points,
-                                    const Eigen::Matrix3d& R,
-                                    const Eigen::Vector3d& t,
-                                    double ddt) {
-  std::vector<double> r(points.size());
-  double mean = 0.0;
-  for (std::size_t j = 0; j < points.size(); ++j) {
-    r[j] = normal.dot(TransformPoint(points[j], R, t, ddt, nullptr));
-    mean += r[j];
-  }
-  mean /= static_cast<double>(points.size());
-  for (double& v : r) v -= mean;
-  return r;
 }
 
 }  // namespace limo::internal

@@ -93,14 +93,16 @@ class PointPairResidual final : public ceres::SizedCostFunction<1, 4, 3, 1> {
 };
 
 /// Point-to-plane against the primitive's own plane: r_j = n^T [p_B(t_j) - c], c the mean of the
-/// primitive's points, which moves with the estimate (so sum_j r_j^2 is the plane thickness and
-/// equals the sum of the point-pair residuals over all pairs, divided by the point count).
+/// primitive's points, which moves with the estimate, and n the primitive's unit normal, a fourth
+/// parameter block (sphere manifold) estimated jointly. sum_j r_j^2 is then the plane thickness
+/// (the smallest eigenvalue of the primitive's scatter at the optimum) and equals the sum of the
+/// point-pair residuals over all pairs of the primitive divided by its point count.
 /// Each residual is robustified inside (sqrt-loss form) so the per-point Huber cost
 /// weight * rho(r_j^2) is exact and a whole primitive is one residual block.
+/// Parameter blocks: q [4], t [3], dt [1], n [3].
 class PointToPlaneResidual final : public ceres::CostFunction {
  public:
-  PointToPlaneResidual(const Eigen::Vector3d& normal,
-                       std::vector<PointObservation> points,
+  PointToPlaneResidual(std::vector<PointObservation> points,
                        double weight,
                        double huber_m,
                        double dt_ref);
@@ -109,18 +111,10 @@ class PointToPlaneResidual final : public ceres::CostFunction {
                 double** jacobians) const override;
 
  private:
-  const Eigen::Vector3d normal_;
   const std::vector<PointObservation> points_;
   const double weight_;
   const double huber_m_;
   const double dt_ref_;
 };
-
-/// Plain residual value of one point-to-plane row before robustification (for statistics).
-std::vector<double> PointToPlaneRaw(const Eigen::Vector3d& normal,
-                                    const std::vector<PointObservation>& points,
-                                    const Eigen::Matrix3d& R,
-                                    const Eigen::Vector3d& t,
-                                    double ddt);
 
 }  // namespace limo::internal

@@ -70,6 +70,10 @@ IfIs<S, PlaneFitConfig> Fields(V& v, S& c) {
   v("max_condition", c.max_condition);
   v("max_linearity", c.max_linearity);
   v("max_thickness_m", c.max_thickness_m);
+  v("trim_sigma", c.trim_sigma);
+  v("trim_floor_m", c.trim_floor_m);
+  v("max_trimmed_fraction", c.max_trimmed_fraction);
+  v("max_relative_thickness", c.max_relative_thickness);
   v("planarity_weights", c.planarity_weights);
 }
 
@@ -89,7 +93,6 @@ IfIs<S, CorrespondenceConfig> Fields(V& v, S& c) {
 
 template <class V, class S>
 IfIs<S, SolverConfig> Fields(V& v, S& c) {
-  v("residual", c.residual);
   v("huber_m", c.huber_m);
   v("max_iterations", c.max_iterations);
   v("function_tolerance", c.function_tolerance);
@@ -104,6 +107,7 @@ IfIs<S, LevelConfig> Fields(V& v, S& c) {
   v("voxel_size_m", c.voxel_size_m);
   v("sample_fraction", c.sample_fraction);
   v("max_outer_iterations", c.max_outer_iterations);
+  v("residual", c.residual);
 }
 
 template <class V, class S>

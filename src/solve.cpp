@@ -3,6 +3,7 @@
 #include "limo/solve.hpp"
 
 #include <ceres/ceres.h>
+#include <ceres/sphere_manifold.h>
 
 #include <memory>
 #include <thread>
@@ -53,15 +54,18 @@ std::size_t AddPairResiduals(const SolveProblem& sp,
   return sp.pairs->size();
 }
 
-// Point-to-plane blocks: one per primitive, every point of its neighbourhood.
+// Point-to-plane blocks: one per primitive, every point of its neighbourhood, with the
+// primitive's normal as its own parameter block (stored in `normals`, which outlives the solve).
 std::size_t AddPlaneResiduals(const SolveProblem& sp,
                               const SolverConfig& config,
                               double* q,
                               double* t,
                               double* dt,
+                              std::vector<Eigen::Vector3d>* normals,
                               ceres::Problem* problem) {
   std::size_t count = 0;
   const Neighborhoods& nb = *sp.neighborhoods;
+  normals->reserve(sp.selected->size());  // no reallocation: the Problem keeps raw pointers
   for (const std::uint32_t p : *sp.selected) {
     const Plane& plane = (*sp.planes)[p];
     std::vector<PointObservation> obs;
@@ -70,17 +74,25 @@ std::size_t AddPlaneResiduals(const SolveProblem& sp,
          ++k)
       obs.push_back(Observe(*sp.scan, nb.index[k]));
     count += obs.size();
-    auto* cost = new internal::PointToPlaneResidual(plane.normal,
-                                                    std::move(obs),
+    normals->push_back(plane.normal);
+    double* n = normals->back().data();
+    auto* cost = new internal::PointToPlaneResidual(std::move(obs),
                                                     sp.planarity_weights ? plane.planarity : 1.0,
                                                     config.huber_m,
                                                     sp.scan->time_offset_s);
-    problem->AddResidualBlock(cost, nullptr, q, t, dt);  // the Problem owns `cost`
+    problem->AddResidualBlock(cost, nullptr, {q, t, dt, n});  // the Problem owns `cost`
+    problem->SetManifold(n, new ceres::SphereManifold<3>);    // and the manifold
   }
   return count;
 }
 
-void Information(ceres::Problem* problem, std::vector<double*> blocks, SolveReport* report) {
+// Robust Gauss-Newton information J^T J of the calibration parameters (the first
+// `num_calib` tangent columns), with every other block (the primitives' normals, 2 columns each,
+// one per residual block) eliminated by its Schur complement.
+void Information(ceres::Problem* problem,
+                 const std::vector<double*>& blocks,
+                 int num_calib,
+                 SolveReport* report) {
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = blocks;
   eo.apply_loss_function = true;
@@ -88,13 +100,40 @@ void Information(ceres::Problem* problem, std::vector<double*> blocks, SolveRepo
   std::vector<double> residuals;
   ceres::CRSMatrix J;
   if (!problem->Evaluate(eo, &cost, &residuals, nullptr, &J)) return;
-  // J is in the tangent spaces (manifolds applied); constant blocks have zero columns.
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(J.num_cols, J.num_cols);
+  const int nc = num_calib;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nc, nc);
+  // Rows of one primitive are contiguous; accumulate its blocks, then eliminate its normal.
+  Eigen::MatrixXd A_B = Eigen::MatrixXd::Zero(nc, 2);
+  Eigen::Matrix2d B_B = Eigen::Matrix2d::Zero();
+  int current = -1;
+  const auto flush = [&]() {
+    if (current >= 0 && B_B.determinant() > 1e-300) H -= A_B * B_B.inverse() * A_B.transpose();
+    A_B.setZero();
+    B_B.setZero();
+  };
   for (int r = 0; r < J.num_rows; ++r) {
-    for (int a = J.rows[r]; a < J.rows[r + 1]; ++a)
-      for (int b = J.rows[r]; b < J.rows[r + 1]; ++b)
-        H(J.cols[a], J.cols[b]) += J.values[a] * J.values[b];
+    Eigen::VectorXd a = Eigen::VectorXd::Zero(nc);
+    Eigen::Vector2d b = Eigen::Vector2d::Zero();
+    int block = -1;
+    for (int k = J.rows[r]; k < J.rows[r + 1]; ++k) {
+      if (J.cols[k] < nc) {
+        a(J.cols[k]) = J.values[k];
+      } else {
+        block = (J.cols[k] - nc) / 2;
+        b((J.cols[k] - nc) % 2) = J.values[k];
+      }
+    }
+    if (block != current) {
+      flush();
+      current = block;
+    }
+    H += a * a.transpose();
+    if (block >= 0) {
+      A_B += a * b.transpose();
+      B_B += b * b.transpose();
+    }
   }
+  flush();
   report->information = H;
   const double dof = static_cast<double>(residuals.size()) - static_cast<double>(J.num_cols);
   report->sigma2 = dof > 0 ? 2.0 * cost / dof : 0.0;
@@ -111,6 +150,7 @@ void FixYawGauge(double yaw_rad, SolveState* state) {
 }
 
 SolveReport Solve(const SolveProblem& sp,
+                  ResidualModel residual,
                   const SolverConfig& config,
                   bool estimate_time_offset,
                   double time_offset_lo,
@@ -125,13 +165,14 @@ SolveReport Solve(const SolveProblem& sp,
   dt[0] = state->time_offset_s;
 
   std::vector<std::unique_ptr<ceres::LossFunction>> losses;  // outlive the Problem
+  std::vector<Eigen::Vector3d> normals;                      // primitives' normal blocks
   ceres::Problem::Options po;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
-  if (config.residual == ResidualModel::kPointPair) {
+  if (residual == ResidualModel::kPointPair) {
     report.residuals = AddPairResiduals(sp, config, q, t, dt, &losses, &problem);
   } else {
-    report.residuals = AddPlaneResiduals(sp, config, q, t, dt, &problem);
+    report.residuals = AddPlaneResiduals(sp, config, q, t, dt, &normals, &problem);
   }
   if (report.residuals == 0) {
     report.message = "no residuals";
@@ -150,7 +191,19 @@ SolveReport Solve(const SolveProblem& sp,
   ceres::Solver::Options options;
   options.minimizer_type = ceres::TRUST_REGION;
   options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // <= 5 parameters, many rows
+  if (normals.empty()) {
+    options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // <= 5 parameters, many rows
+  } else {
+    // Normals first: each is eliminated by its own 2x2 Schur block, leaving the <= 5x5
+    // calibration system (the structure the paper's DENSE_SCHUR setting is meant for).
+    options.linear_solver_type = ceres::DENSE_SCHUR;
+    auto* ordering = new ceres::ParameterBlockOrdering;
+    for (auto& n : normals) ordering->AddElementToGroup(n.data(), 0);
+    ordering->AddElementToGroup(q, 1);
+    ordering->AddElementToGroup(t, 1);
+    ordering->AddElementToGroup(dt, 1);
+    options.linear_solver_ordering.reset(ordering);
+  }
   options.max_num_iterations = config.max_iterations;
   options.function_tolerance = config.function_tolerance;
   options.num_threads = Threads(config);
@@ -170,7 +223,9 @@ SolveReport Solve(const SolveProblem& sp,
   state->time_offset_s = dt[0];
   std::vector<double*> blocks = {q, t};
   if (estimate_time_offset) blocks.push_back(dt);
-  Information(&problem, blocks, &report);
+  const int num_calib = estimate_time_offset ? 5 : 4;
+  for (auto& n : normals) blocks.push_back(n.data());
+  Information(&problem, blocks, num_calib, &report);
   return report;
 }
 

@@ -43,6 +43,10 @@ CalibrationConfig EveryFieldChanged() {
   c.plane.max_condition = 1e9;
   c.plane.max_linearity = 0.75;
   c.plane.max_thickness_m = 0.02;
+  c.plane.trim_sigma = 2.5;
+  c.plane.trim_floor_m = 0.001;
+  c.plane.max_trimmed_fraction = 0.4;
+  c.plane.max_relative_thickness = 3.5;
   c.plane.planarity_weights = false;
   c.homogenize.enabled = false;
   c.homogenize.bin_deg = 7.5;
@@ -50,7 +54,6 @@ CalibrationConfig EveryFieldChanged() {
   c.correspondences.pairing = PairStrategy::kStar;
   c.correspondences.pairs_per_point = 3;
   c.correspondences.max_pairs_per_plane = 1000;
-  c.solver.residual = ResidualModel::kPointToPlane;
   c.solver.huber_m = 0.0314;
   c.solver.max_iterations = 77;
   c.solver.function_tolerance = 1e-9;
@@ -58,7 +61,9 @@ CalibrationConfig EveryFieldChanged() {
   c.solver.time_offset = TimeOffsetMode::kOff;
   c.solver.min_speed_variation = 0.5;
   c.solver.max_time_offset_step_s = 0.002;
-  c.outer.levels = {{4.0, 0.0625, 2}, {0.5, 0.5, 3}};
+  c.outer.levels = {{4.0, 0.0625, 2, ResidualModel::kPointToPlane},
+                    {0.5, 0.5, 3, ResidualModel::kPointToPlane},
+                    {0.25, 0.75, 5, ResidualModel::kPointPair}};
   c.outer.relative_cost_tolerance = 1e-12;
   c.outer.rotation_tolerance_deg = 3e-5;
   c.outer.translation_tolerance_m = 2e-7;
@@ -141,6 +146,7 @@ TEST(ConfigYaml, DefaultFileIsTheStructDefaults) {
     EXPECT_EQ(loaded.outer.levels[i].sample_fraction, defaults.outer.levels[i].sample_fraction);
     EXPECT_EQ(loaded.outer.levels[i].max_outer_iterations,
               defaults.outer.levels[i].max_outer_iterations);
+    EXPECT_EQ(loaded.outer.levels[i].residual, defaults.outer.levels[i].residual);
   }
 }
 

@@ -119,61 +119,80 @@ TEST(PointPairResidual, AnalyticJacobianMatchesAutodiff) {
 struct PlaneFunctor {
   PairFunctor base;  // state and point model
   std::vector<PointObservation> points;
+  // Residuals as a function of (dphi, dtrans, ddt, normal) with the normal in ambient form.
   template <typename T>
-  bool operator()(const T* dphi, const T* dtr, const T* ddt, T* r) const {
+  bool operator()(const T* dphi, const T* dtr, const T* ddt, const T* normal, T* r) const {
     const int n = static_cast<int>(points.size());
-    std::vector<T> v(static_cast<std::size_t>(n));
-    T mean = T(0);
+    std::vector<Eigen::Matrix<T, 3, 1>> b(static_cast<std::size_t>(n));
+    Eigen::Matrix<T, 3, 1> c = Eigen::Matrix<T, 3, 1>::Zero();
     for (int j = 0; j < n; ++j) {
-      v[j] = base.n.cast<T>().dot(base.Base(points[j], dphi, dtr, ddt));
-      mean += v[j];
+      b[static_cast<std::size_t>(j)] =
+          base.Base(points[static_cast<std::size_t>(j)], dphi, dtr, ddt);
+      c += b[static_cast<std::size_t>(j)];
     }
-    mean /= T(n);
-    for (int j = 0; j < n; ++j) r[j] = v[j] - mean;
+    c /= T(n);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> nn(normal);
+    for (int j = 0; j < n; ++j) r[j] = nn.dot(b[static_cast<std::size_t>(j)] - c);
     return true;
   }
 };
 
 TEST(PointToPlaneResidual, AnalyticJacobianMatchesAutodiffInsideHuber) {
   std::mt19937 rng(5);
-  auto* f = new PlaneFunctor;
-  f->base.q = Eigen::Quaterniond(Eigen::AngleAxisd(-1.0, Eigen::Vector3d::UnitY()));
-  f->base.t = Eigen::Vector3d(0.01, 0.02, 0.0);
-  f->base.dt = 0.0;
-  f->base.dt_ref = 0.0;
-  f->base.n = Eigen::Vector3d(0, 0.6, 0.8);
-  for (int j = 0; j < 6; ++j) f->points.push_back(RandomObservation(&rng));
+  PlaneFunctor f;
+  f.base.q = Eigen::Quaterniond(Eigen::AngleAxisd(-1.0, Eigen::Vector3d::UnitY()));
+  f.base.t = Eigen::Vector3d(0.01, 0.02, 0.0);
+  f.base.dt = 0.002;
+  f.base.dt_ref = 0.0;
+  const Eigen::Vector3d normal = Eigen::Vector3d(0, 0.6, 0.8);
+  for (int j = 0; j < 6; ++j) f.points.push_back(RandomObservation(&rng));
   // A huge Huber scale keeps every residual quadratic, so the rows equal the plain residuals.
-  PointToPlaneResidual cost(f->base.n, f->points, 1.0, 1e6, 0.0);
-  double q[4], t[3], dt[1] = {0.0};
-  Eigen::Map<Eigen::Quaterniond>(q).coeffs() = f->base.q.coeffs();
+  PointToPlaneResidual cost(f.points, 1.0, 1e6, 0.0);
+  double q[4], t[3], dt[1] = {f.base.dt}, n[3] = {normal.x(), normal.y(), normal.z()};
+  Eigen::Map<Eigen::Quaterniond>(q).coeffs() = f.base.q.coeffs();
   Eigen::Map<Eigen::Vector3d> t_map(t);
-  t_map = f->base.t;
-  const Eigen::MatrixXd analytic = TangentJacobian(cost, q, t, dt, 6);
-  const Eigen::MatrixXd automatic = AutoJacobian<PlaneFunctor, 6>(f);
-  EXPECT_LT((analytic - automatic).cwiseAbs().maxCoeff(), 1e-9);
-  delete f;
+  t_map = f.base.t;
+  double* params[4] = {q, t, dt, n};
+  double r[6], Jq[24], Jt[18], Jd[6], Jn[18];
+  double* jac[4] = {Jq, Jt, Jd, Jn};
+  ASSERT_TRUE(cost.Evaluate(params, r, jac));
+  ceres::AutoDiffCostFunction<PlaneFunctor, 6, 3, 3, 1, 3> ad(&f, ceres::DO_NOT_TAKE_OWNERSHIP);
+  double z3a[3] = {0, 0, 0}, z3b[3] = {0, 0, 0}, z1[1] = {0};
+  double* ad_params[4] = {z3a, z3b, z1, n};
+  double ar[6], A0[18], A1[18], A2[6], A3[18];
+  double* ad_jac[4] = {A0, A1, A2, A3};
+  ASSERT_TRUE(ad.Evaluate(ad_params, ar, ad_jac));
+  const Eigen::Matrix<double, 4, 3> P = LeftPerturbationJacobian(f.base.q);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(r[i], ar[i], 1e-12);
+    const Eigen::RowVector3d rot = Eigen::Map<Eigen::Matrix<double, 1, 4>>(Jq + 4 * i) * P;
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(rot(c), A0[3 * i + c], 1e-9);
+      EXPECT_NEAR(Jt[3 * i + c], A1[3 * i + c], 1e-9);
+      EXPECT_NEAR(Jn[3 * i + c], A3[3 * i + c], 1e-9);
+    }
+    EXPECT_NEAR(Jd[i], A2[i], 1e-9);
+  }
 }
 
 TEST(PointToPlaneResidual, HuberRowsReproduceTheRobustCostAndGradient) {
   std::mt19937 rng(9);
   std::vector<PointObservation> pts;
   for (int j = 0; j < 8; ++j) pts.push_back(RandomObservation(&rng));
-  const Eigen::Vector3d n = Eigen::Vector3d(1, 2, 3).normalized();
   const double huber = 0.5, weight = 0.7;
-  PointToPlaneResidual robust(n, pts, weight, huber, 0.0);
-  PointToPlaneResidual plain(n, pts, 1.0, 1e9, 0.0);
-  double q[4] = {0, 0, 0, 1}, t[3] = {0.1, 0.2, 0.3}, dt[1] = {0.0};
-  double* params[3] = {q, t, dt};
+  PointToPlaneResidual robust(pts, weight, huber, 0.0);
+  PointToPlaneResidual plain(pts, 1.0, 1e9, 0.0);
+  const Eigen::Vector3d n = Eigen::Vector3d(1, 2, 3).normalized();
+  double q[4] = {0, 0, 0, 1}, t[3] = {0.1, 0.2, 0.3}, dt[1] = {0.0}, nn[3] = {n.x(), n.y(), n.z()};
+  double* params[4] = {q, t, dt, nn};
   std::vector<double> rr(8), rp(8);
   ASSERT_TRUE(robust.Evaluate(params, rr.data(), nullptr));
   ASSERT_TRUE(plain.Evaluate(params, rp.data(), nullptr));
   int outside = 0;
-  for (int j = 0; j < 8; ++j) {
-    const double e = rp[static_cast<std::size_t>(j)];
+  for (std::size_t j = 0; j < 8; ++j) {
+    const double e = rp[j];
     const double rho = std::abs(e) <= huber ? e * e : 2 * huber * std::abs(e) - huber * huber;
-    EXPECT_NEAR(
-        rr[static_cast<std::size_t>(j)] * rr[static_cast<std::size_t>(j)], weight * rho, 1e-12);
+    EXPECT_NEAR(rr[j] * rr[j], weight * rho, 1e-12);
     outside += std::abs(e) > huber;
   }
   EXPECT_GT(outside, 0);  // the test exercises the linear branch

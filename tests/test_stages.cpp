@@ -80,7 +80,7 @@ TEST(Neighbors, KnnEqualsBruteForceIncludingSparseRegions) {
   for (double voxel : {0.25, 1.0, 3.0}) {
     const VoxelGrid grid(pts, {}, voxel);
     const auto kernels = SelectKernels(grid, pts, KernelConfig{voxel, 1});
-    const Neighborhoods nb = FindNeighborhoods(pts, grid, kernels, c, pts.size());
+    const Neighborhoods nb = FindNeighborhoods(grid, kernels, c, pts.size());
     ASSERT_EQ(nb.size(), kernels.size());
     std::size_t checked = 0;
     for (std::size_t i = 0; i < kernels.size(); i += 7) {
@@ -88,7 +88,8 @@ TEST(Neighbors, KnnEqualsBruteForceIncludingSparseRegions) {
       const auto truth = BruteKnn(pts, kernels[i].center, 30);
       ASSERT_EQ(nb.count(i), 30u);
       for (std::size_t j = 0; j < 30; ++j)
-        EXPECT_FLOAT_EQ(nb.sq_dist[nb.offsets[i] + j], truth[j].first) << voxel << " " << i;
+        EXPECT_NEAR(nb.sq_dist[nb.offsets[i] + j], truth[j].first, 1e-5 * (1.0 + truth[j].first))
+            << voxel << " " << i;  // float coordinates in the search
       ++checked;
     }
     EXPECT_GT(checked, 5u);
@@ -103,7 +104,7 @@ TEST(Neighbors, RadiusModeReturnsEveryPointWithinTheRadius) {
   c.max_radius_points = 100000;
   const VoxelGrid grid(pts, {}, 0.5);
   const auto kernels = SelectKernels(grid, pts, KernelConfig{0.5, 1});
-  const Neighborhoods nb = FindNeighborhoods(pts, grid, kernels, c, pts.size());
+  const Neighborhoods nb = FindNeighborhoods(grid, kernels, c, pts.size());
   for (std::size_t i = 0; i < kernels.size(); i += 11) {
     std::size_t expected = 0;
     for (const auto& p : pts) expected += (p - kernels[i].center).norm() <= 0.75;
@@ -323,6 +324,8 @@ TEST(Assemble, MapsPointsWithEquation1) {
   PreparedScan scan;
   scan.p_lidar = {{1, 2, 3}, {-4, 0.5, 2}};
   scan.theta = {0.0, M_PI / 2.0};
+  scan.cos_theta = {1.0, std::cos(M_PI / 2.0)};
+  scan.sin_theta = {0.0, 1.0};
   const Eigen::Matrix3d R =
       Eigen::AngleAxisd(-M_PI / 3.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
   const Eigen::Vector3d t(0.1, 0.2, 0.3);

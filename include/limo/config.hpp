@@ -56,11 +56,17 @@ enum class Spectrum {
 struct PlaneFitConfig {
   bool distance_weighting = true;  ///< eq. 7: w = 1 - sqrt(d_i / d_max) on squared distances
   Spectrum spectrum = Spectrum::kCovarianceEigenvalues;  ///< the s_i of eq. 8
-  double min_planarity = 0.5;     ///< keep alpha = 2(s1 - s2)/(s0 + s1 + s2) >= this (eq. 8)
-  double max_condition = 0.0;     ///< discard s0/s2 above this; 0 = off (see docs/method.md)
-  double max_linearity = 0.0;     ///< discard (s0 - s1)/s0 above this; 0 = off (vanilla: 0.5)
-  double max_thickness_m = 0.0;   ///< discard planes whose rms thickness exceeds this; 0 = off
-  bool planarity_weights = true;  ///< eq. 9: w_i = alpha_i in the cost (false: w_i = 1)
+  double min_planarity = 0.5;    ///< keep alpha = 2(s1 - s2)/(s0 + s1 + s2) >= this (eq. 8)
+  double max_condition = 0.0;    ///< discard s0/s2 above this; 0 = off (see docs/method.md)
+  double max_linearity = 0.0;    ///< discard (s0 - s1)/s0 above this; 0 = off (vanilla: 0.5)
+  double max_thickness_m = 0.0;  ///< discard planes whose rms thickness exceeds this; 0 = off
+  double trim_sigma = 3.0;  ///< drop members farther than this many robust sigmas from the plane
+                            ///< and refit (points of another surface at edges); 0 = off
+  double trim_floor_m = 0.002;          ///< [m] members this close to the plane are never dropped
+  double max_trimmed_fraction = 0.3;    ///< discard primitives that lose more of their members
+  double max_relative_thickness = 2.0;  ///< discard planes thicker than this times the median
+                                        ///< thickness of all candidates (edges, corners); 0 = off
+  bool planarity_weights = true;        ///< eq. 9: w_i = alpha_i in the cost (false: w_i = 1)
 };
 
 /// @brief Stage 6: normal homogenization over (theta, phi) bins.
@@ -98,7 +104,6 @@ enum class TimeOffsetMode {
 
 /// @brief Stage 8: the Ceres problem.
 struct SolverConfig {
-  ResidualModel residual = ResidualModel::kPointPair;
   double huber_m = 0.05;    ///< [m] Huber scale: about 2.5 sigma of a pair residual at 2 cm noise
   int max_iterations = 50;  ///< Levenberg-Marquardt iterations per solve
   double function_tolerance = 1e-6;  ///< relative cost change that ends a solve (paper)
@@ -113,13 +118,17 @@ struct LevelConfig {
   double voxel_size_m = 1.0;     ///< [m] kernel voxel edge at this level
   double sample_fraction = 1.0;  ///< fraction of the points the neighbourhoods are taken from
   int max_outer_iterations = 5;  ///< re-extractions at this level at most
+  ResidualModel residual = ResidualModel::kPointPair;  ///< the cost minimised at this level
 };
 
 /// @brief Stage 9: outer loop (re-assemble, re-extract, re-solve).
 struct OuterLoopConfig {
   /// Levels run in order; empty means one level at KernelConfig::voxel_size_m.
-  std::vector<LevelConfig> levels = {{2.0, 0.125, 4}, {1.0, 1.0, 8}};
-  double relative_cost_tolerance = 1e-6;  ///< paper: stop when |dc|/c falls below this
+  std::vector<LevelConfig> levels = {
+      {2.0, 0.125, 4, ResidualModel::kPointPair},    // coarse: the paper's residual, 1/8 of |P|
+      {1.0, 1.0, 2, ResidualModel::kPointPair},      // the paper's setting: 1 m voxels
+      {0.5, 1.0, 4, ResidualModel::kPointToPlane}};  // refinement (docs/benchmark.md)
+  double relative_cost_tolerance = 1e-6;             ///< paper: stop when |dc|/c falls below this
   double rotation_tolerance_deg = 1e-4;   ///< [deg] stop when a pass moves roll/pitch less
   double translation_tolerance_m = 1e-5;  ///< [m] stop when a pass moves x/y less
 };

@@ -34,6 +34,9 @@ class VoxelGrid {
   const std::uint32_t* begin(std::size_t v) const { return order_.data() + start_[v]; }
   const std::uint32_t* end(std::size_t v) const { return order_.data() + start_[v + 1]; }
   std::size_t count(std::size_t v) const { return start_[v + 1] - start_[v]; }
+  /// @brief Coordinates of voxel v's points, contiguous and in the order of begin(v) (float,
+  /// for cache-friendly neighbour searches).
+  const Eigen::Vector3f* coords_begin(std::size_t v) const { return sorted_.data() + start_[v]; }
 
  private:
   static std::uint64_t Key(const Eigen::Vector3i& c);
@@ -43,6 +46,7 @@ class VoxelGrid {
   std::vector<Eigen::Vector3i> coords_;
   std::vector<std::uint32_t> start_;  // size num_voxels + 1
   std::vector<std::uint32_t> order_;
+  std::vector<Eigen::Vector3f> sorted_;    // points[order_[i]] as float
   std::vector<std::uint64_t> table_keys_;  // open addressing, linear probing
   std::vector<std::int64_t> table_values_;
 };

@@ -33,8 +33,7 @@ int AdaptiveK(const NeighborConfig& config, std::size_t num_points);
 /// left empty.
 /// @note The kNN search widens its shell of voxels until the k-th distance is provably inside
 /// it, so the result equals a brute-force search (tested).
-Neighborhoods FindNeighborhoods(const std::vector<Eigen::Vector3d>& points,
-                                const VoxelGrid& grid,
+Neighborhoods FindNeighborhoods(const VoxelGrid& grid,
                                 const std::vector<Kernel>& kernels,
                                 const NeighborConfig& config,
                                 std::size_t num_points);

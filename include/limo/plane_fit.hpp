@@ -45,14 +45,20 @@ struct PlaneFitStats {
   std::size_t planarity = 0;  ///< alpha < min_planarity
   std::size_t condition = 0;  ///< s0 / s2 > max_condition
   std::size_t linearity = 0;  ///< (s0 - s1) / s0 > max_linearity
-  std::size_t thickness = 0;  ///< thickness > max_thickness_m
+  std::size_t thickness = 0;  ///< thickness > max_thickness_m or max_relative_thickness x median
+  std::size_t trimmed = 0;    ///< lost more than max_trimmed_fraction of their members
+  std::size_t trimmed_points = 0;  ///< members dropped from accepted primitives
   std::size_t accepted = 0;
 };
 
 /// @brief Fits every non-empty neighbourhood and keeps those passing the filters of `config`.
+/// With trimming on, members farther than max(trim_sigma * 1.4826 * MAD, trim_floor_m) from the
+/// fitted plane are dropped and the plane refitted (eqs. 7-8 on the rest); `members`, if given,
+/// receives the neighbourhoods with those points removed (same rows, same order).
 std::vector<Plane> FitPlanes(const std::vector<Eigen::Vector3d>& points,
                              const Neighborhoods& neighborhoods,
                              const PlaneFitConfig& config,
-                             PlaneFitStats* stats);
+                             PlaneFitStats* stats,
+                             Neighborhoods* members = nullptr);
 
 }  // namespace limo

@@ -20,6 +20,8 @@ struct PreparedScan {
   std::vector<double> time;              ///< [s] LiDAR-clock point time (no offset applied)
   std::vector<double> theta;             ///< [rad] motor angle at time + time_offset
   std::vector<double> omega;             ///< [rad/s] motor speed at time + time_offset
+  std::vector<double> cos_theta;         ///< cos(theta), cached for assembly
+  std::vector<double> sin_theta;         ///< sin(theta)
   std::vector<std::uint32_t> source;     ///< index of the point in the input Scan
   double time_offset_s = 0.0;            ///< the offset theta/omega were looked up with
   double mean_omega = 0.0;               ///< [rad/s] mean of omega over the points

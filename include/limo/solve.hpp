@@ -61,6 +61,7 @@ struct SolveReport {
 /// time offset, starting from and writing back *state. yaw and z are not in the tangent space.
 /// @param time_offset_bounds [lo, hi] box for the time offset when estimated.
 SolveReport Solve(const SolveProblem& problem,
+                  ResidualModel residual,
                   const SolverConfig& config,
                   bool estimate_time_offset,
                   double time_offset_lo,

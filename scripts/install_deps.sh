@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Installs limo-calib's build and test dependencies from Debian 12 packages (run as root or with
+# sudo). Nothing else is downloaded.
+set -euo pipefail
+SUDO=""
+if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends \
+  build-essential cmake \
+  libeigen3-dev libceres-dev libtbb-dev libyaml-cpp-dev libcli11-dev libnanoflann-dev liblzf-dev \
+  libgtest-dev libgmock-dev libbenchmark-dev clang-format >/dev/null
+echo "limo-calib dependencies installed"

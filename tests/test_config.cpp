@@ -67,6 +67,7 @@ CalibrationConfig EveryFieldChanged() {
   c.outer.relative_cost_tolerance = 1e-12;
   c.outer.rotation_tolerance_deg = 3e-5;
   c.outer.translation_tolerance_m = 2e-7;
+  c.outer.sigma_tolerance = 0.125;
   c.observability.weak_rotation_deg = 0.02;
   c.observability.weak_translation_m = 0.001;
   c.observability.weak_time_offset_s = 0.0025;

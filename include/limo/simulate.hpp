@@ -9,6 +9,16 @@
 ///   p_B = Rz(theta_true(t)) * (R_true * p_L + t_true)   (+ mount vibration, noise, outliers)
 /// and the encoder reports theta_true through the rig's motor model (sign, offset, units,
 /// quantisation, rate, time offset). The truth file is the true rig.
+///
+/// Modelling notes:
+///  - Firing i happens at start_time_s + i / point_rate_hz along row i mod N of the beam table,
+///    turned about the LiDAR z axis by (i div N) * replay_azimuth_step_deg (the real pattern is
+///    non-repetitive). A firing without a hit in [min_range_m, max_range_m] gives no point.
+///  - The encoder samples theta_true at true time tau (encoder_rate_hz, seeded jitter) and stamps
+///    it tau + encoder_time_offset_s, so theta(t) = interp(encoder, t + truth.motor.time_offset_s).
+///  - The ray leaves the true, vibrating LiDAR pose along the beam perturbed by angular noise; the
+///    point is reported as (range + noise) * table direction, in the LiDAR frame.
+///  - Results depend only on the config (seed included), not on the number of threads.
 
 #include <cstdint>
 #include <string>
@@ -35,6 +45,9 @@ struct SimulationConfig {
   double real_min_range_m = 0.5;  ///< [m] kReal: scan points closer than this are dropped
   double real_voxel_m = 0.2;      ///< [m] kReal: one surfel per occupied voxel of this size
   double real_surfel_radius_factor = 0.75;  ///< kReal: surfel disc radius / real_voxel_m
+  /// kReal: add a floor disc fitted to the scan's dominant horizontal surface below the sensor,
+  /// filling the hole a single scan leaves around and under its own sensor.
+  bool real_fill_floor = true;
   std::uint64_t seed = 1;           ///< seeds the scene, the truth offsets and every noise draw
   std::size_t num_points = 500000;  ///< returns to produce (points without a return don't count)
   std::string beam_table_path;      ///< Livox mid360 CSV; empty: LIMO_DEFAULT_BEAM_TABLE

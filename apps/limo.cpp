@@ -6,6 +6,8 @@
 //   limo simulate --scene room --out sim/
 //   limo demo            (simulate a scene, calibrate it, compare with the truth)
 
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
 #include <iostream>
 
@@ -13,6 +15,11 @@
 #include "limo/error.hpp"
 
 int main(int argc, char** argv) {
+  // Each outer pass allocates and frees tens of MB; by default glibc returns such blocks to the
+  // kernel and every pass pays the page faults again (a third of the run time measured on a VM).
+  // Keep freed memory in the heap instead.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // the largest value glibc accepts
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   CLI::App app{"limo: on-site LiDAR-motor calibration (LiMo-Calib) and a ground-truth simulator"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "limo 0.1.0");

@@ -77,7 +77,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> configs;
   std::string real_scan = std::string(LIMO_DATA_DIR) + "/real/pjlab_factory_room_pandar64_1.pcd";
   double ripple = 0.0, time_offset = 0.0, noise = 0.02;
-  bool per_run = false, clean = false;
+  bool per_run = false, clean = false, no_vibration = false, no_outliers = false,
+       no_angular = false;
   app.add_option("--seeds", seeds, "seeds per scene")->capture_default_str();
   app.add_option("--points", points, "points per scene")->capture_default_str();
   app.add_option("--scenes", scenes, "scene kinds")->capture_default_str();
@@ -89,6 +90,9 @@ int main(int argc, char** argv) {
   app.add_option("--range-noise", noise, "range noise [m]")->capture_default_str();
   app.add_flag("--per-run", per_run, "print every run");
   app.add_flag("--clean", clean, "no noise, outliers or vibration (model check)");
+  app.add_flag("--no-vibration", no_vibration, "no mount vibration");
+  app.add_flag("--no-outliers", no_outliers, "no outliers");
+  app.add_flag("--no-angular", no_angular, "no angular noise");
   CLI11_PARSE(app, argc, argv);
 
   std::vector<Method> methods = {{"vanilla", limo::MakeVanillaConfig()}, {"limo", {}}};
@@ -111,6 +115,9 @@ int main(int argc, char** argv) {
       sc.speed_ripple = ripple;
       sc.encoder_time_offset_s = time_offset;
       sc.range_noise_m = noise;
+      if (no_vibration) sc.vibration_deg = sc.vibration_m = 0.0;
+      if (no_outliers) sc.outlier_fraction = 0.0;
+      if (no_angular) sc.angular_noise_deg = 0.0;
       if (clean) {
         sc.range_noise_m = sc.angular_noise_deg = sc.outlier_fraction = 0.0;
         sc.vibration_deg = sc.vibration_m = 0.0;

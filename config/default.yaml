@@ -21,12 +21,12 @@ kernels:                            # stage 2 (paper IV-A): voxel kernels
 neighbors:                          # stage 3 (paper eq. 6): neighbourhood of each kernel
   # adaptive_knn: eq. 6, the k nearest points, k = min(k_max, floor(gamma * |P|))
   # radius: vanilla baseline, all points within radius_factor * voxel (capped)
-  mode: adaptive_knn
   k_max: 50                         # upper bound on k (paper: 50)
   gamma: 0.01                       # k = floor(gamma * |P|), |P| = points entering this pass
   k_min: 10                         # fewer neighbours than this: no primitive
   radius_factor: 1.5                # radius mode: radius = factor * voxel_size_m
   max_radius_points: 400            # radius mode: nearest points kept at most
+  max_voxel_points: 256             # voxel mode: nearest points to the kernel kept at most
 
 plane:                              # stages 4-5 (paper eqs. 7-9): plane fit, planarity, filters
   distance_weighting: true          # eq. 7: w = 1 - sqrt(d_i / d_max) on squared distances
@@ -72,17 +72,18 @@ outer:                              # stage 9: outer loop (re-assemble, re-extra
       sample_fraction: 0.125        # fraction of the points the neighbourhoods are taken from
       max_outer_iterations: 4       # re-extractions at this level at most
       residual: point_pair          # point_pair (paper eq. 4) | point_to_plane (refinement)
-    - voxel_size_m: 1.0             # the paper's setting
-      sample_fraction: 1.0
-      max_outer_iterations: 2
-      residual: point_pair
+      neighborhood: adaptive_knn    # adaptive_knn (eq. 6) | radius (vanilla) | voxel
+      homogenize: true              # normal homogenization at this level
     - voxel_size_m: 0.5             # refinement on the selected primitives
       sample_fraction: 1.0
-      max_outer_iterations: 4
+      max_outer_iterations: 3
       residual: point_to_plane
+      neighborhood: voxel
+      homogenize: false             # every planar primitive: more data, lower variance
   relative_cost_tolerance: 1.0e-06  # paper: stop when |dc|/c falls below this
   rotation_tolerance_deg: 0.0001    # [deg] stop when a pass moves roll/pitch less
   translation_tolerance_m: 1.0e-05  # [m] stop when a pass moves x/y less
+  sigma_tolerance: 0.5              # stop when a pass moves every parameter < this x its 1-sigma
 
 observability:                      # thresholds of the per-parameter observability verdict
   weak_rotation_deg: 0.01           # [deg] 1-sigma of roll/pitch above this: "weak"

@@ -18,11 +18,11 @@ kernels:
   min_points_per_voxel: 10
 
 neighbors:
-  mode: radius                      # vanilla: all points within radius_factor * voxel (capped)
   k_max: 50
   gamma: 0.01
   k_min: 10
   radius_factor: 1.5                # radius = 1.5 voxels
+  max_voxel_points: 256             # (unused: voxel mode)
   max_radius_points: 400
 
 plane:
@@ -63,9 +63,12 @@ outer:
       sample_fraction: 1.0
       max_outer_iterations: 8
       residual: point_pair
+      neighborhood: radius          # all points within radius_factor * voxel (capped)
+      homogenize: false
   relative_cost_tolerance: 1.0e-06
   rotation_tolerance_deg: 0.0001    # [deg]
   translation_tolerance_m: 1.0e-05  # [m]
+  sigma_tolerance: 0.5              # stop when a pass moves every parameter < this x its 1-sigma
 
 observability:
   weak_rotation_deg: 0.01           # [deg]

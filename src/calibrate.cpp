@@ -170,7 +170,8 @@ PassReport RunPass(const PassContext& ctx,
   lap("kernels");
   // Eq. 6: k = min(k_max, floor(gamma |P|)) nearest neighbours of each kernel.
   rep.k = AdaptiveK(cfg.neighbors, rep.points);
-  const Neighborhoods nb = FindNeighborhoods(grid, kernels, cfg.neighbors, rep.points);
+  const Neighborhoods nb =
+      FindNeighborhoods(grid, kernels, ctx.level->neighborhood, cfg.neighbors, rep.points);
   lap("neighbors");
   // Eqs. 7-8: distance-weighted covariance, normal, planarity alpha and the filters.
   PlaneFitStats fit_stats;
@@ -179,9 +180,10 @@ PassReport RunPass(const PassContext& ctx,
   rep.planes = planes.size();
   lap("plane_fit");
   // IV-A: normal homogenization decides which primitives enter the solver.
+  HomogenizeConfig homogenize = cfg.homogenize;
+  homogenize.enabled = homogenize.enabled && ctx.level->homogenize;
   HomogenizeStats hstats;
-  std::vector<std::uint32_t> selected =
-      Homogenize(planes, cfg.homogenize, Mix(ctx.seed, 2), &hstats);
+  std::vector<std::uint32_t> selected = Homogenize(planes, homogenize, Mix(ctx.seed, 2), &hstats);
   rep.selected = selected.size();
   rep.occupied_bins = hstats.occupied_bins;
   lap("homogenize");
@@ -221,17 +223,26 @@ PassReport RunPass(const PassContext& ctx,
   return rep;
 }
 
+// A pass converged when its update is below the absolute tolerances, below sigma_tolerance of
+// each parameter's standard deviation (further passes only re-draw the re-extraction noise), or
+// when its solve changed the cost by less than the paper's relative tolerance.
 bool PassConverged(const Extrinsic& a,
                    const Extrinsic& b,
+                   double dt_step,
                    const PassReport& rep,
+                   const Uncertainty& u,
                    const OuterLoopConfig& c) {
-  const double rot =
-      std::max(std::abs(a.roll_rad - b.roll_rad), std::abs(a.pitch_rad - b.pitch_rad));
-  const double trans = (a.translation - b.translation).head<2>().norm();
-  const bool params =
-      rot * 180.0 / M_PI < c.rotation_tolerance_deg && trans < c.translation_tolerance_m;
+  const double d_roll = std::abs(a.roll_rad - b.roll_rad) * 180.0 / M_PI;
+  const double d_pitch = std::abs(a.pitch_rad - b.pitch_rad) * 180.0 / M_PI;
+  const Eigen::Vector2d d_xy = (a.translation - b.translation).head<2>().cwiseAbs();
+  const bool params = std::max(d_roll, d_pitch) < c.rotation_tolerance_deg &&
+                      d_xy.norm() < c.translation_tolerance_m;
+  bool within_noise = c.sigma_tolerance > 0.0 && u.stddev.size() >= 4;
+  const double steps[5] = {d_roll, d_pitch, d_xy.x(), d_xy.y(), std::abs(dt_step)};
+  for (std::size_t i = 0; within_noise && i < u.stddev.size(); ++i)
+    within_noise = steps[i] < c.sigma_tolerance * u.stddev[i];
   const double rel = rep.cost_before > 0 ? (rep.cost_before - rep.cost_after) / rep.cost_before : 0;
-  return params || rel < c.relative_cost_tolerance;
+  return params || within_noise || rel < c.relative_cost_tolerance;
 }
 
 }  // namespace
@@ -313,6 +324,7 @@ CalibrationResult Calibrate(const Scan& scan,
         timings.Add("preprocess", clock.Seconds());
       }
       const Extrinsic before = ExtrinsicOf(state);
+      const double dt_before = state.time_offset_s;
       const PassContext ctx{&prepared,
                             &config,
                             &levels[li],
@@ -338,7 +350,14 @@ CalibrationResult Calibrate(const Scan& scan,
       rep.level = static_cast<int>(li);
       rep.estimate = ExtrinsicOf(state);
       rep.time_offset_s = state.time_offset_s;
-      level_converged = PassConverged(before, rep.estimate, rep, config.outer);
+      const Uncertainty pass_uncertainty =
+          EstimateUncertainty(solve, state, yaw0, estimate_dt, config.observability);
+      level_converged = PassConverged(before,
+                                      rep.estimate,
+                                      state.time_offset_s - dt_before,
+                                      rep,
+                                      pass_uncertainty,
+                                      config.outer);
       if (log)
         log(
             Format("  cost %.6g -> %.6g in %d iterations; roll %.5f pitch %.5f deg, x %.5f y "

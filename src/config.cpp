@@ -14,7 +14,6 @@ CalibrationConfig MakeVanillaConfig(CalibrationConfig c) {
   // unweighted, on 1.0 m voxels with radius neighbourhoods of 1.5 voxels, as published.
   c.method = "vanilla";
   c.kernels.voxel_size_m = 1.0;
-  c.neighbors.mode = NeighborhoodMode::kRadius;
   c.plane.distance_weighting = false;
   c.plane.spectrum = Spectrum::kPointSingularValues;
   c.plane.min_planarity = 0.0;
@@ -25,7 +24,7 @@ CalibrationConfig MakeVanillaConfig(CalibrationConfig c) {
   c.plane.max_relative_thickness = 0.0;
   c.homogenize.enabled = false;
   c.correspondences.pairing = PairStrategy::kStar;
-  c.outer.levels = {{1.0, 1.0, 8, ResidualModel::kPointPair}};
+  c.outer.levels = {{1.0, 1.0, 8, ResidualModel::kPointPair, NeighborhoodMode::kRadius, false}};
   return c;
 }
 
@@ -74,6 +73,7 @@ void Validate(const CalibrationConfig& c) {
   p.Check(Finite(nb.radius_factor) && nb.radius_factor > 0.0,
           "neighbors.radius_factor must be > 0");
   p.Check(nb.max_radius_points >= nb.k_min, "neighbors.max_radius_points must be >= k_min");
+  p.Check(nb.max_voxel_points >= nb.k_min, "neighbors.max_voxel_points must be >= k_min");
   const auto& pl = c.plane;
   p.Check(Finite(pl.min_planarity) && pl.min_planarity >= 0.0 && pl.min_planarity <= 1.0,
           "plane.min_planarity must be in [0, 1]");
@@ -124,6 +124,8 @@ void Validate(const CalibrationConfig& c) {
           "outer.rotation_tolerance_deg must be >= 0");
   p.Check(Finite(c.outer.translation_tolerance_m) && c.outer.translation_tolerance_m >= 0.0,
           "outer.translation_tolerance_m must be >= 0");
+  p.Check(Finite(c.outer.sigma_tolerance) && c.outer.sigma_tolerance >= 0.0,
+          "outer.sigma_tolerance must be >= 0 (0 = off)");
   const auto& ob = c.observability;
   p.Check(Finite(ob.weak_rotation_deg) && ob.weak_rotation_deg > 0.0,
           "observability.weak_rotation_deg must be > 0");
@@ -163,7 +165,9 @@ const char* NameOf(E v, const std::pair<const char*, E> (&table)[N]) {
 }
 
 const std::pair<const char*, NeighborhoodMode> kNeighborhoodNames[] = {
-    {"adaptive_knn", NeighborhoodMode::kAdaptiveKnn}, {"radius", NeighborhoodMode::kRadius}};
+    {"adaptive_knn", NeighborhoodMode::kAdaptiveKnn},
+    {"radius", NeighborhoodMode::kRadius},
+    {"voxel", NeighborhoodMode::kVoxel}};
 const std::pair<const char*, Spectrum> kSpectrumNames[] = {
     {"covariance_eigenvalues", Spectrum::kCovarianceEigenvalues},
     {"point_singular_values", Spectrum::kPointSingularValues}};

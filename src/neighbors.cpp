@@ -98,6 +98,25 @@ void InRadius(const VoxelGrid& grid,
   if (cand.size() > max_points) cand.resize(max_points);
 }
 
+// The kernel's own voxel, nearest max_points first.
+void OwnVoxel(const VoxelGrid& grid,
+              const Kernel& kernel,
+              std::size_t max_points,
+              std::vector<Candidate>* out) {
+  out->clear();
+  const Eigen::Vector3f cf = kernel.center.cast<float>();
+  const std::uint32_t* idx = grid.begin(kernel.voxel);
+  const Eigen::Vector3f* xyz = grid.coords_begin(kernel.voxel);
+  for (std::size_t i = 0; i < grid.count(kernel.voxel); ++i)
+    out->emplace_back((xyz[i] - cf).squaredNorm(), idx[i]);
+  if (out->size() > max_points) {
+    std::nth_element(
+        out->begin(), out->begin() + static_cast<std::ptrdiff_t>(max_points), out->end());
+    out->resize(max_points);
+  }
+  std::sort(out->begin(), out->end());
+}
+
 }  // namespace
 
 int AdaptiveK(const NeighborConfig& config, std::size_t num_points) {
@@ -107,19 +126,22 @@ int AdaptiveK(const NeighborConfig& config, std::size_t num_points) {
 
 Neighborhoods FindNeighborhoods(const VoxelGrid& grid,
                                 const std::vector<Kernel>& kernels,
+                                NeighborhoodMode mode,
                                 const NeighborConfig& config,
                                 std::size_t num_points) {
   const std::size_t n = kernels.size();
   std::vector<std::vector<Candidate>> found(n);
   const int k = AdaptiveK(config, num_points);
   const auto min_count = static_cast<std::size_t>(config.k_min);
-  const bool too_few = config.mode == NeighborhoodMode::kAdaptiveKnn && k < config.k_min;
+  const bool too_few = mode == NeighborhoodMode::kAdaptiveKnn && k < config.k_min;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16), [&](const auto& r) {
     std::vector<Candidate> cand;  // reused across the kernels of this range
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       if (too_few) continue;  // eq. 6 gives fewer than k_min: every neighbourhood stays empty
-      if (config.mode == NeighborhoodMode::kAdaptiveKnn) {
+      if (mode == NeighborhoodMode::kAdaptiveKnn) {
         Knn(grid, kernels[i].center, static_cast<std::size_t>(k), &cand);
+      } else if (mode == NeighborhoodMode::kVoxel) {
+        OwnVoxel(grid, kernels[i], static_cast<std::size_t>(config.max_voxel_points), &cand);
       } else {
         InRadius(grid,
                  kernels[i].center,

@@ -60,8 +60,14 @@ Eigen::Vector3d TransformPoint(const PointObservation& o,
                                PointJacobian* J) {
   const Eigen::Vector3d Rp = R * o.p_lidar;
   const Eigen::Vector3d p_motor = Rp + t;
-  const double th = o.theta + o.omega_excess * ddt;
-  const double c = std::cos(th), s = std::sin(th);
+  double c = o.cos_theta, s = o.sin_theta;
+  const double shift = o.omega_excess * ddt;  // time offset moved the angle: rotate by shift
+  if (shift != 0.0) {
+    const double cd = std::cos(shift), sd = std::sin(shift);
+    const double c0 = c;
+    c = c0 * cd - s * sd;
+    s = s * cd + c0 * sd;
+  }
   Eigen::Matrix3d Rz;
   Rz << c, -s, 0, s, c, 0, 0, 0, 1;
   const Eigen::Vector3d p_base = Rz * p_motor;

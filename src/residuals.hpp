@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <vector>
 
 namespace limo::internal {
@@ -55,7 +56,16 @@ struct PointObservation {
   Eigen::Vector3d p_lidar;
   double theta = 0.0;         ///< [rad] at dt_ref
   double omega_excess = 0.0;  ///< [rad/s] omega - mean omega
+  double cos_theta = 1.0;     ///< cos(theta), cached
+  double sin_theta = 0.0;     ///< sin(theta), cached
 };
+
+/// Observation with its trigonometry cached.
+inline PointObservation MakeObservation(const Eigen::Vector3d& p_lidar,
+                                        double theta,
+                                        double omega_excess) {
+  return {p_lidar, theta, omega_excess, std::cos(theta), std::sin(theta)};
+}
 
 /// Tangent-space Jacobian of p_B for one point: rows x, y, z; columns (phi_x, phi_y, phi_z,
 /// t_x, t_y, t_z, dt).

@@ -54,12 +54,12 @@ IfIs<S, KernelConfig> Fields(V& v, S& c) {
 
 template <class V, class S>
 IfIs<S, NeighborConfig> Fields(V& v, S& c) {
-  v("mode", c.mode);
   v("k_max", c.k_max);
   v("gamma", c.gamma);
   v("k_min", c.k_min);
   v("radius_factor", c.radius_factor);
   v("max_radius_points", c.max_radius_points);
+  v("max_voxel_points", c.max_voxel_points);
 }
 
 template <class V, class S>
@@ -108,6 +108,8 @@ IfIs<S, LevelConfig> Fields(V& v, S& c) {
   v("sample_fraction", c.sample_fraction);
   v("max_outer_iterations", c.max_outer_iterations);
   v("residual", c.residual);
+  v("neighborhood", c.neighborhood);
+  v("homogenize", c.homogenize);
 }
 
 template <class V, class S>
@@ -116,6 +118,7 @@ IfIs<S, OuterLoopConfig> Fields(V& v, S& c) {
   v("relative_cost_tolerance", c.relative_cost_tolerance);
   v("rotation_tolerance_deg", c.rotation_tolerance_deg);
   v("translation_tolerance_m", c.translation_tolerance_m);
+  v("sigma_tolerance", c.sigma_tolerance);
 }
 
 template <class V, class S>

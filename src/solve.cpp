@@ -17,7 +17,12 @@ namespace {
 using internal::PointObservation;
 
 PointObservation Observe(const PreparedScan& scan, std::uint32_t i) {
-  return {scan.p_lidar[i], scan.theta[i], scan.omega[i] - scan.mean_omega};
+  PointObservation o{scan.p_lidar[i],
+                     scan.theta[i],
+                     scan.omega[i] - scan.mean_omega,
+                     scan.cos_theta[i],
+                     scan.sin_theta[i]};
+  return o;
 }
 
 int Threads(const SolverConfig& c) {

@@ -31,7 +31,7 @@ CalibrationConfig EveryFieldChanged() {
   c.preprocess.max_motor_speed_rad_s = 7.5;
   c.kernels.voxel_size_m = 0.7;
   c.kernels.min_points_per_voxel = 12;
-  c.neighbors.mode = NeighborhoodMode::kRadius;
+  c.neighbors.max_voxel_points = 99;
   c.neighbors.k_max = 60;
   c.neighbors.gamma = 0.1 + 0.2;
   c.neighbors.k_min = 7;
@@ -61,9 +61,9 @@ CalibrationConfig EveryFieldChanged() {
   c.solver.time_offset = TimeOffsetMode::kOff;
   c.solver.min_speed_variation = 0.5;
   c.solver.max_time_offset_step_s = 0.002;
-  c.outer.levels = {{4.0, 0.0625, 2, ResidualModel::kPointToPlane},
-                    {0.5, 0.5, 3, ResidualModel::kPointToPlane},
-                    {0.25, 0.75, 5, ResidualModel::kPointPair}};
+  c.outer.levels = {
+      {4.0, 0.0625, 2, ResidualModel::kPointToPlane, NeighborhoodMode::kRadius, false},
+      {0.25, 0.75, 5, ResidualModel::kPointPair, NeighborhoodMode::kAdaptiveKnn, true}};
   c.outer.relative_cost_tolerance = 1e-12;
   c.outer.rotation_tolerance_deg = 3e-5;
   c.outer.translation_tolerance_m = 2e-7;
@@ -136,7 +136,7 @@ TEST(ConfigYaml, DefaultFileIsTheStructDefaults) {
   EXPECT_EQ(loaded.method, "limo");
   EXPECT_EQ(loaded.seed, defaults.seed);
   EXPECT_EQ(loaded.preprocess.max_range_m, defaults.preprocess.max_range_m);
-  EXPECT_EQ(loaded.neighbors.mode, NeighborhoodMode::kAdaptiveKnn);
+  EXPECT_EQ(loaded.outer.levels.back().neighborhood, NeighborhoodMode::kVoxel);
   EXPECT_EQ(loaded.neighbors.gamma, defaults.neighbors.gamma);
   EXPECT_EQ(loaded.plane.spectrum, defaults.plane.spectrum);
   EXPECT_EQ(loaded.solver.function_tolerance, defaults.solver.function_tolerance);
@@ -162,7 +162,7 @@ TEST(ConfigYaml, VanillaFileIsMakeVanillaConfig) {
   const CalibrationConfig vanilla = MakeVanillaConfig();
   EXPECT_EQ(DumpConfig(loaded), DumpConfig(vanilla));
   EXPECT_EQ(loaded.method, "vanilla");
-  EXPECT_EQ(loaded.neighbors.mode, NeighborhoodMode::kRadius);
+  EXPECT_EQ(loaded.outer.levels[0].neighborhood, NeighborhoodMode::kRadius);
   EXPECT_EQ(loaded.plane.spectrum, Spectrum::kPointSingularValues);
   EXPECT_FALSE(loaded.plane.distance_weighting);
   EXPECT_FALSE(loaded.homogenize.enabled);
@@ -205,7 +205,7 @@ TEST(ConfigYaml, RoundTripWithEveryFieldChanged) {
   EXPECT_EQ(back.plane.min_planarity, changed.plane.min_planarity);
   EXPECT_EQ(back.solver.time_offset, TimeOffsetMode::kOff);
   EXPECT_EQ(back.solver.function_tolerance, 1e-9);
-  EXPECT_EQ(back.outer.levels[1].sample_fraction, 0.5);
+  EXPECT_EQ(back.outer.levels[1].sample_fraction, 0.75);
 }
 
 TEST(ConfigYaml, AbsentKeysKeepTheBase) {
@@ -250,9 +250,9 @@ TEST(ConfigYaml, WrongTypesAreRejected) {
   EXPECT_NE(m.find("'homogenize.enabled'"), std::string::npos) << m;
   m = ParseError("seed: -1");
   EXPECT_NE(m.find("'seed'"), std::string::npos) << m;
-  m = ParseError("neighbors:\n  mode: knn\n");
-  EXPECT_NE(m.find("'neighbors.mode' at line 2"), std::string::npos) << m;
-  EXPECT_NE(m.find("adaptive_knn"), std::string::npos) << m;
+  m = ParseError("solver:\n  time_offset: sometimes\n");
+  EXPECT_NE(m.find("'solver.time_offset' at line 2"), std::string::npos) << m;
+  EXPECT_NE(m.find("expected one of: off, on, auto"), std::string::npos) << m;
   m = ParseError("solver: 3");
   EXPECT_NE(m.find("'solver'"), std::string::npos) << m;
   m = ParseError("outer: {levels: {voxel_size_m: 1.0}}");

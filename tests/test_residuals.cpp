@@ -51,7 +51,7 @@ PointObservation RandomObservation(std::mt19937* rng) {
   o.p_lidar = Eigen::Vector3d(u(*rng), u(*rng), u(*rng)) * 8.0;
   o.theta = 3.0 * u(*rng);
   o.omega_excess = 0.3 * u(*rng);
-  return o;
+  return MakeObservation(o.p_lidar, o.theta, o.omega_excess);
 }
 
 // Analytic tangent Jacobian (7 columns) of a cost function with blocks (q, t, dt).

@@ -80,7 +80,8 @@ TEST(Neighbors, KnnEqualsBruteForceIncludingSparseRegions) {
   for (double voxel : {0.25, 1.0, 3.0}) {
     const VoxelGrid grid(pts, {}, voxel);
     const auto kernels = SelectKernels(grid, pts, KernelConfig{voxel, 1});
-    const Neighborhoods nb = FindNeighborhoods(grid, kernels, c, pts.size());
+    const Neighborhoods nb =
+        FindNeighborhoods(grid, kernels, NeighborhoodMode::kAdaptiveKnn, c, pts.size());
     ASSERT_EQ(nb.size(), kernels.size());
     std::size_t checked = 0;
     for (std::size_t i = 0; i < kernels.size(); i += 7) {
@@ -99,12 +100,12 @@ TEST(Neighbors, KnnEqualsBruteForceIncludingSparseRegions) {
 TEST(Neighbors, RadiusModeReturnsEveryPointWithinTheRadius) {
   const auto pts = RandomCloud(8000, 3.0, 4);
   NeighborConfig c;
-  c.mode = NeighborhoodMode::kRadius;
   c.radius_factor = 1.5;
   c.max_radius_points = 100000;
   const VoxelGrid grid(pts, {}, 0.5);
   const auto kernels = SelectKernels(grid, pts, KernelConfig{0.5, 1});
-  const Neighborhoods nb = FindNeighborhoods(grid, kernels, c, pts.size());
+  const Neighborhoods nb =
+      FindNeighborhoods(grid, kernels, NeighborhoodMode::kRadius, c, pts.size());
   for (std::size_t i = 0; i < kernels.size(); i += 11) {
     std::size_t expected = 0;
     for (const auto& p : pts) expected += (p - kernels[i].center).norm() <= 0.75;

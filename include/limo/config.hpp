@@ -34,16 +34,17 @@ struct KernelConfig {
 enum class NeighborhoodMode {
   kAdaptiveKnn,  ///< paper eq. 6: the k nearest points, k = min(k_max, floor(gamma * |P|))
   kRadius,       ///< vanilla baseline: all points within radius_factor * voxel (capped)
+  kVoxel,        ///< every point of the kernel's voxel (nearest max_voxel_points kept)
 };
 
 /// @brief Stage 3 (paper eq. 6): neighbourhood of each kernel.
 struct NeighborConfig {
-  NeighborhoodMode mode = NeighborhoodMode::kAdaptiveKnn;
   int k_max = 50;       ///< upper bound on k (paper: 50)
   double gamma = 0.01;  ///< k = floor(gamma * |P|), |P| = points that entered this outer pass
   int k_min = 10;       ///< fewer neighbours than this: no primitive
   double radius_factor = 1.5;   ///< radius mode: radius = factor * voxel_size_m
   int max_radius_points = 400;  ///< radius mode: nearest points kept at most
+  int max_voxel_points = 256;   ///< voxel mode: nearest points to the kernel kept at most
 };
 
 /// @brief Which spectrum eq. 8 is evaluated on.
@@ -119,18 +120,23 @@ struct LevelConfig {
   double sample_fraction = 1.0;  ///< fraction of the points the neighbourhoods are taken from
   int max_outer_iterations = 5;  ///< re-extractions at this level at most
   ResidualModel residual = ResidualModel::kPointPair;  ///< the cost minimised at this level
+  NeighborhoodMode neighborhood = NeighborhoodMode::kAdaptiveKnn;  ///< primitives' support
+  bool homogenize = true;  ///< normal homogenization at this level (and HomogenizeConfig::enabled)
 };
 
 /// @brief Stage 9: outer loop (re-assemble, re-extract, re-solve).
 struct OuterLoopConfig {
   /// Levels run in order; empty means one level at KernelConfig::voxel_size_m.
   std::vector<LevelConfig> levels = {
-      {2.0, 0.125, 4, ResidualModel::kPointPair},    // coarse: the paper's residual, 1/8 of |P|
-      {1.0, 1.0, 2, ResidualModel::kPointPair},      // the paper's setting: 1 m voxels
-      {0.5, 1.0, 4, ResidualModel::kPointToPlane}};  // refinement (docs/benchmark.md)
-  double relative_cost_tolerance = 1e-6;             ///< paper: stop when |dc|/c falls below this
+      // coarse: the paper's kernels, kNN, homogenization and pair residual on 1/8 of |P|
+      {2.0, 0.125, 4, ResidualModel::kPointPair, NeighborhoodMode::kAdaptiveKnn, true},
+      // refinement on every planar primitive: whole voxels, point-to-plane (docs/method.md)
+      {0.5, 1.0, 3, ResidualModel::kPointToPlane, NeighborhoodMode::kVoxel, false}};
+  double relative_cost_tolerance = 1e-6;  ///< paper: stop when |dc|/c falls below this
   double rotation_tolerance_deg = 1e-4;   ///< [deg] stop when a pass moves roll/pitch less
   double translation_tolerance_m = 1e-5;  ///< [m] stop when a pass moves x/y less
+  double sigma_tolerance = 0.5;  ///< stop when a pass moves every parameter by less than this
+                                 ///< many of its own standard deviations (re-extraction noise)
 };
 
 /// @brief Thresholds of the per-parameter observability verdict (see docs/method.md).

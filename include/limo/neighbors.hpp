@@ -27,14 +27,16 @@ struct Neighborhoods {
 /// drawn from in this pass (after preprocessing and the level's sub-sampling).
 int AdaptiveK(const NeighborConfig& config, std::size_t num_points);
 
-/// @brief Exact k nearest neighbours (kAdaptiveKnn, k from AdaptiveK) or the points within
-/// radius_factor * voxel (kRadius, nearest max_radius_points kept) of every kernel centre,
-/// searched over the voxel grid the kernels came from. Neighbourhoods smaller than k_min are
+/// @brief Exact k nearest neighbours (kAdaptiveKnn, k from AdaptiveK), the points within
+/// radius_factor * voxel (kRadius, nearest max_radius_points kept) or the points of the kernel's
+/// own voxel (kVoxel, nearest max_voxel_points kept) of every kernel centre, searched over the
+/// voxel grid the kernels came from. Neighbourhoods smaller than k_min are
 /// left empty.
 /// @note The kNN search widens its shell of voxels until the k-th distance is provably inside
 /// it, so the result equals a brute-force search (tested).
 Neighborhoods FindNeighborhoods(const VoxelGrid& grid,
                                 const std::vector<Kernel>& kernels,
+                                NeighborhoodMode mode,
                                 const NeighborConfig& config,
                                 std::size_t num_points);
 

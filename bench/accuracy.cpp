@@ -73,12 +73,13 @@ int main(int argc, char** argv) {
   CLI::App app{"limo accuracy benchmark on simulated scenes with ground truth"};
   int seeds = 3;
   std::size_t points = 500000;
-  std::vector<std::string> scenes = {"room", "trees", "pipes", "real"};
+  std::vector<std::string> scenes = {"room", "trees", "pipes", "real", "real-hdl32"};
   std::vector<std::string> configs;
   std::string real_scan = std::string(LIMO_DATA_DIR) + "/real/pjlab_factory_room_pandar64_1.pcd";
   double ripple = 0.0, time_offset = 0.0, noise = 0.02;
   bool per_run = false, clean = false, no_vibration = false, no_outliers = false,
-       no_angular = false;
+       no_angular = false, no_vanilla = false;
+  std::vector<Method> methods;
   app.add_option("--seeds", seeds, "seeds per scene")->capture_default_str();
   app.add_option("--points", points, "points per scene")->capture_default_str();
   app.add_option("--scenes", scenes, "scene kinds")->capture_default_str();
@@ -93,23 +94,28 @@ int main(int argc, char** argv) {
   app.add_flag("--no-vibration", no_vibration, "no mount vibration");
   app.add_flag("--no-outliers", no_outliers, "no outliers");
   app.add_flag("--no-angular", no_angular, "no angular noise");
+  app.add_flag("--no-vanilla", no_vanilla, "skip the (slow) vanilla baseline");
   CLI11_PARSE(app, argc, argv);
+  if (!no_vanilla) methods.push_back({"vanilla", limo::MakeVanillaConfig()});
+  methods.push_back({"limo", {}});
 
-  std::vector<Method> methods = {{"vanilla", limo::MakeVanillaConfig()}, {"limo", {}}};
   for (const auto& c : configs) {
     const auto eq = c.find('=');
     methods.push_back({c.substr(0, eq), limo::LoadConfig(c.substr(eq + 1))});
   }
   std::printf(
       "| scene | method | roll max [deg] | pitch max [deg] | x max [mm] | y max [mm] | "
-      "roll rms | pitch rms | x rms | y rms | time [s] | failed |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "roll rms | pitch rms | x rms | y rms | dt max [ms] | time [s] | failed |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& scene : scenes) {
     std::vector<limo::Simulation> sims;
     for (int s = 0; s < seeds; ++s) {
       limo::SimulationConfig sc;
-      sc.scene = limo::SceneKindFromString(scene);
-      sc.real_scan_path = real_scan;
+      // "real" is the Pandar64 room (or --real-scan), "real-hdl32" the HDL-32 street scan.
+      const bool hdl32 = scene == "real-hdl32";
+      sc.scene = limo::SceneKindFromString(hdl32 ? "real" : scene);
+      sc.real_scan_path =
+          hdl32 ? std::string(LIMO_DATA_DIR) + "/real/fastgicp_hdl32_251370668.pcd" : real_scan;
       sc.seed = static_cast<std::uint64_t>(101 + s);
       sc.num_points = points;
       sc.speed_ripple = ripple;
@@ -152,14 +158,15 @@ int main(int argc, char** argv) {
         ok.push_back(e);
       }
       if (ok.empty()) {
-        std::printf("| %s | %s | - | - | - | - | - | - | - | - | - | %d |\n",
+        std::printf("| %s | %s | - | - | - | - | - | - | - | - | - | - | %d |\n",
                     scene.c_str(),
                     m.name.c_str(),
                     failed);
         continue;
       }
       std::printf(
-          "| %s | %s | %.4f | %.4f | %.3f | %.3f | %.4f | %.4f | %.3f | %.3f | %.2f | %d |\n",
+          "| %s | %s | %.4f | %.4f | %.3f | %.3f | %.4f | %.4f | %.3f | %.3f | %.3f | %.2f | %d "
+          "|\n",
           scene.c_str(),
           m.name.c_str(),
           MaxAbs(ok, &Errors::roll_deg),
@@ -170,6 +177,7 @@ int main(int argc, char** argv) {
           Rms(ok, &Errors::pitch_deg),
           Rms(ok, &Errors::x_mm),
           Rms(ok, &Errors::y_mm),
+          MaxAbs(ok, &Errors::dt_ms),
           seconds / static_cast<double>(ok.size()),
           failed);
       std::fflush(stdout);

@@ -65,6 +65,9 @@ solver:                             # stage 8: the Ceres problem
   time_offset: auto
   min_speed_variation: 0.05         # auto: std(omega)/mean|omega| needed to estimate dt
   max_time_offset_step_s: 0.05      # [s] bound of |dt - dt_initial|
+  # which solver minimises the point-to-plane levels; both minimise the same cost:
+  # reduced (normals eliminated analytically, faster) | ceres (DENSE_SCHUR)
+  refine_solver: reduced
 
 outer:                              # stage 9: outer loop (re-assemble, re-extract, re-solve)
   levels:                           # run in order; [] = one level at kernels.voxel_size_m

@@ -22,6 +22,7 @@ add_library(limo
   correspondences.cpp
   residuals.cpp
   solve.cpp
+  solve_reduced.cpp
   uncertainty.cpp
   calibrate.cpp
   # simulator

@@ -5,6 +5,8 @@
 
 #include "limo/calibrate.hpp"
 
+#include <tbb/task_arena.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdarg>
@@ -247,13 +249,14 @@ bool PassConverged(const Extrinsic& a,
 
 }  // namespace
 
-CalibrationResult Calibrate(const Scan& scan,
-                            const EncoderSamples& encoder,
-                            const Rig& initial,
-                            const CalibrationConfig& config,
-                            const LogCallback& log) {
+namespace {
+
+CalibrationResult CalibrateInArena(const Scan& scan,
+                                   const EncoderSamples& encoder,
+                                   const Rig& initial,
+                                   const CalibrationConfig& config,
+                                   const LogCallback& log) {
   const Clock total;
-  Validate(config);
   CheckScan(scan);
   CalibrationResult result;
   result.initial = initial;
@@ -405,6 +408,21 @@ CalibrationResult Calibrate(const Scan& scan,
   result.timings = timings.list();
   result.runtime_s = total.Seconds();
   return result;
+}
+
+}  // namespace
+
+CalibrationResult Calibrate(const Scan& scan,
+                            const EncoderSamples& encoder,
+                            const Rig& initial,
+                            const CalibrationConfig& config,
+                            const LogCallback& log) {
+  Validate(config);
+  // Every parallel stage runs in this arena, so solver.threads bounds the whole calibration.
+  const int threads =
+      config.solver.threads > 0 ? config.solver.threads : tbb::this_task_arena::max_concurrency();
+  tbb::task_arena arena(threads);
+  return arena.execute([&] { return CalibrateInArena(scan, encoder, initial, config, log); });
 }
 
 }  // namespace limo

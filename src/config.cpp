@@ -177,6 +177,8 @@ const std::pair<const char*, ResidualModel> kResidualNames[] = {
     {"point_pair", ResidualModel::kPointPair}, {"point_to_plane", ResidualModel::kPointToPlane}};
 const std::pair<const char*, TimeOffsetMode> kTimeOffsetNames[] = {
     {"off", TimeOffsetMode::kOff}, {"on", TimeOffsetMode::kOn}, {"auto", TimeOffsetMode::kAuto}};
+const std::pair<const char*, RefineSolver> kRefineSolverNames[] = {
+    {"ceres", RefineSolver::kCeres}, {"reduced", RefineSolver::kReduced}};
 
 }  // namespace
 
@@ -185,6 +187,7 @@ const char* ToString(Spectrum v) { return NameOf(v, kSpectrumNames); }
 const char* ToString(PairStrategy v) { return NameOf(v, kPairNames); }
 const char* ToString(ResidualModel v) { return NameOf(v, kResidualNames); }
 const char* ToString(TimeOffsetMode v) { return NameOf(v, kTimeOffsetNames); }
+const char* ToString(RefineSolver v) { return NameOf(v, kRefineSolverNames); }
 void FromString(const std::string& s, NeighborhoodMode* v) {
   ParseName(s, "neighborhood mode", kNeighborhoodNames, v);
 }
@@ -197,6 +200,9 @@ void FromString(const std::string& s, ResidualModel* v) {
 }
 void FromString(const std::string& s, TimeOffsetMode* v) {
   ParseName(s, "time offset mode", kTimeOffsetNames, v);
+}
+void FromString(const std::string& s, RefineSolver* v) {
+  ParseName(s, "refine solver", kRefineSolverNames, v);
 }
 
 }  // namespace limo

@@ -100,6 +100,7 @@ IfIs<S, SolverConfig> Fields(V& v, S& c) {
   v("time_offset", c.time_offset);
   v("min_speed_variation", c.min_speed_variation);
   v("max_time_offset_step_s", c.max_time_offset_step_s);
+  v("refine_solver", c.refine_solver);
 }
 
 template <class V, class S>

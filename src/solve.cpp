@@ -6,7 +6,6 @@
 #include <ceres/sphere_manifold.h>
 
 #include <memory>
-#include <thread>
 
 #include "residuals.hpp"
 
@@ -23,11 +22,6 @@ PointObservation Observe(const PreparedScan& scan, std::uint32_t i) {
                      scan.cos_theta[i],
                      scan.sin_theta[i]};
   return o;
-}
-
-int Threads(const SolverConfig& c) {
-  if (c.threads > 0) return c.threads;
-  return std::max(1u, std::thread::hardware_concurrency());
 }
 
 // The paper's residual blocks: one per pair, Huber scaled by the primitive's planarity (eq. 9).
@@ -161,6 +155,8 @@ SolveReport Solve(const SolveProblem& sp,
                   double time_offset_lo,
                   double time_offset_hi,
                   SolveState* state) {
+  if (residual == ResidualModel::kPointToPlane && config.refine_solver == RefineSolver::kReduced)
+    return SolveReduced(sp, config, estimate_time_offset, time_offset_lo, time_offset_hi, state);
   SolveReport report;
   double q[4], t[3], dt[1];
   Eigen::Map<Eigen::Quaterniond> q_map(q);
@@ -211,7 +207,11 @@ SolveReport Solve(const SolveProblem& sp,
   }
   options.max_num_iterations = config.max_iterations;
   options.function_tolerance = config.function_tolerance;
-  options.num_threads = Threads(config);
+  // One Ceres thread: with several, Ceres sums per-thread partial costs and gradients whose
+  // split depends on scheduling, so results differ in the last bits from run to run. The Ceres
+  // solves here are the small coarse levels; the large refinement runs in SolveReduced, which is
+  // parallel and deterministic.
+  options.num_threads = 1;
   options.logging_type = ceres::SILENT;
   options.minimizer_progress_to_stdout = false;
   ceres::Solver::Summary summary;

@@ -7,6 +7,7 @@ set(LIMO_TESTS
   test_motor
   test_stages
   test_residuals
+  test_solve_reduced
   test_simulate
   test_calibrate
 )
@@ -21,6 +22,9 @@ foreach(name IN LISTS LIMO_TESTS)
 endforeach()
 # test_residuals checks analytic Jacobians against Ceres' automatic differentiation.
 target_link_libraries(test_residuals PRIVATE Ceres::ceres)
+# test_solve_reduced limits the thread count with tbb::global_control and compares with a
+# Ceres solve of the same residual blocks run to machine precision.
+target_link_libraries(test_solve_reduced PRIVATE Ceres::ceres TBB::tbb)
 # The YAML tests parse files with yaml-cpp directly.
 target_link_libraries(test_config PRIVATE yaml-cpp)
 target_link_libraries(test_rig_io PRIVATE yaml-cpp)

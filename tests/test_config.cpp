@@ -61,6 +61,7 @@ CalibrationConfig EveryFieldChanged() {
   c.solver.time_offset = TimeOffsetMode::kOff;
   c.solver.min_speed_variation = 0.5;
   c.solver.max_time_offset_step_s = 0.002;
+  c.solver.refine_solver = RefineSolver::kCeres;
   c.outer.levels = {
       {4.0, 0.0625, 2, ResidualModel::kPointToPlane, NeighborhoodMode::kRadius, false},
       {0.25, 0.75, 5, ResidualModel::kPointPair, NeighborhoodMode::kAdaptiveKnn, true}};

@@ -103,6 +103,12 @@ enum class TimeOffsetMode {
   kAuto,  ///< estimated when the motor speed varies enough to make it observable
 };
 
+/// @brief Which solver minimises the point-to-plane levels (ResidualModel::kPointToPlane).
+enum class RefineSolver {
+  kCeres,    ///< Ceres DENSE_SCHUR on internal::PointToPlaneResidual blocks
+  kReduced,  ///< SolveReduced: the same cost, normals eliminated analytically (faster)
+};
+
 /// @brief Stage 8: the Ceres problem.
 struct SolverConfig {
   double huber_m = 0.05;    ///< [m] Huber scale: about 2.5 sigma of a pair residual at 2 cm noise
@@ -112,6 +118,9 @@ struct SolverConfig {
   TimeOffsetMode time_offset = TimeOffsetMode::kAuto;
   double min_speed_variation = 0.05;     ///< auto: std(omega)/mean|omega| needed to estimate dt
   double max_time_offset_step_s = 0.05;  ///< [s] bound of |dt - dt_initial|
+  /// Which solver minimises the point-to-plane levels. Both minimise the same cost; kReduced
+  /// eliminates the primitives' normals analytically and is faster.
+  RefineSolver refine_solver = RefineSolver::kReduced;
 };
 
 /// @brief One level of the coarse-to-fine schedule.
@@ -175,11 +184,13 @@ const char* ToString(Spectrum v);
 const char* ToString(PairStrategy v);
 const char* ToString(ResidualModel v);
 const char* ToString(TimeOffsetMode v);
+const char* ToString(RefineSolver v);
 /// @brief Parses the names above; throws limo::Error(kInvalidConfig) on an unknown name.
 void FromString(const std::string& s, NeighborhoodMode* v);
 void FromString(const std::string& s, Spectrum* v);
 void FromString(const std::string& s, PairStrategy* v);
 void FromString(const std::string& s, ResidualModel* v);
 void FromString(const std::string& s, TimeOffsetMode* v);
+void FromString(const std::string& s, RefineSolver* v);
 
 }  // namespace limo

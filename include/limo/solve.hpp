@@ -59,6 +59,7 @@ struct SolveReport {
 
 /// @brief Minimises sum_i w_i rho(r_i^2) over roll/pitch (motor frame), x, y and optionally the
 /// time offset, starting from and writing back *state. yaw and z are not in the tangent space.
+/// kPointToPlane with SolverConfig::refine_solver == kReduced is handed to SolveReduced.
 /// @param time_offset_bounds [lo, hi] box for the time offset when estimated.
 SolveReport Solve(const SolveProblem& problem,
                   ResidualModel residual,
@@ -67,5 +68,26 @@ SolveReport Solve(const SolveProblem& problem,
                   double time_offset_lo,
                   double time_offset_hi,
                   SolveState* state);
+
+/// @brief The point-to-plane solve (ResidualModel::kPointToPlane) without Ceres: minimises exactly
+/// the cost of the Ceres path, 1/2 sum_p sum_j w_p rho(e_j^2) with e_j = n_p . (b_j - c_p), b_j the
+/// base-frame point, c_p the primitive's centroid (moving with the estimate) and n_p its unit
+/// normal, estimated jointly, over roll/pitch, x, y [, dt in [lo, hi]] and the normals.
+///
+/// Levenberg-Marquardt on the same robust Gauss-Newton model as Ceres' DENSE_SCHUR, but the rows
+/// of each primitive are reduced to its 2x2 normal block, its 2xk coupling and its kxk
+/// calibration block as they are computed (in parallel, summed in a fixed order: the result is
+/// bit-identical for any thread count), and each normal is eliminated by its Schur complement,
+/// leaving a k x k system (k = 4, or 5 with the time offset). Reads problem.scan, planes,
+/// neighborhoods, selected and planarity_weights; SolverConfig's huber_m, max_iterations,
+/// function_tolerance and threads. The report has Solve's meaning (costs in Ceres' convention,
+/// information = the Schur-reduced Gauss-Newton information of the calibration parameters);
+/// usable is false, with a message, when no primitive has points or the start is not finite.
+SolveReport SolveReduced(const SolveProblem& problem,
+                         const SolverConfig& config,
+                         bool estimate_time_offset,
+                         double time_offset_lo,
+                         double time_offset_hi,
+                         SolveState* state);
 
 }  // namespace limo

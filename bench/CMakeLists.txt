@@ -5,3 +5,16 @@ target_link_libraries(limo_accuracy PRIVATE limo::limo CLI11::CLI11)
 target_compile_definitions(limo_accuracy PRIVATE LIMO_DATA_DIR="${LIMO_DATA_DIR}")
 set_target_properties(limo_accuracy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 limo_set_warnings(limo_accuracy)
+
+add_executable(limo_bench_speed bench_speed.cpp)
+target_link_libraries(limo_bench_speed PRIVATE limo::limo benchmark::benchmark)
+target_compile_definitions(limo_bench_speed PRIVATE LIMO_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+set_target_properties(limo_bench_speed PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+limo_set_warnings(limo_bench_speed)
+
+# Neighbour search: limo's exact voxel-grid kNN against a nanoflann kd-tree (docs/method.md).
+add_executable(limo_bench_knn bench_knn.cpp)
+target_link_libraries(limo_bench_knn PRIVATE limo::limo benchmark::benchmark nanoflann::nanoflann
+                                              TBB::tbb)
+set_target_properties(limo_bench_knn PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+limo_set_warnings(limo_bench_knn)

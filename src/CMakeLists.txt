@@ -39,7 +39,7 @@ target_include_directories(limo
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(limo
   PUBLIC Eigen3::Eigen
-  PRIVATE Ceres::ceres TBB::tbb yaml-cpp nanoflann::nanoflann liblzf::liblzf)
+  PRIVATE Ceres::ceres TBB::tbb yaml-cpp liblzf::liblzf)
 target_compile_definitions(limo PRIVATE
   LIMO_DEFAULT_BEAM_TABLE="${LIMO_DATA_DIR}/livox/mid360_first10000.csv")
 limo_set_warnings(limo)

@@ -32,6 +32,10 @@ namespace {
 // Fewer usable points than this cannot give enough primitives at any voxel size.
 constexpr std::size_t kMinPoints = 1000;
 
+// [s] time-offset change that triggers a new motor-angle look-up of every point: the
+// linearisation error is 0.5 * angular acceleration * step^2 (< 1e-7 rad at 10 rad/s^2).
+constexpr double kRelookupStepS = 1e-4;
+
 class Clock {
  public:
   Clock() : start_(std::chrono::steady_clock::now()) {}
@@ -320,8 +324,10 @@ CalibrationResult CalibrateInArena(const Scan& scan,
                    levels[li].voxel_size_m,
                    levels[li].sample_fraction,
                    pass));
-      // Re-look-up theta(t + dt) when the time offset moved (stage 1 re-assembly).
-      if (estimate_dt && prepared.time_offset_s != state.time_offset_s) {
+      // Re-look-up theta(t + dt) when the time offset moved (stage 1 re-assembly). Below
+      // kRelookupStepS the residuals' first-order shift (omega - mean omega) * (dt - dt_ref) is
+      // exact to well below a microradian, so the look-up is skipped.
+      if (estimate_dt && std::abs(prepared.time_offset_s - state.time_offset_s) > kRelookupStepS) {
         clock = Clock();
         UpdateMotorAngles(motor, state.time_offset_s, &prepared);
         timings.Add("preprocess", clock.Seconds());

@@ -150,6 +150,7 @@ struct PassContext {
 // One outer pass: eq. 1 assembly, IV-A kernels, eq. 6 neighbourhoods, eqs. 7-8 planes,
 // homogenization, eq. 4 correspondences, eqs. 9-12 solve.
 PassReport RunPass(const PassContext& ctx,
+                   std::vector<Eigen::Vector3d>* p_base_buffer,
                    SolveState* state,
                    SolveReport* solve_report,
                    Timings* timings,
@@ -163,7 +164,8 @@ PassReport RunPass(const PassContext& ctx,
     clock = Clock();
   };
   // Eq. 1: every point into B with the current estimate and its interpolated motor angle.
-  std::vector<Eigen::Vector3d> p_base;
+  // (The buffer lives across passes: re-faulting tens of MB per pass costs more than the maths.)
+  std::vector<Eigen::Vector3d>& p_base = *p_base_buffer;
   AssembleBase(*ctx.scan, state->q_motor_lidar.toRotationMatrix(), state->t_motor_lidar, &p_base);
   lap("assemble");
   // IV-A: kernels are the centroids of the occupied voxels (of this level's |P|).
@@ -315,6 +317,7 @@ CalibrationResult CalibrateInArena(const Scan& scan,
   if (levels.empty()) levels.push_back({config.kernels.voxel_size_m, 1.0, 5});
 
   SolveReport last_solve;
+  std::vector<Eigen::Vector3d> p_base;  // reused by every pass
   for (std::size_t li = 0; li < levels.size(); ++li) {
     bool level_converged = false;
     for (int pass = 0; pass < levels[li].max_outer_iterations && !level_converged; ++pass) {
@@ -342,7 +345,7 @@ CalibrationResult CalibrateInArena(const Scan& scan,
                             dt0 + margin,
                             Mix(config.seed, li)};
       SolveReport solve;
-      PassReport rep = RunPass(ctx, &state, &solve, &timings, log);
+      PassReport rep = RunPass(ctx, &p_base, &state, &solve, &timings, log);
       if (!solve.usable) {
         throw Error(solve.residuals == 0 ? ErrorCode::kDegenerate : ErrorCode::kNotConverged,
                     Format("level %zu pass %d: %s (%zu planes, %zu residuals); the scene may lack "

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "limo/error.hpp"
+#include "validation.hpp"
 
 namespace limo {
 
@@ -30,29 +31,12 @@ CalibrationConfig MakeVanillaConfig(CalibrationConfig c) {
 
 namespace {
 
-class Problems {
- public:
-  void Check(bool ok, const std::string& what) {
-    if (!ok) list_.push_back(what);
-  }
-  void ThrowIfAny() const {
-    if (list_.empty()) return;
-    std::ostringstream os;
-    os << "invalid configuration:";
-    for (const auto& p : list_) os << "\n  - " << p;
-    throw Error(ErrorCode::kInvalidConfig, os.str());
-  }
-
- private:
-  std::vector<std::string> list_;
-};
-
 bool Finite(double v) { return std::isfinite(v); }
 
 }  // namespace
 
 void Validate(const CalibrationConfig& c) {
-  Problems p;
+  internal::Problems p("configuration");
   p.Check(c.method == "limo" || c.method == "vanilla", "method must be 'limo' or 'vanilla'");
   const auto& pre = c.preprocess;
   p.Check(Finite(pre.min_range_m) && pre.min_range_m >= 0.0, "preprocess.min_range_m must be >= 0");

@@ -22,6 +22,8 @@
 #include <cmath>
 #include <vector>
 
+#include "limo/preprocess.hpp"
+
 namespace limo::internal {
 
 /// Skew-symmetric matrix [v]x.
@@ -59,6 +61,15 @@ struct PointObservation {
   double cos_theta = 1.0;     ///< cos(theta), cached
   double sin_theta = 0.0;     ///< sin(theta), cached
 };
+
+/// Observation of prepared point i (omega relative to the scan's mean speed).
+inline PointObservation Observe(const PreparedScan& scan, std::uint32_t i) {
+  return {scan.p_lidar[i],
+          scan.theta[i],
+          scan.omega[i] - scan.mean_omega,
+          scan.cos_theta[i],
+          scan.sin_theta[i]};
+}
 
 /// Observation with its trigonometry cached.
 inline PointObservation MakeObservation(const Eigen::Vector3d& p_lidar,

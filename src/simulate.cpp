@@ -15,6 +15,7 @@
 
 #include "limo/error.hpp"
 #include "sim_internal.hpp"
+#include "validation.hpp"
 
 #ifndef LIMO_DEFAULT_BEAM_TABLE
 #define LIMO_DEFAULT_BEAM_TABLE "data/livox/mid360_first10000.csv"
@@ -48,27 +49,10 @@ constexpr float kOutlierIntensity = 5.0f;
 // Config validation.
 // ---------------------------------------------------------------------------------------------
 
-class Problems {
- public:
-  void Check(bool ok, const std::string& what) {
-    if (!ok) list_.push_back(what);
-  }
-  void ThrowIfAny() const {
-    if (list_.empty()) return;
-    std::ostringstream os;
-    os << "invalid simulation configuration:";
-    for (const auto& p : list_) os << "\n  - " << p;
-    throw Error(ErrorCode::kInvalidConfig, os.str());
-  }
-
- private:
-  std::vector<std::string> list_;
-};
-
 bool NonNegative(double v) { return std::isfinite(v) && v >= 0.0; }
 bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
 
-void ValidateSensor(const SimulationConfig& c, Problems* p) {
+void ValidateSensor(const SimulationConfig& c, internal::Problems* p) {
   p->Check(c.num_points >= 1, "num_points must be >= 1");
   p->Check(Positive(c.point_rate_hz), "point_rate_hz must be > 0");
   p->Check(std::isfinite(c.replay_azimuth_step_deg), "replay_azimuth_step_deg must be finite");
@@ -88,7 +72,7 @@ void ValidateSensor(const SimulationConfig& c, Problems* p) {
   }
 }
 
-void ValidateMotor(const SimulationConfig& c, Problems* p) {
+void ValidateMotor(const SimulationConfig& c, internal::Problems* p) {
   p->Check(std::isfinite(c.motor_speed_rad_s), "motor_speed_rad_s must be finite");
   p->Check(NonNegative(c.speed_ripple) && c.speed_ripple < 1.0, "speed_ripple must be in [0, 1)");
   p->Check(NonNegative(c.speed_ripple_hz) && (c.speed_ripple == 0.0 || c.speed_ripple_hz > 0.0),
@@ -105,7 +89,7 @@ void ValidateMotor(const SimulationConfig& c, Problems* p) {
            "motor.units = counts needs motor.counts_per_rev or encoder_counts_per_rev > 0");
 }
 
-void ValidateMount(const SimulationConfig& c, Problems* p) {
+void ValidateMount(const SimulationConfig& c, internal::Problems* p) {
   const Extrinsic& n = c.nominal;
   p->Check(std::isfinite(n.roll_rad) && std::isfinite(n.pitch_rad) && std::isfinite(n.yaw_rad) &&
                n.translation.allFinite(),
@@ -118,7 +102,7 @@ void ValidateMount(const SimulationConfig& c, Problems* p) {
 }
 
 void Validate(const SimulationConfig& c) {
-  Problems p;
+  internal::Problems p("simulation configuration");
   ValidateSensor(c, &p);
   ValidateMotor(c, &p);
   ValidateMount(c, &p);

@@ -13,16 +13,8 @@ namespace limo {
 
 namespace {
 
+using internal::Observe;
 using internal::PointObservation;
-
-PointObservation Observe(const PreparedScan& scan, std::uint32_t i) {
-  PointObservation o{scan.p_lidar[i],
-                     scan.theta[i],
-                     scan.omega[i] - scan.mean_omega,
-                     scan.cos_theta[i],
-                     scan.sin_theta[i]};
-  return o;
-}
 
 // The paper's residual blocks: one per pair, Huber scaled by the primitive's planarity (eq. 9).
 std::size_t AddPairResiduals(const SolveProblem& sp,

@@ -50,6 +50,7 @@ namespace limo {
 
 namespace {
 
+using internal::Observe;
 using internal::PointJacobian;
 using internal::PointObservation;
 
@@ -123,14 +124,6 @@ struct Context {
   double dt_ref = 0.0;  // the offset the motor angles were looked up with
   double dt_lo = 0.0, dt_hi = 0.0;
 };
-
-PointObservation Observe(const PreparedScan& scan, std::uint32_t i) {
-  return PointObservation{scan.p_lidar[i],
-                          scan.theta[i],
-                          scan.omega[i] - scan.mean_omega,
-                          scan.cos_theta[i],
-                          scan.sin_theta[i]};
-}
 
 // The primitives with at least one member, in the order of problem.selected.
 Members GatherMembers(const SolveProblem& sp) {

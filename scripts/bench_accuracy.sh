@@ -27,6 +27,16 @@ out=docs/benchmark.md
   echo "point-to-plane refinement, docs/method.md)."
   echo
   build/bin/limo_accuracy --seeds "$SEEDS" --config paper=config/paper.yaml
+  echo
+  echo "## Encoder time offset"
+  echo
+  echo "Speed ripple 30 % at 0.8 Hz and a true encoder time offset of 15 ms, started from 0 (the"
+  echo "default \`solver.time_offset: auto\` estimates it because the speed varies); \`dt max\` is the"
+  echo "largest time-offset error (\`build/bin/limo_accuracy --seeds $SEEDS --scenes room pipes"
+  echo "--no-vanilla --ripple 0.3 --time-offset 0.015\`)."
+  echo
+  build/bin/limo_accuracy --seeds "$SEEDS" --scenes room pipes --no-vanilla --ripple 0.3 \
+    --time-offset 0.015
 } > "$out.tmp"
 mv "$out.tmp" "$out"
 cat "$out"

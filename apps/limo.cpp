@@ -7,6 +7,9 @@
 //   limo demo            (simulate a scene, calibrate it, compare with the truth)
 
 #include <malloc.h>
+#include <unistd.h>
+
+#include <cstdlib>
 
 #include <CLI/CLI.hpp>
 #include <iostream>
@@ -15,6 +18,16 @@
 #include "limo/error.hpp"
 
 int main(int argc, char** argv) {
+  // glibc backs the heap with transparent huge pages only when told at start-up. A 500k-point
+  // calibration touches about 100 MB; with 4 kB pages its ~19,000 first-touch faults cost 0.15 to
+  // 0.2 s on the 2-core VMs we measured, with huge pages ~1,300 (docs/speed.md). So the tool
+  // re-executes itself once with the tunable set, unless GLIBC_TUNABLES or LIMO_NO_HUGEPAGES is
+  // already in the environment; if the exec fails it simply carries on.
+  if (!std::getenv("GLIBC_TUNABLES") && !std::getenv("LIMO_NO_HUGEPAGES")) {
+    setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1);
+    execv("/proc/self/exe", argv);
+    unsetenv("GLIBC_TUNABLES");
+  }
   // Each outer pass allocates and frees tens of MB; by default glibc returns such blocks to the
   // kernel and every pass pays the page faults again (a third of the run time measured on a VM).
   // Keep freed memory in the heap instead.

@@ -908,8 +908,6 @@ void WriteSummary(Writer* w, const CalibrationResult& r) {
   WriteCounts(w, r);
   w->Value("initial_cost", FormatDouble(r.initial_cost));
   w->Value("final_cost", FormatDouble(r.final_cost));
-  w->Value("initial_rms_m", FormatDouble(r.initial_rms_m));
-  w->Value("final_rms_m", FormatDouble(r.final_rms_m));
   w->Value("outer_iterations", ToYaml(r.outer_iterations));
   w->Value("solver_iterations", ToYaml(r.solver_iterations));
   w->Value("runtime_s", FormatDouble(r.runtime_s));

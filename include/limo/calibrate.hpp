@@ -68,8 +68,6 @@ struct CalibrationResult {
   std::size_t residuals = 0;   ///< final pass
   double initial_cost = 0.0;   ///< first solve, start
   double final_cost = 0.0;     ///< last solve, end
-  double initial_rms_m = 0.0;  ///< robust rms of the final residual set at the initial rig
-  double final_rms_m = 0.0;    ///< the same at the calibrated rig
   int outer_iterations = 0;
   int solver_iterations = 0;  ///< summed over passes
   std::vector<PassReport> passes;

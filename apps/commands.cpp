@@ -124,12 +124,12 @@ void PrintResult(const CalibrationResult& r, const Rig* truth_rig) {
               r.selected,
               r.planes,
               r.residuals);
-  std::printf("  cost %.6g -> %.6g, %d passes, %d solver iterations, %s, %.3f s\n",
+  std::printf("  final-level cost %.6g -> %.6g, %d passes, %d solver iterations, %s, %.3f s\n",
               r.initial_cost,
               r.final_cost,
               r.outer_iterations,
               r.solver_iterations,
-              r.converged ? "converged" : "NOT converged",
+              r.converged ? "converged" : "stopped at the pass limit",
               r.runtime_s);
   for (const auto& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
 }

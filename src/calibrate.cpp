@@ -398,7 +398,11 @@ CalibrationResult CalibrateInArena(const Scan& scan,
   result.rig.extrinsic.translation.z() = initial.extrinsic.translation.z();
   result.rig.motor.time_offset_s = state.time_offset_s;
   result.outer_iterations = static_cast<int>(result.passes.size());
-  result.initial_cost = result.passes.front().cost_before;
+  // Costs of one residual model only: the first and last solve of the final level.
+  std::size_t first_of_level = result.passes.size() - 1;
+  while (first_of_level > 0 && result.passes[first_of_level - 1].level == last.level)
+    --first_of_level;
+  result.initial_cost = result.passes[first_of_level].cost_before;
   result.final_cost = last.cost_after;
   result.kernels = last.kernels;
   result.planes = last.planes;
@@ -413,7 +417,10 @@ CalibrationResult CalibrateInArena(const Scan& scan,
                                 Format("%.3g", result.uncertainty.stddev[i]) + ")");
   }
   if (!result.converged)
-    result.warnings.push_back("outer loop hit its iteration limit before the tolerances");
+    result.warnings.push_back(
+        "the last level used all its passes: its last pass still moved a parameter by more than "
+        "outer.sigma_tolerance of its 1-sigma (see calibration.passes); the result is within "
+        "that noise");
   result.timings = timings.list();
   result.runtime_s = total.Seconds();
   return result;

@@ -62,12 +62,12 @@ struct CalibrationResult {
   std::size_t dropped_range = 0;
   std::size_t dropped_no_encoder = 0;  ///< outside the encoder span or in an encoder gap
   std::size_t dropped_speed = 0;
-  std::size_t kernels = 0;     ///< final pass
-  std::size_t planes = 0;      ///< final pass
-  std::size_t selected = 0;    ///< final pass
-  std::size_t residuals = 0;   ///< final pass
-  double initial_cost = 0.0;   ///< first solve, start
-  double final_cost = 0.0;     ///< last solve, end
+  std::size_t kernels = 0;    ///< final pass
+  std::size_t planes = 0;     ///< final pass
+  std::size_t selected = 0;   ///< final pass
+  std::size_t residuals = 0;  ///< final pass
+  double initial_cost = 0.0;  ///< final level's first solve, start (same residual model)
+  double final_cost = 0.0;    ///< final level's last solve, end
   int outer_iterations = 0;
   int solver_iterations = 0;  ///< summed over passes
   std::vector<PassReport> passes;

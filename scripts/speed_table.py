@@ -199,6 +199,20 @@ def calibrate_rows(runs, family, key_of):
     return header, rows, medians
 
 
+def contended(medians):
+    """Rows where other work took more than 10 % of a core-equivalent of the wall time."""
+    return [key for key, _, ms, e, _ in medians if e.get("other_cpu_s", 0.0) * 1e3 > 0.1 * ms]
+
+
+def contention_note(medians):
+    rows = contended(medians)
+    if not rows:
+        return ("Other work on the machine took less than 10 % of the wall time in CPU during "
+                "every row: uncontended measurements.")
+    return (f"**Contended rows** (other processes used more than 10 % of the wall time in CPU "
+            f"while they ran, so they are pessimistic): {', '.join(rows)}.")
+
+
 def dominant(e, stages):
     total = sum(e[s] for s in stages if s in e)
     if total <= 0:
@@ -291,6 +305,8 @@ def main():
               "page cache: a warm read, as after the recording was copied).")
     md.append("")
     md += table(header, rows)
+    md.append("")
+    md.append(contention_note(medians))
     md.append("")
     budget = [m for m in medians if m[1] == BUDGET_POINTS]
     if budget:
@@ -385,6 +401,8 @@ def main():
                   "analytic scenes, 500k points, seed 1.")
         md.append("")
         md += table(header, rows)
+        md.append("")
+        md.append(contention_note(medians))
         md.append("")
         for key, _, ms, e, stages in medians:
             md.append(f"- {key}: {ms:.0f} ms; dominant stages: {dominant(e, stages)}")

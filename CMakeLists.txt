@@ -6,6 +6,9 @@ option(LIMO_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(LIMO_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" OFF)
 option(LIMO_BUILD_APPS "Build the limo command-line tool" ON)
 option(LIMO_WERROR "Treat compiler warnings as errors" OFF)
+set(LIMO_WITH_ROSBAG AUTO CACHE STRING
+    "Build the ROS1 bag reader/writer (limo::bag, the bag commands): ON, OFF or AUTO (if found)")
+set_property(CACHE LIMO_WITH_ROSBAG PROPERTY STRINGS ON OFF AUTO)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -24,6 +27,21 @@ limo_require(liblzf "" liblzf-dev)
 set(LIMO_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 add_subdirectory(src)
+# ROS1 bags (librosbag-storage-dev, libsensor-msgs-dev, libstd-msgs-dev): an optional layer
+# above the core, which never includes ROS headers.
+set(LIMO_HAVE_ROSBAG OFF)
+if(NOT LIMO_WITH_ROSBAG STREQUAL "OFF")
+  find_package(RosbagStorage QUIET)
+  if(RosbagStorage_FOUND)
+    set(LIMO_HAVE_ROSBAG ON)
+    add_subdirectory(src/bag)
+  elseif(LIMO_WITH_ROSBAG STREQUAL "ON")
+    message(FATAL_ERROR "LIMO_WITH_ROSBAG=ON needs: apt-get install librosbag-storage-dev "
+                        "libsensor-msgs-dev libstd-msgs-dev (or run scripts/install_deps.sh)")
+  else()
+    message(STATUS "limo: ROS1 bag support off (librosbag-storage-dev not found)")
+  endif()
+endif()
 if(LIMO_BUILD_APPS)
   limo_require(CLI11 "" libcli11-dev)
   add_subdirectory(apps)

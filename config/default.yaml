@@ -7,6 +7,14 @@
 method: limo                        # "limo" or "vanilla" (informational; see vanilla.yaml)
 seed: 1                             # seeds every random choice (sub-sampling, pairing, bins)
 
+input:                              # which part of a recording is read (bags and files)
+  start_s: 0.0                      # [s] skip this much of the recording (bags: from the bag's start,
+                                    # files: from the first point's time)
+  duration_s: 0.0                   # [s] read this much from start_s; 0 = to the end
+  max_points: 500000                # keep the first this many points (paper: 500k); 0 = all
+  max_uncovered_fraction: 0.01      # error if more of the points fall outside the
+                                    # encoder's time span (the motor stream must cover them)
+
 preprocess:                         # stage 0: which points enter the calibration
   min_range_m: 1.0                  # [m] drop closer points (robot body, mount, slip ring)
   max_range_m: 40.0                 # [m] drop farther points (Mid-360: 40 m at 10 % reflectivity)

@@ -38,6 +38,13 @@ bool Finite(double v) { return std::isfinite(v); }
 void Validate(const CalibrationConfig& c) {
   internal::Problems p("configuration");
   p.Check(c.method == "limo" || c.method == "vanilla", "method must be 'limo' or 'vanilla'");
+  const auto& in = c.input;
+  p.Check(Finite(in.start_s) && in.start_s >= 0.0, "input.start_s must be >= 0");
+  p.Check(Finite(in.duration_s) && in.duration_s >= 0.0,
+          "input.duration_s must be >= 0 (0 = to the end)");
+  p.Check(Finite(in.max_uncovered_fraction) && in.max_uncovered_fraction >= 0.0 &&
+              in.max_uncovered_fraction <= 1.0,
+          "input.max_uncovered_fraction must be in [0, 1]");
   const auto& pre = c.preprocess;
   p.Check(Finite(pre.min_range_m) && pre.min_range_m >= 0.0, "preprocess.min_range_m must be >= 0");
   p.Check(Finite(pre.max_range_m) && pre.max_range_m > pre.min_range_m,

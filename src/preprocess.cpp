@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "limo/error.hpp"
@@ -55,6 +56,89 @@ void RefreshDerived(PreparedScan* scan) {
 }
 
 }  // namespace
+
+Scan SelectWindow(const Scan& scan, const InputConfig& config, double origin_s) {
+  const std::size_t n = scan.size();
+  if (scan.times.size() != n)
+    throw Error(ErrorCode::kInvalidInput, "scan: points and times differ in length");
+  double t0 = origin_s;
+  if (std::isnan(t0)) {
+    t0 = std::numeric_limits<double>::infinity();
+    for (double t : scan.times)
+      if (std::isfinite(t)) t0 = std::min(t0, t);
+  }
+  const double begin = t0 + config.start_s;
+  const double end =
+      config.duration_s > 0.0 ? begin + config.duration_s : std::numeric_limits<double>::infinity();
+  const bool all = config.start_s <= 0.0 && config.duration_s <= 0.0 &&
+                   (config.max_points == 0 || config.max_points >= n);
+  if (all) return scan;
+  const bool with_intensity = scan.intensity.size() == n;
+  Scan out;
+  const std::size_t cap = config.max_points ? std::min(config.max_points, n) : n;
+  out.points.reserve(cap);
+  out.times.reserve(cap);
+  if (with_intensity) out.intensity.reserve(cap);
+  for (std::size_t i = 0; i < n && out.size() < cap; ++i) {
+    const double t = scan.times[i];
+    if (std::isfinite(t) && (t < begin || t >= end)) continue;
+    out.points.push_back(scan.points[i]);
+    out.times.push_back(t);
+    if (with_intensity) out.intensity.push_back(scan.intensity[i]);
+  }
+  return out;
+}
+
+Coverage MeasureCoverage(const Scan& scan, const MotorTrajectory& motor, double time_offset_s) {
+  Coverage c;
+  c.point_start = std::numeric_limits<double>::infinity();
+  c.point_end = -std::numeric_limits<double>::infinity();
+  for (double t : scan.times) {
+    if (!std::isfinite(t)) continue;
+    ++c.points;
+    c.point_start = std::min(c.point_start, t);
+    c.point_end = std::max(c.point_end, t);
+    const double te = t + time_offset_s;
+    if (te < motor.start_time()) ++c.before;
+    if (te > motor.end_time()) ++c.after;
+  }
+  if (c.points == 0) c.point_start = c.point_end = 0.0;
+  return c;
+}
+
+void CheckCoverage(const Scan& scan,
+                   const MotorTrajectory& motor,
+                   double time_offset_s,
+                   double max_uncovered_fraction) {
+  const Coverage c = MeasureCoverage(scan, motor, time_offset_s);
+  if (c.uncovered_fraction() <= max_uncovered_fraction) return;
+  char buf[640];
+  std::snprintf(buf,
+                sizeof(buf),
+                "the encoder does not cover the LiDAR's time span: points %.6f..%.6f s "
+                "(%.3f s), encoder samples %.6f..%.6f s (%.3f s, time offset %.4f s); %zu of "
+                "%zu points (%.1f %%) have no motor angle (%zu before the first sample, %zu "
+                "after the last). %s",
+                c.point_start,
+                c.point_end,
+                c.point_end - c.point_start,
+                motor.start_time(),
+                motor.end_time(),
+                motor.end_time() - motor.start_time(),
+                time_offset_s,
+                c.before + c.after,
+                c.points,
+                100.0 * c.uncovered_fraction(),
+                c.before,
+                c.after,
+                c.point_end < motor.start_time() || c.point_start > motor.end_time()
+                    ? "The spans do not overlap: the two streams are probably stamped by "
+                      "different clocks or in different units."
+                    : "Select a window the encoder covers (--start / --duration, "
+                      "input.start_s / input.duration_s) or raise "
+                      "input.max_uncovered_fraction.");
+  throw Error(ErrorCode::kInvalidInput, buf);
+}
 
 PreparedScan Preprocess(const Scan& scan,
                         const MotorTrajectory& motor,

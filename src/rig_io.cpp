@@ -39,6 +39,14 @@ template <class S, class T>
 using IfIs = std::enable_if_t<std::is_same_v<std::remove_const_t<S>, T>>;
 
 template <class V, class S>
+IfIs<S, InputConfig> Fields(V& v, S& c) {
+  v("start_s", c.start_s);
+  v("duration_s", c.duration_s);
+  v("max_points", c.max_points);
+  v("max_uncovered_fraction", c.max_uncovered_fraction);
+}
+
+template <class V, class S>
 IfIs<S, PreprocessConfig> Fields(V& v, S& c) {
   v("min_range_m", c.min_range_m);
   v("max_range_m", c.max_range_m);
@@ -134,6 +142,7 @@ template <class V, class S>
 IfIs<S, CalibrationConfig> Fields(V& v, S& c) {
   v("method", c.method);
   v("seed", c.seed);
+  v("input", c.input);
   v("preprocess", c.preprocess);
   v("kernels", c.kernels);
   v("neighbors", c.neighbors);
@@ -739,6 +748,44 @@ void ParseCounts(const YAML::Node& node, MotorModel* m) {
   }
 }
 
+void ReadText(const YAML::Node& section, const std::string& path, std::string* out) {
+  const Lookup found = Find(section, path.substr(path.find('.') + 1));
+  if (found.present && !found.value.IsNull())
+    Decode(found.value, found.mark, path, ErrorCode::kParse, out);
+}
+
+/// Reads section.key naming an enum value (types.hpp's FromString); absent keeps *out.
+template <class E>
+void ReadChoice(const YAML::Node& section, const std::string& path, const char* choices, E* out) {
+  const Lookup found = Find(section, path.substr(path.find('.') + 1));
+  if (!found.present || found.value.IsNull()) return;
+  std::string name;
+  Decode(found.value, found.mark, path, ErrorCode::kParse, &name);
+  if (!FromString(name, out)) {
+    throw Error(
+        ErrorCode::kInvalidInput,
+        "'" + path + "'" + AtLine(found.mark) + " must be " + choices + ", got '" + name + "'");
+  }
+}
+
+MotorStream ParseMotorStream(const YAML::Node& node) {
+  MotorStream m;
+  ReadText(node, "motor.topic", &m.topic);
+  ReadChoice(node, "motor.stamp", "auto, header or receive", &m.stamp);
+  ReadText(node, "motor.joint", &m.joint);
+  return m;
+}
+
+LidarStream ParseLidarStream(const YAML::Node& node) {
+  LidarStream l;
+  ReadText(node, "lidar.topic", &l.topic);
+  ReadText(node, "lidar.time_field", &l.time_field);
+  ReadChoice(node, "lidar.time_unit", "auto, s, ms, us or ns", &l.time_unit);
+  ReadChoice(node, "lidar.time_reference", "auto, absolute or relative", &l.time_reference);
+  ReadChoice(node, "lidar.livox_time_base", "header or timebase", &l.livox_time_base);
+  return l;
+}
+
 MotorModel ParseMotor(const YAML::Node& node) {
   MotorModel m;
   ParseSign(node, &m);
@@ -759,7 +806,10 @@ Rig ParseRigText(const std::string& text) {
   if (!extrinsic.IsMap()) throw Error(ErrorCode::kInvalidInput, "no extrinsic section");
   Rig rig;
   rig.extrinsic = ParseExtrinsic(extrinsic);
-  rig.motor = ParseMotor(RigSection(root, "motor"));
+  const YAML::Node motor = RigSection(root, "motor");
+  rig.motor = ParseMotor(motor);
+  rig.motor_stream = ParseMotorStream(motor);
+  rig.lidar = ParseLidarStream(RigSection(root, "lidar"));
   return rig;
 }
 
@@ -787,6 +837,18 @@ void WriteRigSections(Writer* w, const Rig& rig) {
            "added to LiDAR point times before the encoder is looked up");
   w->Value("units", UnitsName(m.units), "rad | deg | counts");
   w->Value("counts_per_rev", std::to_string(m.counts_per_rev), "for units: counts");
+  const MotorStream& ms = rig.motor_stream;
+  w->Value("topic", PlainOrQuoted(ms.topic), "bag topic; empty: the only motor topic");
+  w->Value("stamp", ToString(ms.stamp), "auto | header | receive (bag input)");
+  w->Value("joint", PlainOrQuoted(ms.joint), "JointState joint; empty: the first");
+  w->Close();
+  const LidarStream& l = rig.lidar;
+  w->Open("lidar", "how the LiDAR stream is recorded");
+  w->Value("topic", PlainOrQuoted(l.topic), "bag topic; empty: the only LiDAR topic");
+  w->Value("time_field", PlainOrQuoted(l.time_field), "per-point time field; empty: detected");
+  w->Value("time_unit", ToString(l.time_unit), "auto | s | ms | us | ns");
+  w->Value("time_reference", ToString(l.time_reference), "auto | absolute | relative");
+  w->Value("livox_time_base", ToString(l.livox_time_base), "CustomMsg: header | timebase");
   w->Close();
 }
 

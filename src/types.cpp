@@ -2,6 +2,9 @@
 // Copyright (c) 2026 the limo-calib authors
 #include "limo/types.hpp"
 
+#include <string>
+#include <utility>
+
 #include <algorithm>
 #include <cmath>
 
@@ -49,5 +52,51 @@ Extrinsic Extrinsic::FromRotation(const Eigen::Matrix3d& R, const Eigen::Vector3
   e.translation = t;
   return e;
 }
+
+namespace {
+
+template <class E, std::size_t N>
+const char* NameOf(const std::pair<const char*, E> (&table)[N], E v) {
+  for (const auto& [name, value] : table)
+    if (value == v) return name;
+  return "?";
+}
+
+template <class E, std::size_t N>
+bool ValueOf(const std::pair<const char*, E> (&table)[N], const std::string& s, E* v) {
+  for (const auto& [name, value] : table) {
+    if (s == name) {
+      *v = value;
+      return true;
+    }
+  }
+  return false;
+}
+
+const std::pair<const char*, TimeUnit> kTimeUnits[] = {{"auto", TimeUnit::kAuto},
+                                                       {"s", TimeUnit::kSeconds},
+                                                       {"ms", TimeUnit::kMilliseconds},
+                                                       {"us", TimeUnit::kMicroseconds},
+                                                       {"ns", TimeUnit::kNanoseconds}};
+const std::pair<const char*, TimeReference> kTimeReferences[] = {
+    {"auto", TimeReference::kAuto},
+    {"absolute", TimeReference::kAbsolute},
+    {"relative", TimeReference::kRelative}};
+const std::pair<const char*, LivoxTimeBase> kLivoxTimeBases[] = {
+    {"header", LivoxTimeBase::kHeader}, {"timebase", LivoxTimeBase::kTimebase}};
+const std::pair<const char*, StampSource> kStampSources[] = {{"auto", StampSource::kAuto},
+                                                             {"header", StampSource::kHeader},
+                                                             {"receive", StampSource::kReceive}};
+
+}  // namespace
+
+const char* ToString(TimeUnit v) { return NameOf(kTimeUnits, v); }
+const char* ToString(TimeReference v) { return NameOf(kTimeReferences, v); }
+const char* ToString(LivoxTimeBase v) { return NameOf(kLivoxTimeBases, v); }
+const char* ToString(StampSource v) { return NameOf(kStampSources, v); }
+bool FromString(const std::string& s, TimeUnit* v) { return ValueOf(kTimeUnits, s, v); }
+bool FromString(const std::string& s, TimeReference* v) { return ValueOf(kTimeReferences, s, v); }
+bool FromString(const std::string& s, LivoxTimeBase* v) { return ValueOf(kLivoxTimeBases, s, v); }
+bool FromString(const std::string& s, StampSource* v) { return ValueOf(kStampSources, s, v); }
 
 }  // namespace limo

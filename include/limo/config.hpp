@@ -15,6 +15,16 @@
 
 namespace limo {
 
+/// @brief Which part of a recording is read (bag and plain-file readers, before stage 0).
+struct InputConfig {
+  double start_s = 0.0;     ///< [s] skip this much of the recording (bags: from the bag's start,
+                            ///< files: from the first point's time)
+  double duration_s = 0.0;  ///< [s] read this much from start_s; 0 = to the end
+  std::size_t max_points = 500000;       ///< keep the first this many points (paper: 500k); 0 = all
+  double max_uncovered_fraction = 0.01;  ///< error if more of the points fall outside the
+                                         ///< encoder's time span (the motor stream must cover them)
+};
+
 /// @brief Stage 0: which points enter the calibration.
 struct PreprocessConfig {
   double min_range_m = 1.0;        ///< [m] drop closer points (robot body, mount, slip ring)
@@ -159,6 +169,7 @@ struct ObservabilityConfig {
 /// @brief Everything the calibration needs besides the data and the initial rig.
 struct CalibrationConfig {
   std::string method = "limo";  ///< "limo" or "vanilla" (informational; see MakeVanillaConfig)
+  InputConfig input;
   PreprocessConfig preprocess;
   KernelConfig kernels;
   NeighborConfig neighbors;

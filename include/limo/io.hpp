@@ -14,15 +14,6 @@
 
 namespace limo {
 
-/// @brief Unit of the per-point time field.
-enum class TimeUnit {
-  kAuto,  ///< integer fields: nanoseconds; floating fields: seconds, or nanoseconds if > 1e12
-  kSeconds,
-  kMilliseconds,
-  kMicroseconds,
-  kNanoseconds,
-};
-
 /// @brief Options of ReadPointCloud.
 struct PointReadOptions {
   /// Name of the per-point time field; empty: the first of `t`, `time`, `timestamp`,

@@ -6,6 +6,7 @@
 /// @brief Stage 0: select the usable points and attach the motor angle to each one.
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "limo/config.hpp"
@@ -13,6 +14,34 @@
 #include "limo/types.hpp"
 
 namespace limo {
+
+/// @brief The part of a scan that InputConfig selects: the points with a time in
+/// [t0 + start_s, t0 + start_s + duration_s) (duration 0: no end), in input order, at most
+/// max_points of them. t0 = origin_s, or the earliest finite point time when origin_s is NaN.
+/// Points with a non-finite time are kept (Preprocess counts them).
+Scan SelectWindow(const Scan& scan,
+                  const InputConfig& config,
+                  double origin_s = std::numeric_limits<double>::quiet_NaN());
+
+/// @brief How much of the scan the encoder covers.
+struct Coverage {
+  std::size_t points = 0;    ///< points with a finite time
+  std::size_t before = 0;    ///< before the encoder's first sample (after the time offset)
+  std::size_t after = 0;     ///< after its last sample
+  double point_start = 0.0;  ///< [s] earliest point time
+  double point_end = 0.0;    ///< [s] latest point time
+  double uncovered_fraction() const {
+    return points ? static_cast<double>(before + after) / static_cast<double>(points) : 0.0;
+  }
+};
+Coverage MeasureCoverage(const Scan& scan, const MotorTrajectory& motor, double time_offset_s);
+
+/// @brief Throws limo::Error(kInvalidInput) naming both time spans when more than
+/// max_uncovered_fraction of the points lie outside the encoder's span.
+void CheckCoverage(const Scan& scan,
+                   const MotorTrajectory& motor,
+                   double time_offset_s,
+                   double max_uncovered_fraction);
 
 /// @brief The points that enter the calibration, with their motor angles.
 struct PreparedScan {

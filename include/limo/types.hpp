@@ -63,11 +63,70 @@ struct Extrinsic {
                                 const Eigen::Vector3d& t_motor_lidar);
 };
 
-/// @brief The rig file's content: extrinsic plus motor model.
+/// @brief Unit of a per-point time field.
+enum class TimeUnit {
+  kAuto,  ///< integer fields: nanoseconds; floating fields: seconds, or nanoseconds if > 1e12
+  kSeconds,
+  kMilliseconds,
+  kMicroseconds,
+  kNanoseconds,
+};
+
+/// @brief Whether per-point times are absolute or relative to their message's header stamp.
+enum class TimeReference {
+  kAuto,      ///< absolute when the value is closer to the header stamp than to zero
+  kAbsolute,  ///< the value is the point's time on the clock of the header stamp
+  kRelative,  ///< point time = header stamp + value
+};
+
+/// @brief Base of a Livox CustomMsg point time: base + offset_time.
+enum class LivoxTimeBase {
+  kHeader,    ///< header.stamp (what FAST-LIO and the published LiMo-Calib code use)
+  kTimebase,  ///< the message's `timebase` field [ns] (the LiDAR's own clock)
+};
+
+/// @brief Which stamp a motor sample gets when read from a bag.
+enum class StampSource {
+  kAuto,     ///< header stamp for types with a header (JointState, stamped int), else receive
+  kHeader,   ///< the message's header.stamp
+  kReceive,  ///< the bag's receive time of the message
+};
+
+/// @brief How the LiDAR stream is recorded (rig YAML section `lidar`). Used by the bag and
+/// plain-file readers; the calibration itself needs only points with times.
+struct LidarStream {
+  std::string topic;       ///< bag topic; empty: the only LiDAR topic of the bag
+  std::string time_field;  ///< per-point time field; empty: detected
+  TimeUnit time_unit = TimeUnit::kAuto;
+  TimeReference time_reference = TimeReference::kAuto;  ///< PointCloud2 time fields
+  LivoxTimeBase livox_time_base = LivoxTimeBase::kHeader;
+};
+
+/// @brief How the motor stream is recorded in a bag (rig YAML section `motor`, with the model).
+struct MotorStream {
+  std::string topic;  ///< bag topic; empty: the only motor topic of the bag
+  StampSource stamp = StampSource::kAuto;
+  std::string joint;  ///< JointState: the joint's name; empty: the first joint
+};
+
+/// @brief The rig file's content: extrinsic, motor model and how both streams are recorded.
 struct Rig {
   Extrinsic extrinsic;
   MotorModel motor;
+  MotorStream motor_stream;
+  LidarStream lidar;
 };
+
+const char* ToString(TimeUnit v);
+const char* ToString(TimeReference v);
+const char* ToString(LivoxTimeBase v);
+const char* ToString(StampSource v);
+/// @brief Parse the names ToString gives ("auto", "s", "ms", "us", "ns"; "auto", "absolute",
+/// "relative"; "header", "timebase"; "auto", "header", "receive"). @return false if unknown.
+bool FromString(const std::string& s, TimeUnit* v);
+bool FromString(const std::string& s, TimeReference* v);
+bool FromString(const std::string& s, LivoxTimeBase* v);
+bool FromString(const std::string& s, StampSource* v);
 
 /// @brief Rz(angle).
 inline Eigen::Matrix3d RotZ(double angle) {

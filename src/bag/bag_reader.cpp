@@ -1,0 +1,495 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+//
+// Reading ROS1 bags with Debian's rosbag_storage (no ROS master): the index gives the topics,
+// rosbag::View streams the messages in bag order, and the bytes of each message go to the
+// decoders of messages.cpp. The standard message types are recognised by the MD5 sums of
+// Debian's sensor_msgs / std_msgs headers.
+#include <rosbag/bag.h>
+#include <rosbag/exceptions.h>
+#include <rosbag/query.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/JointState.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <std_msgs/Float32.h>
+#include <std_msgs/Float64.h>
+#include <std_msgs/String.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <numeric>
+#include <set>
+
+#include "bag/bag_internal.hpp"
+#include "bag/messages.hpp"
+#include "limo/bag.hpp"
+#include "limo/error.hpp"
+
+namespace limo {
+
+const char* ToString(LidarMessageType v) {
+  switch (v) {
+    case LidarMessageType::kLivoxCustom:
+      return "livox CustomMsg";
+    case LidarMessageType::kPointCloud2:
+      return "sensor_msgs/PointCloud2";
+  }
+  return "?";
+}
+
+const char* ToString(MotorMessageType v) {
+  switch (v) {
+    case MotorMessageType::kString:
+      return "std_msgs/String";
+    case MotorMessageType::kJointState:
+      return "sensor_msgs/JointState";
+    case MotorMessageType::kFloat64:
+      return "std_msgs/Float64";
+    case MotorMessageType::kFloat32:
+      return "std_msgs/Float32";
+    case MotorMessageType::kStampedInt:
+      return "stamped integer";
+  }
+  return "?";
+}
+
+namespace bag {
+
+template <class T>
+bool HasMd5(const std::string& md5) {
+  return md5 == ros::message_traits::MD5Sum<T>::value();
+}
+
+std::optional<LidarMessageType> LidarTypeOf(const std::string& md5) {
+  if (md5 == kLivoxCustomMsgMd5) return LidarMessageType::kLivoxCustom;
+  if (HasMd5<sensor_msgs::PointCloud2>(md5)) return LidarMessageType::kPointCloud2;
+  return std::nullopt;
+}
+
+std::optional<MotorMessageType> MotorTypeOf(const std::string& md5, const std::string& definition) {
+  if (HasMd5<std_msgs::String>(md5)) return MotorMessageType::kString;
+  if (HasMd5<sensor_msgs::JointState>(md5)) return MotorMessageType::kJointState;
+  if (HasMd5<std_msgs::Float64>(md5)) return MotorMessageType::kFloat64;
+  if (HasMd5<std_msgs::Float32>(md5)) return MotorMessageType::kFloat32;
+  if (ParseStampedIntDefinition(definition).valid) return MotorMessageType::kStampedInt;
+  return std::nullopt;
+}
+
+ros::Time ToRosTime(double s) {
+  if (!(s > 0.0)) return ros::TIME_MIN;
+  if (s >= 4294967295.0) return ros::TIME_MAX;
+  return ros::Time(s);
+}
+
+std::string Where(const std::string& path, const std::string& what) {
+  return "bag " + path + ": " + what;
+}
+
+[[noreturn]] void Rethrow(const std::string& path) {
+  try {
+    throw;
+  } catch (const Error&) {
+    throw;
+  } catch (const rosbag::BagUnindexedException&) {
+    throw Error(ErrorCode::kParse,
+                Where(path,
+                      "the bag is not indexed (its recording was interrupted); run "
+                      "`rosbag reindex " +
+                          path + "` and try again"));
+  } catch (const std::exception& e) {
+    throw Error(ErrorCode::kParse,
+                Where(path, std::string("truncated or corrupt (") + e.what() + ")"));
+  }
+}
+
+}  // namespace bag
+
+// ---------------------------------------------------------------------------------------------
+
+BagReader::BagReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  impl_->path = path;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw Error(
+        ErrorCode::kIo,
+        bag::Where(path,
+                   std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
+  }
+  BagSummary& s = impl_->summary;
+  s.path = path;
+  s.file_bytes = std::filesystem::file_size(path, ec);
+  try {
+    impl_->bag.open(path, rosbag::bagmode::Read);
+    rosbag::View all(impl_->bag);
+    s.messages = all.size();
+    if (s.messages > 0) {
+      s.start_s = all.getBeginTime().toSec();
+      s.end_s = all.getEndTime().toSec();
+    }
+    std::set<std::string> seen;
+    for (const rosbag::ConnectionInfo* c : all.getConnections()) {
+      if (!seen.insert(c->topic).second) continue;
+      BagTopic t;
+      t.name = c->topic;
+      t.datatype = c->datatype;
+      t.md5sum = c->md5sum;
+      rosbag::View one(impl_->bag, rosbag::TopicQuery(c->topic));
+      t.messages = one.size();
+      if (t.messages > 0) {
+        t.first_s = one.getBeginTime().toSec();
+        t.last_s = one.getEndTime().toSec();
+      }
+      t.lidar = bag::LidarTypeOf(c->md5sum);
+      t.motor = bag::MotorTypeOf(c->md5sum, c->msg_def);
+      impl_->definitions[c->topic] = c->msg_def;
+      s.topics.push_back(std::move(t));
+    }
+  } catch (...) {
+    bag::Rethrow(path);
+  }
+  std::sort(s.topics.begin(), s.topics.end(), [](const BagTopic& a, const BagTopic& b) {
+    return a.name < b.name;
+  });
+}
+
+BagReader::~BagReader() = default;
+
+const BagSummary& BagReader::summary() const { return impl_->summary; }
+
+namespace {
+
+std::string TopicList(const std::vector<const BagTopic*>& topics) {
+  std::string s;
+  for (const BagTopic* t : topics)
+    s += (s.empty() ? "" : ", ") + t->name + " (" + t->datatype + ")";
+  return s.empty() ? "none" : s;
+}
+
+/// The topic named `wanted`, or the only one `decodable` accepts.
+const BagTopic& PickTopic(const BagSummary& s,
+                          const std::string& wanted,
+                          const char* role,
+                          const char* option,
+                          const char* types,
+                          const std::function<bool(const BagTopic&)>& decodable) {
+  std::vector<const BagTopic*> all, candidates;
+  for (const BagTopic& t : s.topics) {
+    all.push_back(&t);
+    if (decodable(t)) candidates.push_back(&t);
+  }
+  if (!wanted.empty()) {
+    for (const BagTopic& t : s.topics) {
+      if (t.name != wanted) continue;
+      if (!decodable(t)) {
+        throw Error(ErrorCode::kInvalidInput,
+                    "bag " + s.path + ": " + role + " topic " + wanted + " has type " + t.datatype +
+                        ", which limo cannot read as a " + role + " stream (" + types + "); " +
+                        role + " candidates: " + TopicList(candidates));
+      }
+      return t;
+    }
+    throw Error(ErrorCode::kInvalidInput,
+                "bag " + s.path + ": no topic " + wanted + " (" + option + "); " + role +
+                    " candidates: " + TopicList(candidates) + "; all topics: " + TopicList(all));
+  }
+  if (candidates.size() == 1) return *candidates.front();
+  if (candidates.empty()) {
+    throw Error(
+        ErrorCode::kInvalidInput,
+        "bag " + s.path + ": no " + role + " topic (" + types + ") among: " + TopicList(all));
+  }
+  throw Error(ErrorCode::kInvalidInput,
+              "bag " + s.path + ": several " + role + " topics, choose one with " + option + ": " +
+                  TopicList(candidates));
+}
+
+}  // namespace
+
+BagStreams BagReader::Resolve(const LidarStream& lidar, const MotorStream& motor) const {
+  const BagSummary& s = impl_->summary;
+  BagStreams out;
+  const BagTopic& l = PickTopic(s,
+                                lidar.topic,
+                                "LiDAR",
+                                "--lidar-topic / lidar.topic",
+                                "livox CustomMsg v1/v2, sensor_msgs/PointCloud2",
+                                [](const BagTopic& t) { return t.lidar.has_value(); });
+  out.lidar_topic = l.name;
+  out.lidar_type = *l.lidar;
+  out.lidar_datatype = l.datatype;
+  const BagTopic& m =
+      PickTopic(s,
+                motor.topic,
+                "motor",
+                "--motor-topic / motor.topic",
+                "std_msgs/String, sensor_msgs/JointState, std_msgs/Float64, std_msgs/Float32, a "
+                "Header + integer message",
+                [](const BagTopic& t) { return t.motor.has_value(); });
+  out.motor_topic = m.name;
+  out.motor_type = *m.motor;
+  out.motor_datatype = m.datatype;
+  const bool has_header = out.motor_type == MotorMessageType::kJointState ||
+                          out.motor_type == MotorMessageType::kStampedInt;
+  switch (motor.stamp) {
+    case StampSource::kAuto:
+      out.motor_stamp = has_header ? StampSource::kHeader : StampSource::kReceive;
+      break;
+    case StampSource::kHeader:
+      if (!has_header) {
+        throw Error(ErrorCode::kInvalidInput,
+                    "motor.stamp is header, but " + m.name + " (" + m.datatype +
+                        ") has no header: use stamp receive (or auto)");
+      }
+      out.motor_stamp = StampSource::kHeader;
+      break;
+    case StampSource::kReceive:
+      out.motor_stamp = StampSource::kReceive;
+      break;
+  }
+  return out;
+}
+
+namespace {
+
+/// Calls `f(progress_fraction)` at most ~200 times over `total` steps.
+class ProgressTicker {
+ public:
+  ProgressTicker(const ProgressCallback& cb, std::size_t total) : cb_(cb), total_(total) {
+    step_ = std::max<std::size_t>(1, total / 200);
+  }
+  void Tick(std::size_t done) const {
+    if (cb_ && total_ > 0 && done % step_ == 0)
+      cb_(std::min(1.0, static_cast<double>(done) / static_cast<double>(total_)));
+  }
+  void Done() const {
+    if (cb_) cb_(1.0);
+  }
+
+ private:
+  const ProgressCallback& cb_;
+  std::size_t total_;
+  std::size_t step_;
+};
+
+}  // namespace
+
+void BagReader::ForEachLidarFrame(const BagStreams& streams,
+                                  const LidarStream& lidar,
+                                  double begin_s,
+                                  double end_s,
+                                  const std::function<bool(LidarFrame&)>& frame,
+                                  TimeInterpretation* time,
+                                  const ProgressCallback& progress) const {
+  bag::LidarDecodeState state;
+  LidarFrame f;
+  std::vector<std::uint8_t> buffer;
+  std::size_t index = 0;
+  try {
+    rosbag::View view(impl_->bag,
+                      rosbag::TopicQuery(streams.lidar_topic),
+                      bag::ToRosTime(begin_s),
+                      bag::ToRosTime(end_s));
+    const ProgressTicker ticker(progress, view.size());
+    for (const rosbag::MessageInstance& m : view) {
+      ++index;
+      f.receive_s = m.getTime().toSec();
+      impl_->ReadBytes(m, &buffer);
+      try {
+        if (streams.lidar_type == LidarMessageType::kLivoxCustom) {
+          bag::DecodeLivoxCustom(buffer.data(), buffer.size(), lidar, &state, &f);
+        } else {
+          bag::DecodePointCloud2(buffer.data(), buffer.size(), lidar, &state, &f);
+        }
+      } catch (const Error& e) {
+        throw Error(e.code(),
+                    bag::Where(impl_->path,
+                               streams.lidar_topic + " message " + std::to_string(index) + " at " +
+                                   std::to_string(f.receive_s) + " s: " + e.what()));
+      }
+      ticker.Tick(index);
+      if (!frame(f)) break;
+    }
+    ticker.Done();
+  } catch (...) {
+    bag::Rethrow(impl_->path);
+  }
+  if (time) *time = state.time;
+}
+
+std::vector<MotorMessage> BagReader::ReadMotor(const BagStreams& streams,
+                                               const MotorStream& motor,
+                                               double begin_s,
+                                               double end_s) const {
+  std::vector<MotorMessage> out;
+  std::vector<std::uint8_t> buffer;
+  const bag::StampedIntLayout layout =
+      bag::ParseStampedIntDefinition(impl_->definitions[streams.motor_topic]);
+  std::size_t index = 0;
+  try {
+    rosbag::View view(impl_->bag,
+                      rosbag::TopicQuery(streams.motor_topic),
+                      bag::ToRosTime(begin_s),
+                      bag::ToRosTime(end_s));
+    out.reserve(view.size());
+    for (const rosbag::MessageInstance& m : view) {
+      ++index;
+      MotorMessage mm;
+      mm.receive_s = m.getTime().toSec();
+      impl_->ReadBytes(m, &buffer);
+      try {
+        bag::DecodeMotor(
+            streams.motor_type, layout, buffer.data(), buffer.size(), motor.joint, &mm);
+      } catch (const Error& e) {
+        throw Error(e.code(),
+                    bag::Where(impl_->path,
+                               streams.motor_topic + " message " + std::to_string(index) + " at " +
+                                   std::to_string(mm.receive_s) + " s: " + e.what()));
+      }
+      out.push_back(mm);
+    }
+  } catch (...) {
+    bag::Rethrow(impl_->path);
+  }
+  return out;
+}
+
+void BagReader::Impl::ReadBytes(const rosbag::MessageInstance& m,
+                                std::vector<std::uint8_t>* buffer) const {
+  buffer->resize(m.size());
+  ros::serialization::OStream stream(buffer->data(), static_cast<std::uint32_t>(buffer->size()));
+  m.write(stream);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+EncoderSamples ToEncoderSamples(const std::vector<MotorMessage>& messages,
+                                StampSource stamp,
+                                std::size_t* dropped_duplicates,
+                                std::size_t* reordered) {
+  std::vector<std::pair<double, double>> samples;
+  samples.reserve(messages.size());
+  std::size_t backwards = 0;
+  for (const MotorMessage& m : messages) {
+    const double t = stamp == StampSource::kHeader ? m.header_s : m.receive_s;
+    if (!std::isfinite(t) || !std::isfinite(m.raw)) {
+      throw Error(ErrorCode::kInvalidInput,
+                  "motor message at bag time " + std::to_string(m.receive_s) +
+                      " s has a non-finite stamp or value");
+    }
+    if (!samples.empty() && t < samples.back().first) ++backwards;
+    samples.emplace_back(t, m.raw);
+  }
+  if (backwards) {
+    std::stable_sort(samples.begin(), samples.end(), [](const auto& a, const auto& b) {
+      return a.first < b.first;
+    });
+  }
+  EncoderSamples out;
+  out.times.reserve(samples.size());
+  out.angles.reserve(samples.size());
+  std::size_t duplicates = 0;
+  for (const auto& [t, raw] : samples) {
+    if (!out.times.empty() && t <= out.times.back()) {
+      ++duplicates;
+      continue;
+    }
+    out.times.push_back(t);
+    out.angles.push_back(raw);
+  }
+  if (dropped_duplicates) *dropped_duplicates = duplicates;
+  if (reordered) *reordered = backwards;
+  return out;
+}
+
+BagData ReadBag(const std::string& path,
+                const Rig& rig,
+                const InputConfig& input,
+                const ProgressCallback& progress) {
+  const BagReader reader(path);
+  const BagSummary& s = reader.summary();
+  BagData data;
+  BagReadInfo& info = data.info;
+  info.streams = reader.Resolve(rig.lidar, rig.motor_stream);
+  const double begin = s.start_s + input.start_s;
+  const double end =
+      input.duration_s > 0.0 ? begin + input.duration_s : std::numeric_limits<double>::infinity();
+  if (begin > s.end_s) {
+    throw Error(ErrorCode::kInvalidInput,
+                bag::Where(path,
+                           "--start " + std::to_string(input.start_s) +
+                               " s is beyond the bag's duration of " +
+                               std::to_string(s.duration_s()) + " s"));
+  }
+  Scan& scan = data.scan;
+  const std::size_t cap = input.max_points;
+  if (cap) {
+    scan.points.reserve(cap);
+    scan.times.reserve(cap);
+    scan.intensity.reserve(cap);
+  }
+  bool first = true;
+  reader.ForEachLidarFrame(
+      info.streams,
+      rig.lidar,
+      begin,
+      end,
+      [&](LidarFrame& f) {
+        ++info.lidar_messages;
+        if (first) info.window_begin_s = f.receive_s;
+        first = false;
+        info.window_end_s = f.receive_s;
+        info.dropped_zero += f.dropped_zero;
+        info.dropped_nonfinite += f.dropped_nonfinite;
+        const std::size_t take = cap ? std::min(f.scan.size(), cap - scan.size()) : f.scan.size();
+        scan.points.insert(scan.points.end(), f.scan.points.begin(), f.scan.points.begin() + take);
+        scan.times.insert(scan.times.end(), f.scan.times.begin(), f.scan.times.begin() + take);
+        scan.intensity.insert(
+            scan.intensity.end(), f.scan.intensity.begin(), f.scan.intensity.begin() + take);
+        if (progress && cap)
+          progress(0.95 * static_cast<double>(scan.size()) / static_cast<double>(cap));
+        if (cap && scan.size() >= cap) {
+          info.stopped_at_max_points = true;
+          return false;
+        }
+        return true;
+      },
+      &info.time,
+      cap ? ProgressCallback{} : progress);
+  info.points = scan.size();
+  if (scan.size() == 0) {
+    throw Error(ErrorCode::kInvalidInput,
+                bag::Where(path,
+                           info.lidar_messages == 0
+                               ? "no " + info.streams.lidar_topic + " message in the window"
+                               : "the " + std::to_string(info.lidar_messages) + " " +
+                                     info.streams.lidar_topic +
+                                     " messages in the window hold no valid point (" +
+                                     std::to_string(info.dropped_zero) + " no-return, " +
+                                     std::to_string(info.dropped_nonfinite) + " non-finite)"));
+  }
+  // The motor samples around the LiDAR window (bag time; the stamps may lag or lead a little).
+  constexpr double kMotorMargin = 2.0;
+  const std::vector<MotorMessage> motor = reader.ReadMotor(info.streams,
+                                                           rig.motor_stream,
+                                                           info.window_begin_s - kMotorMargin,
+                                                           info.window_end_s + kMotorMargin);
+  info.motor_messages = motor.size();
+  data.encoder = ToEncoderSamples(
+      motor, info.streams.motor_stamp, &info.motor_duplicates, &info.motor_reordered);
+  if (data.encoder.size() < 2) {
+    throw Error(ErrorCode::kInvalidInput,
+                bag::Where(path,
+                           "the motor topic " + info.streams.motor_topic + " has " +
+                               std::to_string(data.encoder.size()) +
+                               " usable message(s) around the LiDAR window (bag time " +
+                               std::to_string(info.window_begin_s) + " to " +
+                               std::to_string(info.window_end_s) +
+                               " s); it must cover the LiDAR's time span"));
+  }
+  if (progress) progress(1.0);
+  return data;
+}
+
+}  // namespace limo

@@ -1,0 +1,109 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+#pragma once
+
+// Decoders of the ROS1 serialised messages limo reads, working on bytes: no ROS header is
+// included, every read is bounds-checked (a short or corrupt message throws
+// limo::Error(kParse), never reads past the buffer), so they can be fuzzed directly.
+//
+// ROS1 serialisation: little-endian, no padding; strings and variable arrays are a uint32
+// length followed by the elements; fixed arrays have no length.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "limo/bag.hpp"
+
+namespace limo::bag {
+
+/// Bounds-checked little-endian reader over one message.
+class ByteReader {
+ public:
+  ByteReader(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {}
+  std::uint8_t U8();
+  std::uint16_t U16();
+  std::uint32_t U32();
+  std::uint64_t U64();
+  std::int32_t I32() { return static_cast<std::int32_t>(U32()); }
+  float F32();
+  double F64();
+  std::string String();
+  /// A uint32 element count, checked against the bytes left (each element >= min_bytes).
+  std::uint32_t Count(std::size_t min_element_bytes);
+  /// Returns a pointer to the next n bytes and skips them.
+  const std::uint8_t* Take(std::size_t n);
+  std::size_t offset() const { return pos_; }
+  std::size_t remaining() const { return size_ - pos_; }
+
+ private:
+  void Need(std::size_t n) const;
+  const std::uint8_t* data_;
+  std::size_t size_;
+  std::size_t pos_ = 0;
+};
+
+/// std_msgs/Header.
+struct Header {
+  std::uint32_t seq = 0;
+  double stamp_s = 0.0;
+  std::string frame_id;
+};
+Header ReadHeader(ByteReader* r);
+
+/// ROS time (sec, nsec) to seconds.
+double ToSeconds(std::uint32_t sec, std::uint32_t nsec);
+
+/// State kept across the frames of one stream, so that every frame is read the same way.
+struct LidarDecodeState {
+  bool decided = false;  ///< the time interpretation has been fixed by a frame with points
+  TimeInterpretation time;
+  // PointCloud2: resolved per-point time conversion
+  double time_scale = 1.0;  ///< value * scale = seconds
+  bool time_relative = true;
+};
+
+/// livox_ros_driver(2)/CustomMsg: point time = base + offset_time [ns], base = header.stamp or
+/// timebase per `lidar.livox_time_base`. Drops (0, 0, 0) and non-finite points.
+void DecodeLivoxCustom(const std::uint8_t* data,
+                       std::size_t size,
+                       const LidarStream& lidar,
+                       LidarDecodeState* state,
+                       LidarFrame* frame);
+
+/// sensor_msgs/PointCloud2 with x y z (float32/float64), optional intensity, ring/line and a
+/// per-point time field (named by `lidar.time_field`, else the first of timestamp, t, time,
+/// offset_time, time_stamp); unit and reference per `lidar` or detected (see LidarStream).
+void DecodePointCloud2(const std::uint8_t* data,
+                       std::size_t size,
+                       const LidarStream& lidar,
+                       LidarDecodeState* state,
+                       LidarFrame* frame);
+
+/// What a message definition says about a "Header header + one integer" message.
+struct StampedIntLayout {
+  bool valid = false;
+  int bytes = 4;  ///< 1, 2, 4 or 8
+  bool is_signed = true;
+};
+/// Parses a ROS message definition (the connection's message_definition): valid when its
+/// fields are exactly `Header header` (or std_msgs/Header) followed by one integer field.
+StampedIntLayout ParseStampedIntDefinition(const std::string& definition);
+
+/// Decodes one motor message into `out` (raw value and header stamp); `joint` selects a
+/// JointState joint by name (empty: the first). Throws kParse on a malformed message and
+/// kInvalidInput on a valid message without the value (no such joint, empty position, a
+/// String without a number).
+void DecodeMotor(MotorMessageType type,
+                 const StampedIntLayout& layout,
+                 const std::uint8_t* data,
+                 std::size_t size,
+                 const std::string& joint,
+                 MotorMessage* out);
+
+/// The value of a `Position:<deg>,...` string (also a bare number, or `name:value` pairs where
+/// the first value is taken). Returns false when it holds no number.
+bool ParsePositionString(const std::string& text, double* value);
+
+}  // namespace limo::bag

@@ -10,6 +10,11 @@
 #include <filesystem>
 #include <iostream>
 
+#include "input.hpp"
+#include "limo/assemble.hpp"
+#ifdef LIMO_HAVE_ROSBAG
+#include "limo/bag.hpp"
+#endif
 #include "limo/motor.hpp"
 #include "limo/rig_io.hpp"
 
@@ -18,15 +23,6 @@ namespace limo::cli {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
-
-TimeUnit ParseTimeUnit(const std::string& s) {
-  if (s == "auto") return TimeUnit::kAuto;
-  if (s == "s") return TimeUnit::kSeconds;
-  if (s == "ms") return TimeUnit::kMilliseconds;
-  if (s == "us") return TimeUnit::kMicroseconds;
-  if (s == "ns") return TimeUnit::kNanoseconds;
-  throw Error(ErrorCode::kInvalidConfig, "--time-unit must be auto, s, ms, us or ns");
-}
 
 CalibrationConfig BuildConfig(const CalibrateOptions& o) {
   if (o.method != "limo" && o.method != "vanilla")
@@ -139,18 +135,7 @@ void WriteDeskewed(const std::string& path,
                    const EncoderSamples& encoder,
                    const Rig& rig) {
   const MotorTrajectory motor(encoder, rig.motor);
-  const Eigen::Isometry3d T = rig.extrinsic.Transform();
-  Scan out;
-  std::size_t hint = 0;
-  for (std::size_t k = 0; k < scan.size(); ++k) {
-    double theta = 0.0, omega = 0.0;
-    if (!motor.Interpolate(scan.times[k] + rig.motor.time_offset_s, 1e9, &theta, &omega, &hint))
-      continue;
-    out.points.push_back(RotZ(theta) * (T * scan.points[k]));
-    out.times.push_back(scan.times[k]);
-    if (!scan.intensity.empty()) out.intensity.push_back(scan.intensity[k]);
-  }
-  WritePointCloud(path, out, CloudFormat::kPcdBinary);
+  WritePointCloud(path, AssembleScan(scan, motor, rig, HUGE_VAL), CloudFormat::kPcdBinary);
 }
 
 bool Unconstrained(const CalibrationResult& r) {
@@ -180,19 +165,15 @@ int ExitCodeOf(ErrorCode code) {
 }
 
 void AddCalibrate(CLI::App* app, CalibrateOptions* o) {
-  CLI::App* c = app->add_subcommand("calibrate", "calibrate T_motor_lidar from one scan");
-  c->add_option("--points", o->points, "scan: PCD (ascii/binary/binary_compressed) or PLY")
-      ->required();
-  c->add_option("--encoder", o->encoder, "encoder CSV with header time,angle")->required();
+  CLI::App* c = app->add_subcommand(
+      "calibrate", "calibrate T_motor_lidar from one scan (a bag, or a point file + encoder CSV)");
+  o->in.Add(c);
   c->add_option("--rig", o->rig, "initial rig YAML (extrinsic + motor); a result file works too")
       ->required();
   c->add_option("--output,-o", o->output, "write the calibrated rig and report (YAML)");
   c->add_option("--method", o->method, "limo (default) or vanilla (the paper's baseline)")
       ->check(CLI::IsMember({"limo", "vanilla"}));
   c->add_option("--config", o->config, "parameter YAML (see config/default.yaml)");
-  c->add_option("--time-field", o->time_field, "per-point time field (default: t|time|timestamp)");
-  c->add_option("--time-unit", o->time_unit, "auto|s|ms|us|ns (auto: integers are ns)")
-      ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}));
   c->add_option("--time-offset", o->time_offset, "estimate the encoder time offset: auto|on|off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
   c->add_option("--truth", o->truth, "true rig YAML: print the error of the result");
@@ -205,22 +186,18 @@ void AddCalibrate(CLI::App* app, CalibrateOptions* o) {
 
 int RunCalibrate(const CalibrateOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  const CalibrationConfig config = BuildConfig(o);
-  const Rig rig = ReadRig(o.rig);
-  PointReadOptions ro;
-  ro.time_field = o.time_field;
-  ro.time_unit = ParseTimeUnit(o.time_unit);
-  PointReadInfo info;
-  const Scan scan = ReadPointCloud(o.points, ro, &info);
-  const EncoderSamples encoder = ReadEncoderCsv(o.encoder);
+  CheckSources(o.in);
+  CalibrationConfig config = BuildConfig(o);
+  config.input = WithOverrides(config.input, o.in);
+  Validate(config);
+  const Rig rig = WithOverrides(ReadRig(o.rig), o.in);
+  const bool tty = StderrIsTerminal();
+  const LoadedInput in = LoadInput(o.in, rig, config.input, tty && !o.quiet);
+  const Scan& scan = in.scan;
+  const EncoderSamples& encoder = in.encoder;
   const double load_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (o.verbose)
-    std::cerr << "read " << info.points_in_file << " points (" << info.format << ", time field '"
-              << info.time_field << "' in " << info.time_unit << ", " << info.dropped_zero
-              << " no-return zeros dropped) and " << encoder.size() << " encoder samples in "
-              << load_s << " s\n";
-  const bool tty = isatty(STDERR_FILENO);
+  if (o.verbose) std::cerr << in.details << " in " << load_s << " s\n";
   LogCallback log;
   if (o.verbose) {
     log = [](const std::string& line) { std::cerr << line << "\n"; };
@@ -234,7 +211,7 @@ int RunCalibrate(const CalibrateOptions& o) {
   std::unique_ptr<Rig> truth;
   if (!o.truth.empty()) truth = std::make_unique<Rig>(ReadRig(o.truth));
   if (!o.quiet) {
-    std::printf("limo calibrate (%s): %s\n", config.method.c_str(), o.points.c_str());
+    std::printf("limo calibrate (%s): %s\n", config.method.c_str(), in.source.c_str());
     PrintResult(result, truth.get());
     if (o.verbose) {
       std::printf("  stage times:");
@@ -289,10 +266,52 @@ void AddSimulate(CLI::App* app, SimulateOptions* o) {
   c->add_option(
        "--max-translation-offset", o->config.max_translation_offset_m, "truth x/y offset bound [m]")
       ->capture_default_str();
+  c->add_option("--bag", o->bag, "also write the recording as a ROS1 bag (this path)");
+  c->add_option(
+       "--bag-lidar", o->bag_lidar, "bag LiDAR type: livox (driver2) | livox1 | pointcloud2")
+      ->check(CLI::IsMember({"livox", "livox1", "pointcloud2"}))
+      ->capture_default_str();
+  c->add_option(
+       "--bag-motor",
+       o->bag_motor,
+       "bag motor type: string | jointstate | float64 | float32 | stampedint (sets --units)")
+      ->check(CLI::IsMember({"string", "jointstate", "float64", "float32", "stampedint"}))
+      ->capture_default_str();
   c->add_flag("--quiet,-q", o->quiet, "print nothing but errors");
 }
 
 namespace {
+
+/// The encoder units a bag's motor message type records.
+std::string BagUnits(const std::string& motor) {
+  if (motor == "string") return "deg";
+  if (motor == "stampedint") return "counts";
+  return "rad";
+}
+
+#ifdef LIMO_HAVE_ROSBAG
+SimulatedBagOptions BagOptions(const SimulateOptions& o) {
+  SimulatedBagOptions b;
+  if (o.bag_lidar == "pointcloud2") {
+    b.lidar = LidarMessageType::kPointCloud2;
+  } else if (o.bag_lidar == "livox1") {
+    b.lidar_datatype = "livox_ros_driver/CustomMsg";
+  }
+  const std::pair<const char*, std::pair<MotorMessageType, const char*>> kMotors[] = {
+      {"string", {MotorMessageType::kString, "/rotorpos"}},
+      {"jointstate", {MotorMessageType::kJointState, "/joint_states"}},
+      {"float64", {MotorMessageType::kFloat64, "/motor/angle"}},
+      {"float32", {MotorMessageType::kFloat32, "/motor/angle"}},
+      {"stampedint", {MotorMessageType::kStampedInt, "/rotor_encoder"}}};
+  for (const auto& [name, spec] : kMotors) {
+    if (o.bag_motor == name) {
+      b.motor = spec.first;
+      b.motor_topic = spec.second;
+    }
+  }
+  return b;
+}
+#endif
 
 struct SimulatedFiles {
   std::string points, encoder, truth, initial;
@@ -302,16 +321,28 @@ SimulatedFiles WriteSimulation(const SimulateOptions& o) {
   SimulationConfig sc = o.config;
   sc.scene = SceneKindFromString(o.scene);
   if (o.speed_rpm > 0.0) sc.motor_speed_rad_s = o.speed_rpm * 2.0 * M_PI / 60.0;
-  if (o.units == "deg") {
+  std::string units = o.units;
+  if (!o.bag.empty()) {
+#ifndef LIMO_HAVE_ROSBAG
+    throw Error(ErrorCode::kInvalidConfig, "--bag: this limo was built without ROS bag support");
+#endif
+    if (units != "rad" && units != BagUnits(o.bag_motor)) {
+      throw Error(ErrorCode::kInvalidConfig,
+                  "--units " + units + " conflicts with --bag-motor " + o.bag_motor +
+                      ", which records " + BagUnits(o.bag_motor));
+    }
+    units = BagUnits(o.bag_motor);
+  }
+  if (units == "deg") {
     sc.motor.units = AngleUnits::kDeg;
-  } else if (o.units == "counts") {
+  } else if (units == "counts") {
     sc.motor.units = AngleUnits::kCounts;
     sc.motor.counts_per_rev = sc.encoder_counts_per_rev > 0 ? sc.encoder_counts_per_rev : 65536;
-  } else if (o.units != "rad") {
+  } else if (units != "rad") {
     throw Error(ErrorCode::kInvalidConfig, "--units must be rad, deg or counts");
   }
   const CloudFormat format = CloudFormatFromString(o.format);
-  const Simulation sim = Simulate(sc);
+  Simulation sim = Simulate(sc);
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec) throw Error(ErrorCode::kIo, "cannot create directory " + o.out + ": " + ec.message());
@@ -320,6 +351,15 @@ SimulatedFiles WriteSimulation(const SimulateOptions& o) {
                    o.out + "/encoder.csv",
                    o.out + "/truth.yaml",
                    o.out + "/initial.yaml"};
+#ifdef LIMO_HAVE_ROSBAG
+  if (!o.bag.empty()) {
+    const Rig streams = WriteSimulatedBag(o.bag, sim.scan, sim.encoder, sim.truth, BagOptions(o));
+    for (Rig* r : {&sim.truth, &sim.initial}) {
+      r->motor_stream = streams.motor_stream;
+      r->lidar = streams.lidar;
+    }
+  }
+#endif
   WritePointCloud(f.points, sim.scan, format);
   WriteEncoderCsv(f.encoder, sim.encoder);
   WriteRig(f.truth, sim.truth);
@@ -338,11 +378,13 @@ SimulatedFiles WriteSimulation(const SimulateOptions& o) {
                 t.translation.x(),
                 t.translation.y(),
                 sim.truth.motor.time_offset_s);
-    std::printf("  wrote %s %s %s %s\n",
+    std::printf("  wrote %s %s %s %s%s%s\n",
                 f.points.c_str(),
                 f.encoder.c_str(),
                 f.truth.c_str(),
-                f.initial.c_str());
+                f.initial.c_str(),
+                o.bag.empty() ? "" : " ",
+                o.bag.c_str());
   }
   return f;
 }
@@ -373,8 +415,8 @@ int RunDemo(const DemoOptions& o) {
   s.config.num_points = o.points;
   const SimulatedFiles f = WriteSimulation(s);
   CalibrateOptions c;
-  c.points = f.points;
-  c.encoder = f.encoder;
+  c.in.points = f.points;
+  c.in.encoder = f.encoder;
   c.rig = f.initial;
   c.truth = f.truth;
   c.method = o.method;

@@ -28,18 +28,44 @@ constexpr int kExitNotConverged = 8;
 constexpr int kExitUnconstrained = 9;  ///< result written, but a parameter is unconstrained
 int ExitCodeOf(ErrorCode code);
 
+/// Where a scan and its encoder come from: a bag, or a point file plus an encoder CSV.
+struct InputOptions {
+  std::string points, encoder, bag;
+  std::string lidar_topic, motor_topic;  // override the rig's lidar.topic / motor.topic
+  std::string time_field, time_unit;     // override the rig's lidar.time_field / time_unit
+  double start = -1.0, duration = -1.0;  // override input.start_s / duration_s (< 0: keep)
+  std::int64_t max_points = -1;          // override input.max_points (< 0: keep)
+  void Add(CLI::App* c);
+};
+
 struct CalibrateOptions {
-  std::string points, encoder, rig, output, config, truth, method = "limo";
-  std::string time_field, time_unit = "auto", time_offset, deskewed;
+  InputOptions in;
+  std::string rig, output, config, truth, method = "limo";
+  std::string time_offset, deskewed;
   int threads = -1;
   std::int64_t seed = -1;
   bool verbose = false, quiet = false;
+};
+struct InspectOptions {
+  std::string bag, rig, lidar_topic, motor_topic;
+};
+struct ExtractOptions {
+  InputOptions in;
+  std::string rig, out = "extracted", format = "pcd-binary";
+  bool quiet = false;
+};
+struct AssembleOptions {
+  InputOptions in;
+  std::string rig, cloud, out_bag, topic = "/limo/points", frame = "base", compression = "none";
+  bool no_lidar_copy = false, quiet = false;
+  double max_gap = 0.1;
 };
 struct SimulateOptions {
   std::string out = "sim", scene = "room", real_scan, format = "pcd-binary";
   SimulationConfig config;
   double speed_rpm = 0.0;  // 0: keep config.motor_speed_rad_s
   std::string units = "rad";
+  std::string bag, bag_lidar = "livox", bag_motor = "string";  // --bag: also write a ROS1 bag
   bool quiet = false;
 };
 struct DemoOptions {
@@ -53,6 +79,12 @@ struct ConfigOptions {
 };
 
 void AddCalibrate(CLI::App* app, CalibrateOptions* o);
+void AddInspect(CLI::App* app, InspectOptions* o);
+void AddExtract(CLI::App* app, ExtractOptions* o);
+void AddAssemble(CLI::App* app, AssembleOptions* o);
+int RunInspect(const InspectOptions& o);
+int RunExtract(const ExtractOptions& o);
+int RunAssemble(const AssembleOptions& o);
 void AddSimulate(CLI::App* app, SimulateOptions* o);
 void AddDemo(CLI::App* app, DemoOptions* o);
 void AddConfig(CLI::App* app, ConfigOptions* o);

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // Copyright (c) 2026 the limo-calib authors
 //
-// `limo`: LiDAR-motor calibration from plain files, and the ground-truth simulator.
+// `limo`: LiDAR-motor calibration from ROS1 bags or plain files, and the ground-truth simulator.
 //   limo calibrate --points scan.pcd --encoder encoder.csv --rig rig.yaml --output result.yaml
+//   limo calibrate --bag scan.bag --rig rig.yaml --output result.yaml
+//   limo inspect scan.bag | limo extract scan.bag --out dir/ | limo assemble --bag ... --out-bag
 //   limo simulate --scene room --out sim/
 //   limo demo            (simulate a scene, calibrate it, compare with the truth)
 
@@ -40,10 +42,16 @@ int main(int argc, char** argv) {
   limo::cli::SimulateOptions simulate;
   limo::cli::DemoOptions demo;
   limo::cli::ConfigOptions config;
+  limo::cli::InspectOptions inspect;
+  limo::cli::ExtractOptions extract;
+  limo::cli::AssembleOptions assemble;
   limo::cli::AddCalibrate(&app, &calibrate);
   limo::cli::AddSimulate(&app, &simulate);
   limo::cli::AddDemo(&app, &demo);
   limo::cli::AddConfig(&app, &config);
+  limo::cli::AddInspect(&app, &inspect);
+  limo::cli::AddExtract(&app, &extract);
+  limo::cli::AddAssemble(&app, &assemble);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -55,6 +63,9 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("simulate")) return limo::cli::RunSimulate(simulate);
     if (app.got_subcommand("demo")) return limo::cli::RunDemo(demo);
     if (app.got_subcommand("config")) return limo::cli::RunConfig(config);
+    if (app.got_subcommand("inspect")) return limo::cli::RunInspect(inspect);
+    if (app.got_subcommand("extract")) return limo::cli::RunExtract(extract);
+    if (app.got_subcommand("assemble")) return limo::cli::RunAssemble(assemble);
   } catch (const limo::Error& e) {
     std::cerr << "limo: " << limo::ToString(e.code()) << ": " << e.what() << "\n";
     return limo::cli::ExitCodeOf(e.code());

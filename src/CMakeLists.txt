@@ -10,6 +10,7 @@ add_library(limo
   io_ply.cpp
   io_encoder.cpp
   io_fields.cpp
+  io_stream.cpp
   rig_io.cpp
   # pipeline stages (paper section IV)
   motor.cpp

@@ -367,7 +367,7 @@ struct FileCloser {
   void operator()(std::FILE* f) const { std::fclose(f); }
 };
 
-std::string TempPathFor(const std::string& path) {
+std::string MakeTempPath(const std::string& path) {
   static std::atomic<unsigned> counter{0};
   static const unsigned salt = std::random_device{}();
   return path + ".tmp-" + std::to_string(salt) + "-" + std::to_string(counter++);
@@ -423,6 +423,8 @@ int ChooseTimeField(const std::string& path,
 }
 
 }  // namespace
+
+std::string TempPathFor(const std::string& path) { return MakeTempPath(path); }
 
 FieldChoice ChooseFields(const std::string& path,
                          const std::vector<FieldDecl>& fields,
@@ -608,7 +610,7 @@ std::string ReadWholeFile(const std::string& path) {
 }
 
 void WriteFileAtomic(const std::string& path, const std::string& bytes) {
-  const std::string tmp = TempPathFor(path);
+  const std::string tmp = MakeTempPath(path);
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw Error(ErrorCode::kIo, path + ": cannot write (" + tmp + "): " + ErrnoText());
   bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();

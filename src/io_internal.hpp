@@ -137,6 +137,12 @@ void AppendAsciiRows(const Scan& scan, std::string* out);
 /// @brief Appends packed little-endian records: x y z f32, [intensity f32], [t f64].
 void AppendBinaryRecords(const Scan& scan, std::string* out);
 
+/// @brief PCD / PLY header for `points` points with x y z [intensity] [t].
+std::string PcdHeaderText(std::size_t points, bool has_i, bool has_t, const char* data);
+std::string PlyHeaderText(std::size_t points, bool has_i, bool has_t, const char* format);
+/// @brief A temporary path next to `path` (same directory, unique per call).
+std::string TempPathFor(const std::string& path);
+
 /// @brief PCD reader on an in-memory file (`info` must be non-null).
 Scan ReadPcd(const std::string& path,
              std::string_view bytes,

@@ -348,10 +348,10 @@ void ReadCompressedBody(const std::string& path,
   body->columns = RecordColumns(body->raw.get(), h, choice, true);
 }
 
-std::string HeaderText(const Scan& scan, const char* data) {
-  const bool has_i = !scan.intensity.empty();
-  const bool has_t = !scan.times.empty();
-  const std::string n = std::to_string(scan.points.size());
+}  // namespace
+
+std::string PcdHeaderText(std::size_t points, bool has_i, bool has_t, const char* data) {
+  const std::string n = std::to_string(points);
   std::string s = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n";
   s += std::string("FIELDS x y z") + (has_i ? " intensity" : "") + (has_t ? " t" : "") + "\n";
   s += std::string("SIZE 4 4 4") + (has_i ? " 4" : "") + (has_t ? " 8" : "") + "\n";
@@ -360,6 +360,12 @@ std::string HeaderText(const Scan& scan, const char* data) {
   s += "WIDTH " + n + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n + "\n";
   s += std::string("DATA ") + data + "\n";
   return s;
+}
+
+namespace {
+
+std::string HeaderText(const Scan& scan, const char* data) {
+  return PcdHeaderText(scan.points.size(), !scan.intensity.empty(), !scan.times.empty(), data);
 }
 
 template <typename T>

@@ -269,16 +269,20 @@ std::size_t FindVertex(const std::string& path, const PlyHeader& h) {
 }
 
 std::string HeaderText(const Scan& scan, const char* format) {
-  std::string s = std::string("ply\nformat ") + format + " 1.0\ncomment written by limo-calib\n";
-  s += "element vertex " + std::to_string(scan.points.size()) + "\n";
-  s += "property float x\nproperty float y\nproperty float z\n";
-  if (!scan.intensity.empty()) s += "property float intensity\n";
-  if (!scan.times.empty()) s += "property double t\n";
-  s += "end_header\n";
-  return s;
+  return PlyHeaderText(scan.points.size(), !scan.intensity.empty(), !scan.times.empty(), format);
 }
 
 }  // namespace
+
+std::string PlyHeaderText(std::size_t points, bool has_i, bool has_t, const char* format) {
+  std::string s = std::string("ply\nformat ") + format + " 1.0\ncomment written by limo-calib\n";
+  s += "element vertex " + std::to_string(points) + "\n";
+  s += "property float x\nproperty float y\nproperty float z\n";
+  if (has_i) s += "property float intensity\n";
+  if (has_t) s += "property double t\n";
+  s += "end_header\n";
+  return s;
+}
 
 Scan ReadPly(const std::string& path,
              std::string_view bytes,

@@ -8,6 +8,7 @@
 /// Every reader validates what it reads and throws limo::Error (kIo, kParse or kInvalidInput)
 /// with a message naming the file and, where it applies, the line, field or byte offset.
 
+#include <cstdio>
 #include <string>
 
 #include "limo/types.hpp"
@@ -56,6 +57,31 @@ const char* ToString(CloudFormat f);
 /// @brief Writes x y z (float32), intensity (float32, if present) and the time field `t`
 /// as float64 absolute seconds.
 void WritePointCloud(const std::string& path, const Scan& scan, CloudFormat format);
+
+/// @brief Writes a point cloud chunk by chunk, for clouds that need not fit in memory (a whole
+/// bag's points). Fields x y z intensity (float32) and t (float64 absolute seconds). The points
+/// go to a temporary file; Close() writes the header and the file appears under `path` only
+/// then (a destroyed writer that was not closed leaves nothing behind). PCD binary_compressed
+/// needs every point at once and is collected in memory.
+class PointCloudWriter {
+ public:
+  PointCloudWriter(const std::string& path, CloudFormat format);  ///< throws kIo
+  ~PointCloudWriter();
+  PointCloudWriter(const PointCloudWriter&) = delete;
+  PointCloudWriter& operator=(const PointCloudWriter&) = delete;
+  /// Appends the points of `chunk` (times required; intensity optional: 0 when absent).
+  void Append(const Scan& chunk);
+  void Close();  ///< throws kIo
+  std::size_t points() const { return points_; }
+
+ private:
+  std::string path_, body_path_;
+  CloudFormat format_;
+  std::FILE* body_ = nullptr;
+  Scan pending_;  ///< binary_compressed only
+  std::size_t points_ = 0;
+  bool closed_ = false;
+};
 
 /// @brief Reads an encoder CSV with a header row `time,angle` (time in seconds, angle in the
 /// rig's units). Blank lines and lines starting with '#' are skipped. Times must be finite and

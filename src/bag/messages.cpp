@@ -530,4 +530,113 @@ void DecodeMotor(MotorMessageType type,
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// Encoders (the messages limo writes without a generated type).
+// ---------------------------------------------------------------------------------------------
+
+void WriteHeader(ByteWriter* w, std::uint32_t seq, double stamp_s, const std::string& frame_id) {
+  const double whole = std::floor(stamp_s);
+  auto sec = static_cast<std::uint32_t>(whole);
+  auto nsec = static_cast<std::uint32_t>(std::llround((stamp_s - whole) * 1e9));
+  if (nsec >= 1000000000u) {
+    ++sec;
+    nsec -= 1000000000u;
+  }
+  w->U32(seq);
+  w->U32(sec);
+  w->U32(nsec);
+  w->String(frame_id);
+}
+
+std::vector<std::uint8_t> EncodeLivoxCustom(std::uint32_t seq,
+                                            std::uint64_t timebase_ns,
+                                            const std::string& frame_id,
+                                            const std::vector<LivoxPoint>& points) {
+  ByteWriter w;
+  w.U32(seq);
+  w.U32(static_cast<std::uint32_t>(timebase_ns / 1000000000ULL));
+  w.U32(static_cast<std::uint32_t>(timebase_ns % 1000000000ULL));
+  w.String(frame_id);
+  w.U64(timebase_ns);
+  w.U32(static_cast<std::uint32_t>(points.size()));
+  w.U8(0);  // lidar_id
+  w.U8(0);  // rsvd[3]
+  w.U8(0);
+  w.U8(0);
+  w.U32(static_cast<std::uint32_t>(points.size()));
+  for (const LivoxPoint& p : points) {
+    w.U32(p.offset_time);
+    w.F32(p.x);
+    w.F32(p.y);
+    w.F32(p.z);
+    w.U8(p.reflectivity);
+    w.U8(p.tag);
+    w.U8(p.line);
+  }
+  return std::move(w.bytes());
+}
+
+std::vector<std::uint8_t> EncodeStampedInt32(std::uint32_t seq,
+                                             double stamp_s,
+                                             const std::string& frame_id,
+                                             std::int32_t value) {
+  ByteWriter w;
+  WriteHeader(&w, seq, stamp_s, frame_id);
+  w.I32(value);
+  return std::move(w.bytes());
+}
+
+namespace {
+
+#define LIMO_HEADER_DEFINITION                                                         \
+  "================================================================================\n" \
+  "MSG: std_msgs/Header\n"                                                             \
+  "# Standard metadata for higher-level stamped data types.\n"                         \
+  "# This is generally used to communicate timestamped data \n"                        \
+  "# in a particular coordinate frame.\n"                                              \
+  "# \n"                                                                               \
+  "# sequence ID: consecutively increasing ID \n"                                      \
+  "uint32 seq\n"                                                                       \
+  "#Two-integer timestamp that is expressed as:\n"                                     \
+  "# * stamp.sec: seconds (stamp_secs) since epoch (in Python the variable is called " \
+  "'secs')\n"                                                                          \
+  "# * stamp.nsec: nanoseconds since stamp_secs (in Python the variable is called "    \
+  "'nsecs')\n"                                                                         \
+  "# time-handling sugar is provided by the client library\n"                          \
+  "time stamp\n"                                                                       \
+  "#Frame this data is associated with\n"                                              \
+  "string frame_id\n"
+
+}  // namespace
+
+const char* const kLivoxCustomMsgDefinition =
+    "# Livox publish pointcloud msg format.\n"
+    "\n"
+    "Header header             # ROS standard message header\n"
+    "uint64 timebase          # The time of first point\n"
+    "uint32 point_num      # Total number of pointclouds\n"
+    "uint8  lidar_id         # Lidar device id number\n"
+    "uint8[3]  rsvd          # Reserved use\n"
+    "CustomPoint[] points    # Pointcloud data\n"
+    "\n" LIMO_HEADER_DEFINITION
+    "\n"
+    "================================================================================\n"
+    "MSG: livox_ros_driver2/CustomPoint\n"
+    "# Livox costom pointcloud format.\n"
+    "\n"
+    "uint32 offset_time      # offset time relative to the base time\n"
+    "float32 x               # X axis, unit:m\n"
+    "float32 y               # Y axis, unit:m\n"
+    "float32 z               # Z axis, unit:m\n"
+    "uint8 reflectivity      # reflectivity, 0~255\n"
+    "uint8 tag               # livox tag\n"
+    "uint8 line              # laser number in lidar\n";
+
+const char* const kStampedInt32Definition =
+    "Header header\n"
+    "int32 data\n"
+    "\n" LIMO_HEADER_DEFINITION;
+
+#undef LIMO_HEADER_DEFINITION
+
 }  // namespace limo::bag

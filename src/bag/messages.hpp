@@ -106,4 +106,55 @@ void DecodeMotor(MotorMessageType type,
 /// the first value is taken). Returns false when it holds no number.
 bool ParsePositionString(const std::string& text, double* value);
 
+/// Little-endian writer: the inverse of ByteReader, for the messages limo writes itself.
+class ByteWriter {
+ public:
+  void U8(std::uint8_t v) { bytes_.push_back(v); }
+  void U16(std::uint16_t v) { Put(&v, 2); }
+  void U32(std::uint32_t v) { Put(&v, 4); }
+  void U64(std::uint64_t v) { Put(&v, 8); }
+  void I32(std::int32_t v) { Put(&v, 4); }
+  void F32(float v) { Put(&v, 4); }
+  void F64(double v) { Put(&v, 8); }
+  void String(const std::string& s) {
+    U32(static_cast<std::uint32_t>(s.size()));
+    Put(s.data(), s.size());
+  }
+  void Put(const void* p, std::size_t n) {
+    const auto* b = static_cast<const std::uint8_t*>(p);
+    bytes_.insert(bytes_.end(), b, b + n);
+  }
+  std::vector<std::uint8_t>& bytes() { return bytes_; }
+
+ private:
+  std::vector<std::uint8_t> bytes_;
+};
+
+void WriteHeader(ByteWriter* w, std::uint32_t seq, double stamp_s, const std::string& frame_id);
+
+/// One livox CustomPoint.
+struct LivoxPoint {
+  std::uint32_t offset_time = 0;  ///< [ns] after timebase
+  float x = 0, y = 0, z = 0;
+  std::uint8_t reflectivity = 0, tag = 0, line = 0;
+};
+
+/// Serialises a livox CustomMsg (header.stamp = timebase, as livox_ros_driver2 does).
+std::vector<std::uint8_t> EncodeLivoxCustom(std::uint32_t seq,
+                                            std::uint64_t timebase_ns,
+                                            const std::string& frame_id,
+                                            const std::vector<LivoxPoint>& points);
+
+/// Serialises a "Header header + int32 data" message.
+std::vector<std::uint8_t> EncodeStampedInt32(std::uint32_t seq,
+                                             double stamp_s,
+                                             const std::string& frame_id,
+                                             std::int32_t value);
+
+/// Message definitions (as the drivers' .msg files, nested types appended) and MD5 sums of the
+/// two non-standard types limo writes.
+extern const char* const kLivoxCustomMsgDefinition;
+extern const char* const kStampedInt32Definition;
+inline constexpr const char* kStampedInt32Md5 = "e7344a45486eefa24d2f337265df37ce";
+
 }  // namespace limo::bag

@@ -1,0 +1,158 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+#include "input.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "limo/error.hpp"
+#include "limo/io.hpp"
+#include "limo/preprocess.hpp"
+#ifdef LIMO_HAVE_ROSBAG
+#include "limo/bag.hpp"
+#endif
+
+namespace limo::cli {
+
+bool StderrIsTerminal() { return isatty(STDERR_FILENO) != 0; }
+
+ProgressBar::ProgressBar(std::string label, bool enabled)
+    : label_(std::move(label)), enabled_(enabled) {}
+
+ProgressBar::~ProgressBar() { Clear(); }
+
+void ProgressBar::Update(double fraction) {
+  if (!enabled_) return;
+  const int percent = static_cast<int>(std::floor(100.0 * std::clamp(fraction, 0.0, 1.0)));
+  if (percent == last_percent_) return;
+  last_percent_ = percent;
+  constexpr int kWidth = 30;
+  const int filled = percent * kWidth / 100;
+  std::fprintf(stderr,
+               "\r%s [%s%s] %3d%%",
+               label_.c_str(),
+               std::string(static_cast<std::size_t>(filled), '#').c_str(),
+               std::string(static_cast<std::size_t>(kWidth - filled), ' ').c_str(),
+               percent);
+  std::fflush(stderr);
+  drawn_ = true;
+}
+
+std::function<void(double)> ProgressBar::Callback() {
+  if (!enabled_) return {};
+  return [this](double f) { Update(f); };
+}
+
+void ProgressBar::Clear() {
+  if (!drawn_) return;
+  std::fprintf(stderr, "\r%s\r", std::string(label_.size() + 40, ' ').c_str());
+  std::fflush(stderr);
+  drawn_ = false;
+  last_percent_ = -1;
+}
+
+Rig WithOverrides(Rig rig, const InputOptions& o) {
+  if (!o.lidar_topic.empty()) rig.lidar.topic = o.lidar_topic;
+  if (!o.motor_topic.empty()) rig.motor_stream.topic = o.motor_topic;
+  if (!o.time_field.empty()) rig.lidar.time_field = o.time_field;
+  if (!o.time_unit.empty() && !FromString(o.time_unit, &rig.lidar.time_unit))
+    throw Error(ErrorCode::kInvalidConfig, "--time-unit must be auto, s, ms, us or ns");
+  return rig;
+}
+
+InputConfig WithOverrides(InputConfig c, const InputOptions& o) {
+  if (o.start >= 0.0) c.start_s = o.start;
+  if (o.duration >= 0.0) c.duration_s = o.duration;
+  if (o.max_points >= 0) c.max_points = static_cast<std::size_t>(o.max_points);
+  return c;
+}
+
+void CheckSources(const InputOptions& o) {
+  const bool files = !o.points.empty() || !o.encoder.empty();
+  if (!o.bag.empty() && files)
+    throw Error(ErrorCode::kInvalidConfig,
+                "give either --bag or --points with --encoder, not both");
+  if (o.bag.empty() && (o.points.empty() || o.encoder.empty()))
+    throw Error(ErrorCode::kInvalidConfig, "give --bag, or --points with --encoder");
+#ifndef LIMO_HAVE_ROSBAG
+  if (!o.bag.empty()) {
+    throw Error(ErrorCode::kInvalidConfig,
+                "this limo was built without ROS bag support: apt-get install "
+                "librosbag-storage-dev libsensor-msgs-dev libstd-msgs-dev and rebuild, or "
+                "convert the bag to plain files elsewhere (limo extract)");
+  }
+#endif
+}
+
+LoadedInput LoadInput(const InputOptions& o,
+                      const Rig& rig,
+                      const InputConfig& input,
+                      bool show_progress) {
+  CheckSources(o);
+  LoadedInput in;
+  std::ostringstream d;
+#ifdef LIMO_HAVE_ROSBAG
+  if (!o.bag.empty()) {
+    in.source = o.bag;
+    ProgressBar bar("reading " + o.bag, show_progress);
+    BagData data = ReadBag(o.bag, rig, input, bar.Callback());
+    bar.Clear();
+    const BagReadInfo& i = data.info;
+    d << "read " << i.points << " points from " << i.lidar_messages << " " << i.streams.lidar_topic
+      << " messages (" << i.streams.lidar_datatype << ", time " << i.time.field << " "
+      << i.time.datatype << " in " << i.time.unit << ", " << i.time.reference << "; "
+      << i.dropped_zero << " no-return and " << i.dropped_nonfinite << " non-finite points dropped"
+      << (i.stopped_at_max_points ? "; stopped at input.max_points" : "") << ") and "
+      << data.encoder.size() << " samples of " << i.streams.motor_topic << " ("
+      << i.streams.motor_datatype << ", " << ToString(i.streams.motor_stamp) << " stamps"
+      << (i.motor_duplicates
+              ? ", " + std::to_string(i.motor_duplicates) + " repeated stamps dropped"
+              : "")
+      << ")";
+    in.scan = std::move(data.scan);
+    in.encoder = std::move(data.encoder);
+    in.details = d.str();
+    return in;
+  }
+#endif
+  in.source = o.points;
+  PointReadOptions ro;
+  ro.time_field = rig.lidar.time_field;
+  ro.time_unit = rig.lidar.time_unit;
+  PointReadInfo info;
+  in.scan = SelectWindow(ReadPointCloud(o.points, ro, &info), input);
+  in.encoder = ReadEncoderCsv(o.encoder);
+  d << "read " << info.points_in_file << " points (" << info.format << ", time field '"
+    << info.time_field << "' in " << info.time_unit << ", " << info.dropped_zero
+    << " no-return zeros dropped), kept " << in.scan.size() << " in the input window, and "
+    << in.encoder.size() << " encoder samples";
+  in.details = d.str();
+  return in;
+}
+
+void InputOptions::Add(CLI::App* c) {
+  c->add_option("--points", points, "scan: PCD (ascii/binary/binary_compressed) or PLY");
+  c->add_option("--encoder", encoder, "encoder CSV with header time,angle");
+  c->add_option("--bag", bag, "ROS1 bag with the LiDAR and motor topics (instead of files)");
+  c->add_option(
+      "--lidar-topic", lidar_topic, "bag LiDAR topic (default: rig lidar.topic, or the only one)");
+  c->add_option(
+      "--motor-topic", motor_topic, "bag motor topic (default: rig motor.topic, or the only one)");
+  c->add_option("--time-field",
+                time_field,
+                "per-point time field (default: rig lidar.time_field, or detected)");
+  c->add_option("--time-unit", time_unit, "auto|s|ms|us|ns (auto: integers are ns)")
+      ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}));
+  c->add_option("--start",
+                start,
+                "[s] skip this much from the start (bag: of the bag; files: of the first point)");
+  c->add_option("--duration", duration, "[s] read this much (0: to the end)");
+  c->add_option(
+      "--max-points", max_points, "keep the first N points (0: all; default input.max_points)");
+}
+
+}  // namespace limo::cli

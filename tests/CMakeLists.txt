@@ -28,3 +28,24 @@ target_link_libraries(test_solve_reduced PRIVATE Ceres::ceres TBB::tbb)
 # The YAML tests parse files with yaml-cpp directly.
 target_link_libraries(test_config PRIVATE yaml-cpp)
 target_link_libraries(test_rig_io PRIVATE yaml-cpp)
+
+# ROS1 bags: the bag layer (test_bag: bags written with the rosbag C++ writer, read back) and the
+# commands on bags (test_bag_cli: runs the built `limo`, and reads a bag written by Debian's
+# python3-rosbag).
+if(LIMO_HAVE_ROSBAG)
+  add_executable(test_bag test_bag.cpp bag_fixtures.cpp)
+  add_executable(test_bag_cli test_bag_cli.cpp)
+  foreach(name test_bag test_bag_cli)
+    target_link_libraries(${name} PRIVATE limo::limo limo::bag RosbagStorage::RosbagStorage
+                                          GTest::gtest GTest::gtest_main)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+    target_compile_definitions(${name} PRIVATE LIMO_DATA_DIR="${LIMO_DATA_DIR}"
+                                                LIMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    limo_set_warnings(${name})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endforeach()
+  if(TARGET limo_cli)
+    target_compile_definitions(test_bag_cli PRIVATE LIMO_CLI="$<TARGET_FILE:limo_cli>")
+    add_dependencies(test_bag_cli limo_cli)
+  endif()
+endif()

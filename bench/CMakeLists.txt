@@ -18,3 +18,11 @@ target_link_libraries(limo_bench_knn PRIVATE limo::limo benchmark::benchmark nan
                                               TBB::tbb)
 set_target_properties(limo_bench_knn PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 limo_set_warnings(limo_bench_knn)
+
+# Bag reading speed (docs/bag_speed.md).
+if(LIMO_HAVE_ROSBAG)
+  add_executable(limo_bench_bag bench_bag.cpp)
+  target_link_libraries(limo_bench_bag PRIVATE limo::limo limo::bag benchmark::benchmark)
+  set_target_properties(limo_bench_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  limo_set_warnings(limo_bench_bag)
+endif()

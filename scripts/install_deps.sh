@@ -9,5 +9,7 @@ $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
   build-essential cmake \
   libeigen3-dev libceres-dev libtbb-dev libyaml-cpp-dev libcli11-dev libnanoflann-dev liblzf-dev \
-  libgtest-dev libgmock-dev libbenchmark-dev clang-format >/dev/null
+  libgtest-dev libgmock-dev libbenchmark-dev clang-format \
+  librosbag-storage-dev libsensor-msgs-dev libstd-msgs-dev \
+  python3-rosbag python3-genpy python3-std-msgs >/dev/null
 echo "limo-calib dependencies installed"

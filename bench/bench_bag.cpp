@@ -13,6 +13,7 @@
 // The bags and files are written once, outside the timing, in a temporary directory.
 
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 #include <stdlib.h>
 
 #include <algorithm>
@@ -177,4 +178,14 @@ BENCHMARK(BM_ReadBagWhole)->Name("BM_ReadBagWhole/livox")->Arg(2000000)->Apply(C
 BENCHMARK(BM_CalibrateFromBag)->Name("BM_CalibrateFromBag/livox")->Arg(500000)->Apply(Configure);
 BENCHMARK(BM_ReadFiles)->Arg(500000)->Apply(Configure);
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // As the `limo` tool does (apps/limo.cpp): keep freed blocks in the heap, so that repeated
+  // reads do not pay first-touch page faults again.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

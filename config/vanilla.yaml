@@ -7,6 +7,12 @@
 method: vanilla                     # vanilla
 seed: 1
 
+input:
+  start_s: 0.0                      # [s]
+  duration_s: 0.0                   # [s] 0 = to the end
+  max_points: 500000
+  max_uncovered_fraction: 0.01
+
 preprocess:
   min_range_m: 1.0                  # [m]
   max_range_m: 40.0                 # [m]

@@ -25,6 +25,10 @@ CalibrationConfig EveryFieldChanged() {
   CalibrationConfig c;
   c.method = "vanilla";
   c.seed = std::numeric_limits<std::uint64_t>::max();
+  c.input.start_s = 1.5;
+  c.input.duration_s = 12.25;
+  c.input.max_points = 123456;
+  c.input.max_uncovered_fraction = 0.125;
   c.preprocess.min_range_m = 0.25;
   c.preprocess.max_range_m = 55.5;
   c.preprocess.max_encoder_gap_s = 0.03125;

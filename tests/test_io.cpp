@@ -177,6 +177,42 @@ TEST_P(RoundTrip, DropsZeroAndNonFinitePoints) {
   EXPECT_EQ(info.dropped_zero, 0u);
 }
 
+// PointCloudWriter: chunks appended, the same file as one WritePointCloud of the whole cloud.
+TEST_P(RoundTrip, ChunkedWriterEqualsOneShotWrite) {
+  const Scan in = MakeScan(2500, true, true);
+  const std::string chunked = TempPath(std::string("chunked_") + ToString(GetParam()));
+  const std::string whole = TempPath(std::string("whole_") + ToString(GetParam()));
+  fs::remove(chunked);
+  {
+    PointCloudWriter w(chunked, GetParam());
+    for (std::size_t begin = 0; begin < in.size(); begin += 999) {
+      const std::size_t end = std::min(in.size(), begin + 999);
+      Scan part;
+      part.points.assign(in.points.begin() + begin, in.points.begin() + end);
+      part.times.assign(in.times.begin() + begin, in.times.begin() + end);
+      part.intensity.assign(in.intensity.begin() + begin, in.intensity.begin() + end);
+      w.Append(part);
+    }
+    EXPECT_FALSE(fs::exists(chunked)) << "the file must appear only when closed";
+    w.Close();
+    EXPECT_EQ(w.points(), in.size());
+  }
+  WritePointCloud(whole, in, GetParam());
+  EXPECT_EQ(ReadBytes(chunked), ReadBytes(whole));
+  // a writer destroyed without Close() leaves nothing behind
+  const std::string abandoned = TempPath(std::string("abandoned_") + ToString(GetParam()));
+  {
+    PointCloudWriter w(abandoned, GetParam());
+    w.Append(in);
+  }
+  EXPECT_FALSE(fs::exists(abandoned));
+  for (const auto& entry : fs::directory_iterator(fs::path(abandoned).parent_path()))
+    EXPECT_EQ(entry.path().filename().string().find("abandoned_" +
+                                                    std::string(ToString(GetParam())) + ".tmp"),
+              std::string::npos)
+        << entry.path();
+}
+
 INSTANTIATE_TEST_SUITE_P(AllFormats,
                          RoundTrip,
                          ::testing::Values(CloudFormat::kPcdAscii,

@@ -67,6 +67,14 @@ void ExpectSameRig(const Rig& a, const Rig& b) {
   EXPECT_EQ(a.motor.time_offset_s, b.motor.time_offset_s);
   EXPECT_EQ(a.motor.units, b.motor.units);
   EXPECT_EQ(a.motor.counts_per_rev, b.motor.counts_per_rev);
+  EXPECT_EQ(a.motor_stream.topic, b.motor_stream.topic);
+  EXPECT_EQ(a.motor_stream.stamp, b.motor_stream.stamp);
+  EXPECT_EQ(a.motor_stream.joint, b.motor_stream.joint);
+  EXPECT_EQ(a.lidar.topic, b.lidar.topic);
+  EXPECT_EQ(a.lidar.time_field, b.lidar.time_field);
+  EXPECT_EQ(a.lidar.time_unit, b.lidar.time_unit);
+  EXPECT_EQ(a.lidar.time_reference, b.lidar.time_reference);
+  EXPECT_EQ(a.lidar.livox_time_base, b.lidar.livox_time_base);
 }
 
 Rig AwkwardRig() {
@@ -80,6 +88,14 @@ Rig AwkwardRig() {
   rig.motor.time_offset_s = 0.0123;
   rig.motor.units = AngleUnits::kCounts;
   rig.motor.counts_per_rev = 4096;
+  rig.motor_stream.topic = "/rotor_encoder";
+  rig.motor_stream.stamp = StampSource::kReceive;
+  rig.motor_stream.joint = "joint: with \"quotes\" # and a hash";
+  rig.lidar.topic = "/livox/lidar";
+  rig.lidar.time_field = "off";  // a YAML 1.1 boolean word must stay a string
+  rig.lidar.time_unit = TimeUnit::kMicroseconds;
+  rig.lidar.time_reference = TimeReference::kRelative;
+  rig.lidar.livox_time_base = LivoxTimeBase::kTimebase;
   return rig;
 }
 
@@ -135,7 +151,9 @@ TEST(RigYaml, WrittenFileLooksLikeTheExample) {
   const std::string path = TempPath("example.yaml");
   WriteRig(path, ParseRig(kExample));
   const YAML::Node node = YAML::LoadFile(path);
-  EXPECT_EQ(node.size(), 2u);
+  EXPECT_EQ(node.size(), 3u);  // extrinsic, motor, lidar
+  EXPECT_EQ(node["lidar"]["livox_time_base"].as<std::string>(), "header");
+  EXPECT_EQ(node["motor"]["stamp"].as<std::string>(), "auto");
   EXPECT_EQ(node["extrinsic"]["pitch_deg"].as<std::string>(), "-60.0");
   EXPECT_EQ(node["motor"]["units"].as<std::string>(), "rad");
   EXPECT_EQ(node["motor"]["sign"].as<std::string>(), "1");
@@ -240,6 +258,34 @@ TEST(RigYaml, RejectsBadValues) {
   EXPECT_NE(m.find("counts_per_rev"), std::string::npos) << m;
   m = ParseError("extrinsic:\n  roll_deg: .nan\n", ErrorCode::kInvalidInput);
   EXPECT_NE(m.find("extrinsic.roll_deg"), std::string::npos) << m;
+}
+
+TEST(RigYaml, StreamSettings) {
+  const Rig rig = ParseRig(
+      "extrinsic: {}\nmotor: {topic: /rotorpos, stamp: receive, joint: m}\n"
+      "lidar: {topic: /points, time_field: t, time_unit: ns, time_reference: relative,\n"
+      "        livox_time_base: timebase}\n");
+  EXPECT_EQ(rig.motor_stream.topic, "/rotorpos");
+  EXPECT_EQ(rig.motor_stream.stamp, StampSource::kReceive);
+  EXPECT_EQ(rig.motor_stream.joint, "m");
+  EXPECT_EQ(rig.lidar.topic, "/points");
+  EXPECT_EQ(rig.lidar.time_field, "t");
+  EXPECT_EQ(rig.lidar.time_unit, TimeUnit::kNanoseconds);
+  EXPECT_EQ(rig.lidar.time_reference, TimeReference::kRelative);
+  EXPECT_EQ(rig.lidar.livox_time_base, LivoxTimeBase::kTimebase);
+  const Rig defaults = ParseRig("extrinsic: {}\n");
+  EXPECT_EQ(defaults.motor_stream.stamp, StampSource::kAuto);
+  EXPECT_EQ(defaults.lidar.livox_time_base, LivoxTimeBase::kHeader);
+  EXPECT_TRUE(defaults.lidar.topic.empty());
+  std::string m = ParseError("extrinsic: {}\nmotor: {stamp: bag}\n", ErrorCode::kInvalidInput);
+  EXPECT_NE(m.find("motor.stamp"), std::string::npos) << m;
+  EXPECT_NE(m.find("auto, header or receive"), std::string::npos) << m;
+  m = ParseError("extrinsic: {}\nlidar: {time_unit: sec}\n", ErrorCode::kInvalidInput);
+  EXPECT_NE(m.find("lidar.time_unit"), std::string::npos) << m;
+  m = ParseError("extrinsic: {}\nlidar: {livox_time_base: 1}\n", ErrorCode::kInvalidInput);
+  EXPECT_NE(m.find("header or timebase"), std::string::npos) << m;
+  m = ParseError("extrinsic: {}\nlidar: [1]\n", ErrorCode::kParse);
+  EXPECT_NE(m.find("lidar"), std::string::npos) << m;
 }
 
 TEST(RigYaml, RejectsWrongTypes) {

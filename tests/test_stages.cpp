@@ -9,6 +9,7 @@
 
 #include "limo/assemble.hpp"
 #include "limo/correspondences.hpp"
+#include "limo/error.hpp"
 #include "limo/homogenize.hpp"
 #include "limo/kernels.hpp"
 #include "limo/neighbors.hpp"
@@ -336,6 +337,113 @@ TEST(Assemble, MapsPointsWithEquation1) {
     const Eigen::Vector3d expected =
         Eigen::AngleAxisd(scan.theta[i], Eigen::Vector3d::UnitZ()) * (R * scan.p_lidar[i] + t);
     EXPECT_LT((out[i] - expected).norm(), 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace limo
+
+namespace limo {
+namespace {
+
+Scan LineScan(std::size_t n, double t0, double dt) {
+  Scan s;
+  for (std::size_t i = 0; i < n; ++i) {
+    s.points.emplace_back(1.0 + static_cast<double>(i), 0.0, 0.0);
+    s.times.push_back(t0 + dt * static_cast<double>(i));
+    s.intensity.push_back(static_cast<float>(i));
+  }
+  return s;
+}
+
+MotorTrajectory Encoder(double t0, double t1) {
+  EncoderSamples e;
+  for (double t = t0; t <= t1 + 1e-12; t += 0.01) {
+    e.times.push_back(t);
+    e.angles.push_back(2.0 * t);
+  }
+  return MotorTrajectory(e, MotorModel{});
+}
+
+TEST(Window, SelectsStartDurationAndTheFirstPoints) {
+  const Scan s = LineScan(100, 10.0, 0.1);  // 10.0 .. 19.9 s
+  InputConfig c;
+  c.max_points = 0;
+  EXPECT_EQ(SelectWindow(s, c).size(), 100u);
+  c.max_points = 7;
+  const Scan first = SelectWindow(s, c);
+  ASSERT_EQ(first.size(), 7u);
+  EXPECT_EQ(first.times.back(), s.times[6]);
+  EXPECT_EQ(first.intensity.back(), 6.0f);
+  c.max_points = 0;
+  c.start_s = 2.05;
+  c.duration_s = 1.0;
+  const Scan mid = SelectWindow(s, c);
+  ASSERT_EQ(mid.size(), 10u);  // 12.1 .. 13.0
+  EXPECT_DOUBLE_EQ(mid.times.front(), s.times[21]);
+  c.max_points = 4;
+  EXPECT_EQ(SelectWindow(s, c).size(), 4u);
+  // origin: an explicit t0 instead of the first point's time
+  c = InputConfig{};
+  c.start_s = 1.0;
+  EXPECT_EQ(SelectWindow(s, c, 18.95).size(), 0u);
+  EXPECT_EQ(SelectWindow(s, c, 9.95).size(), 90u);  // from 10.95 s
+}
+
+TEST(Window, CoverageNamesBothSpans) {
+  const Scan s = LineScan(100, 10.0, 0.1);  // 10.0 .. 19.9 s
+  const MotorTrajectory full = Encoder(9.0, 21.0);
+  EXPECT_NO_THROW(CheckCoverage(s, full, 0.0, 0.01));
+  const Coverage half = MeasureCoverage(s, Encoder(9.0, 14.95), 0.0);
+  EXPECT_EQ(half.points, 100u);
+  EXPECT_EQ(half.before, 0u);
+  EXPECT_EQ(half.after, 50u);
+  EXPECT_DOUBLE_EQ(half.uncovered_fraction(), 0.5);
+  try {
+    CheckCoverage(s, Encoder(9.0, 14.95), 0.0, 0.01);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kInvalidInput);
+    const std::string m = e.what();
+    EXPECT_NE(m.find("does not cover"), std::string::npos) << m;
+    EXPECT_NE(m.find("10.000000..19.900000"), std::string::npos) << m;
+    EXPECT_NE(m.find("50 of 100"), std::string::npos) << m;
+  }
+  EXPECT_NO_THROW(CheckCoverage(s, Encoder(9.0, 14.95), 0.0, 0.6));  // the limit is a setting
+  // the time offset shifts the lookup
+  std::size_t after = 0;
+  for (double t : s.times) after += t + 5.0 > full.end_time() ? 1 : 0;
+  EXPECT_GT(after, 30u);
+  EXPECT_EQ(MeasureCoverage(s, full, 5.0).after, after);
+  // disjoint spans: a clock problem, said so
+  try {
+    CheckCoverage(s, Encoder(1000.0, 1010.0), 0.0, 0.01);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("different clocks"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Assemble, ScanIntoTheBaseFrameFollowsEquation1) {
+  const Scan s = LineScan(20, 10.0, 0.1);
+  Rig rig;
+  rig.extrinsic.pitch_rad = 0.3;
+  rig.extrinsic.translation = {0.1, -0.2, 0.05};
+  const MotorTrajectory motor = Encoder(10.05, 12.0);  // the first point has no angle
+  std::size_t dropped = 0;
+  std::vector<std::uint32_t> kept;
+  const Scan b = AssembleScan(s, motor, rig, 0.1, &dropped, &kept);
+  EXPECT_EQ(dropped, 1u);
+  ASSERT_EQ(b.size(), 19u);
+  EXPECT_EQ(kept.front(), 1u);
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    const std::size_t i = kept[k];
+    double theta = 0, omega = 0;
+    ASSERT_TRUE(motor.Interpolate(s.times[i], 0.1, &theta, &omega));
+    const Eigen::Vector3d want = RotZ(theta) * (rig.extrinsic.Transform() * s.points[i]);
+    EXPECT_LT((b.points[k] - want).norm(), 1e-12);
+    EXPECT_EQ(b.times[k], s.times[i]);
+    EXPECT_EQ(b.intensity[k], s.intensity[i]);
   }
 }
 

@@ -22,53 +22,10 @@
 
 #include "bag/bag_internal.hpp"
 #include "bag/messages.hpp"
+#include "bag/raw_message.hpp"
 #include "limo/assemble.hpp"
 #include "limo/error.hpp"
 #include "limo/motor.hpp"
-
-namespace limo::bag {
-
-/// A serialised message with its type given at run time.
-struct RawMessage {
-  std::string datatype;
-  std::string md5sum;
-  std::string definition;
-  std::vector<std::uint8_t> bytes;
-};
-
-}  // namespace limo::bag
-
-namespace ros {
-namespace message_traits {
-template <>
-struct MD5Sum<limo::bag::RawMessage> {
-  static const char* value(const limo::bag::RawMessage& m) { return m.md5sum.c_str(); }
-  static const char* value() { return "*"; }
-};
-template <>
-struct DataType<limo::bag::RawMessage> {
-  static const char* value(const limo::bag::RawMessage& m) { return m.datatype.c_str(); }
-  static const char* value() { return "*"; }
-};
-template <>
-struct Definition<limo::bag::RawMessage> {
-  static const char* value(const limo::bag::RawMessage& m) { return m.definition.c_str(); }
-};
-}  // namespace message_traits
-namespace serialization {
-template <>
-struct Serializer<limo::bag::RawMessage> {
-  template <typename Stream>
-  static void write(Stream& stream, const limo::bag::RawMessage& m) {
-    std::memcpy(
-        stream.advance(static_cast<std::uint32_t>(m.bytes.size())), m.bytes.data(), m.bytes.size());
-  }
-  static std::uint32_t serializedLength(const limo::bag::RawMessage& m) {
-    return static_cast<std::uint32_t>(m.bytes.size());
-  }
-};
-}  // namespace serialization
-}  // namespace ros
 
 namespace limo {
 namespace {
@@ -80,18 +37,19 @@ class PendingBag {
  public:
   PendingBag(const std::string& path, const std::string& compression)
       : path_(path), tmp_(path + ".partial") {
+    // Checked before the file is created: a throwing constructor runs no destructor, which
+    // would leave <path>.partial behind.
+    if (compression != "none" && compression != "lz4" && compression != "bz2") {
+      throw Error(ErrorCode::kInvalidConfig,
+                  "bag compression must be none, lz4 or bz2, got '" + compression + "'");
+    }
     try {
       bag_.open(tmp_, rosbag::bagmode::Write);
       if (compression == "lz4") {
         bag_.setCompression(rosbag::compression::LZ4);
       } else if (compression == "bz2") {
         bag_.setCompression(rosbag::compression::BZ2);
-      } else if (compression != "none") {
-        throw Error(ErrorCode::kInvalidConfig,
-                    "bag compression must be none, lz4 or bz2, got '" + compression + "'");
       }
-    } catch (const Error&) {
-      throw;
     } catch (const std::exception& e) {
       throw Error(ErrorCode::kIo, "cannot write bag " + path + ": " + e.what());
     }

@@ -306,6 +306,7 @@ void DecodePointCloud2(const std::uint8_t* data,
   const std::uint32_t row_step = r.U32();
   const std::uint32_t data_bytes = r.Count(1);
   const std::uint8_t* cloud = r.Take(data_bytes);
+  r.U8();  // is_dense: the message must be complete
   if (big_endian) throw Error(ErrorCode::kParse, "PointCloud2 is big-endian (not supported)");
   const auto usable = [&](const Field* f) {
     return f && FieldBytes(f->type) > 0 && f->offset + FieldBytes(f->type) <= point_step;

@@ -4,17 +4,16 @@
 // Bag reading speed (Google Benchmark). Requirement: a 500k-point bag read in well under the
 // calibration's own time. Median of 5 repetitions; scripts/bench_bag.sh writes docs/bag_speed.md.
 //
-//  - BM_ReadBag/<lidar>/<points>: limo::ReadBag of a simulated recording (room scene, seed 1;
-//    Livox CustomMsg or Livox-style PointCloud2 at 10 Hz, String motor at 500 Hz), window
-//    input.max_points = points; what `limo calibrate --bag` does before calibrating.
-//  - BM_ReadBagWhole/livox/2000000: the same with no point limit over a 2M-point bag (10 s).
+//  - BM_ReadBag/<lidar>/<points>/<max_points>: limo::ReadBag of a simulated recording (room
+//    scene, seed 1; Livox CustomMsg or Livox-style PointCloud2 at 10 Hz, String motor at
+//    500 Hz), window input.max_points = max_points (0: the whole bag); what
+//    `limo calibrate --bag` does before calibrating.
 //  - BM_CalibrateFromBag/livox/500000: ReadBag + Calibrate, default config: the whole run.
 //  - BM_ReadFiles/500000: ReadPointCloud (pcd-binary) + ReadEncoderCsv of the same data.
 // The bags and files are written once, outside the timing, in a temporary directory.
 
 #include <benchmark/benchmark.h>
 #include <malloc.h>
-#include <stdlib.h>
 
 #include <algorithm>
 #include <chrono>
@@ -22,6 +21,7 @@
 #include <map>
 #include <string>
 
+#include "bench_temp_dir.hpp"
 #include "limo/bag.hpp"
 #include "limo/calibrate.hpp"
 #include "limo/error.hpp"
@@ -30,28 +30,8 @@
 
 namespace {
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (std::filesystem::temp_directory_path() / "limo_bench_bag_XXXXXX").string();
-    if (mkdtemp(tmpl.data()) == nullptr)
-      throw limo::Error(limo::ErrorCode::kIo, "cannot create a temporary directory");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
-
-TempDir& Temp() {
-  static TempDir dir;
+limo::bench::TempDir& Temp() {
+  static limo::bench::TempDir dir("limo_bench_bag");
   return dir;
 }
 
@@ -97,23 +77,11 @@ void Count(benchmark::State& state, const Recording& r, std::size_t points) {
       static_cast<double>(points), benchmark::Counter::kIsIterationInvariantRate);
 }
 
+/// range(0): points simulated; range(1): input.max_points (0: the whole bag).
 void BM_ReadBag(benchmark::State& state, limo::LidarMessageType lidar) {
   const Recording& r = Get(lidar, state.range(0));
   limo::InputConfig in;
-  in.max_points = static_cast<std::size_t>(state.range(0));
-  std::size_t points = 0;
-  for (auto _ : state) {
-    const limo::BagData d = limo::ReadBag(r.bag, r.rig, in);
-    points = d.scan.size();
-    benchmark::DoNotOptimize(d.scan.points.data());
-  }
-  Count(state, r, points);
-}
-
-void BM_ReadBagWhole(benchmark::State& state) {
-  const Recording& r = Get(limo::LidarMessageType::kLivoxCustom, state.range(0));
-  limo::InputConfig in;
-  in.max_points = 0;
+  in.max_points = static_cast<std::size_t>(state.range(1));
   std::size_t points = 0;
   for (auto _ : state) {
     const limo::BagData d = limo::ReadBag(r.bag, r.rig, in);
@@ -168,13 +136,13 @@ void Configure(benchmark::internal::Benchmark* b) {
 }  // namespace
 
 BENCHMARK_CAPTURE(BM_ReadBag, livox, limo::LidarMessageType::kLivoxCustom)
-    ->Arg(100000)
-    ->Arg(500000)
+    ->Args({100000, 100000})
+    ->Args({500000, 500000})
+    ->Args({2000000, 0})
     ->Apply(Configure);
 BENCHMARK_CAPTURE(BM_ReadBag, pointcloud2, limo::LidarMessageType::kPointCloud2)
-    ->Arg(500000)
+    ->Args({500000, 500000})
     ->Apply(Configure);
-BENCHMARK(BM_ReadBagWhole)->Name("BM_ReadBagWhole/livox")->Arg(2000000)->Apply(Configure);
 BENCHMARK(BM_CalibrateFromBag)->Name("BM_CalibrateFromBag/livox")->Arg(500000)->Apply(Configure);
 BENCHMARK(BM_ReadFiles)->Arg(500000)->Apply(Configure);
 

@@ -38,6 +38,7 @@
 #include <utility>
 #include <vector>
 
+#include "bench_temp_dir.hpp"
 #include "limo/calibrate.hpp"
 #include "limo/config.hpp"
 #include "limo/error.hpp"
@@ -55,30 +56,8 @@ const limo::SceneKind kScenes[] = {
 const limo::CloudFormat kFormats[] = {limo::CloudFormat::kPcdBinary,
                                       limo::CloudFormat::kPcdBinaryCompressed};
 
-// One temporary directory per process, removed at exit.
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl =
-        (std::filesystem::temp_directory_path() / "limo_bench_speed_XXXXXX").string();
-    if (mkdtemp(tmpl.data()) == nullptr)
-      throw limo::Error(limo::ErrorCode::kIo, "cannot create a temporary directory");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
-
-TempDir& Temp() {
-  static TempDir dir;
+limo::bench::TempDir& Temp() {
+  static limo::bench::TempDir dir("limo_bench_speed");
   return dir;
 }
 

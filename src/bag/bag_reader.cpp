@@ -437,6 +437,17 @@ BagData ReadBag(const std::string& path,
       end,
       [&](LidarFrame& f) {
         ++info.lidar_messages;
+        if (first && cap == 0) {
+          // No limit: size the buffers once from the first frame and the topic's message count
+          // (growing 24-byte points by doubling costs copies and page faults on big bags).
+          std::size_t messages = 0;
+          for (const BagTopic& t : s.topics)
+            if (t.name == info.streams.lidar_topic) messages = t.messages;
+          const std::size_t guess = std::min<std::size_t>(messages * f.scan.size(), 200000000);
+          scan.points.reserve(guess);
+          scan.times.reserve(guess);
+          scan.intensity.reserve(guess);
+        }
         if (first) info.window_begin_s = f.receive_s;
         first = false;
         info.window_end_s = f.receive_s;

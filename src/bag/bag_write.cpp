@@ -98,6 +98,29 @@ void Put(std::uint8_t* p, T v) {
   std::memcpy(p, &v, sizeof(T));
 }
 
+/// A dense, little-endian, unorganised PointCloud2 of `width` points of `step` bytes, its data
+/// allocated (zero) for the caller to fill.
+sensor_msgs::PointCloud2 EmptyCloud(std::uint32_t seq,
+                                    double stamp_s,
+                                    const std::string& frame_id,
+                                    std::size_t width,
+                                    std::vector<sensor_msgs::PointField> fields,
+                                    std::uint32_t step) {
+  sensor_msgs::PointCloud2 c;
+  c.header.seq = seq;
+  c.header.stamp = Stamp(stamp_s);
+  c.header.frame_id = frame_id;
+  c.height = 1;
+  c.width = static_cast<std::uint32_t>(width);
+  c.fields = std::move(fields);
+  c.is_bigendian = false;
+  c.point_step = step;
+  c.row_step = step * c.width;
+  c.is_dense = true;
+  c.data.resize(static_cast<std::size_t>(c.row_step));
+  return c;
+}
+
 /// The assembled frame as FAST-LIO's Velodyne input reads it: x y z intensity time ring.
 sensor_msgs::PointCloud2 MakeBaseCloud(const std::vector<Eigen::Vector3f>& p,
                                        const std::vector<float>& intensity,
@@ -107,24 +130,18 @@ sensor_msgs::PointCloud2 MakeBaseCloud(const std::vector<Eigen::Vector3f>& p,
                                        std::uint32_t seq,
                                        const std::string& frame_id) {
   constexpr std::uint32_t kStep = 22;
-  sensor_msgs::PointCloud2 c;
-  c.header.seq = seq;
-  c.header.stamp = Stamp(stamp_s);
-  c.header.frame_id = frame_id;
-  c.height = 1;
-  c.width = static_cast<std::uint32_t>(p.size());
   using PF = sensor_msgs::PointField;
-  c.fields = {Field("x", 0, PF::FLOAT32),
-              Field("y", 4, PF::FLOAT32),
-              Field("z", 8, PF::FLOAT32),
-              Field("intensity", 12, PF::FLOAT32),
-              Field("time", 16, PF::FLOAT32),
-              Field("ring", 20, PF::UINT16)};
-  c.is_bigendian = false;
-  c.point_step = kStep;
-  c.row_step = kStep * c.width;
-  c.is_dense = true;
-  c.data.resize(static_cast<std::size_t>(c.row_step));
+  sensor_msgs::PointCloud2 c = EmptyCloud(seq,
+                                          stamp_s,
+                                          frame_id,
+                                          p.size(),
+                                          {Field("x", 0, PF::FLOAT32),
+                                           Field("y", 4, PF::FLOAT32),
+                                           Field("z", 8, PF::FLOAT32),
+                                           Field("intensity", 12, PF::FLOAT32),
+                                           Field("time", 16, PF::FLOAT32),
+                                           Field("ring", 20, PF::UINT16)},
+                                          kStep);
   std::uint8_t* d = c.data.data();
   for (std::size_t i = 0; i < p.size(); ++i, d += kStep) {
     Put(d, p[i].x());
@@ -291,24 +308,19 @@ void WriteLidarFrame(rosbag::Bag* bag,
   // PointCloud2 as livox_ros_driver2 (xfer_format 0) writes it: x y z intensity, tag, line,
   // timestamp (float64 absolute ns), packed in 26 bytes.
   constexpr std::uint32_t kStep = 26;
-  sensor_msgs::PointCloud2 c;
-  c.header.seq = seq;
-  c.header.stamp = Stamp(t0);
-  c.header.frame_id = "livox_frame";
-  c.height = 1;
-  c.width = static_cast<std::uint32_t>(end - begin);
   using PF = sensor_msgs::PointField;
-  c.fields = {Field("x", 0, PF::FLOAT32),
-              Field("y", 4, PF::FLOAT32),
-              Field("z", 8, PF::FLOAT32),
-              Field("intensity", 12, PF::FLOAT32),
-              Field("tag", 16, PF::UINT8),
-              Field("line", 17, PF::UINT8),
-              Field("timestamp", 18, PF::FLOAT64)};
-  c.point_step = kStep;
-  c.row_step = kStep * c.width;
-  c.is_dense = true;
-  c.data.resize(c.row_step);
+  sensor_msgs::PointCloud2 c = EmptyCloud(seq,
+                                          t0,
+                                          "livox_frame",
+                                          end - begin,
+                                          {Field("x", 0, PF::FLOAT32),
+                                           Field("y", 4, PF::FLOAT32),
+                                           Field("z", 8, PF::FLOAT32),
+                                           Field("intensity", 12, PF::FLOAT32),
+                                           Field("tag", 16, PF::UINT8),
+                                           Field("line", 17, PF::UINT8),
+                                           Field("timestamp", 18, PF::FLOAT64)},
+                                          kStep);
   std::uint8_t* d = c.data.data();
   for (std::size_t i = begin; i < end; ++i, d += kStep) {
     Put(d, static_cast<float>(scan.points[i].x()));

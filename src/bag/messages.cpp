@@ -108,6 +108,13 @@ void AddPoint(LidarFrame* f, float x, float y, float z, double t, float intensit
   f->ring.push_back(static_cast<std::uint16_t>(std::clamp(ring, 0, 65535)));
 }
 
+void Reserve(LidarFrame* f, std::size_t n) {
+  f->scan.points.reserve(n);
+  f->scan.times.reserve(n);
+  f->scan.intensity.reserve(n);
+  f->ring.reserve(n);
+}
+
 void ResetFrame(LidarFrame* f) {
   f->scan.points.clear();
   f->scan.times.clear();
@@ -167,10 +174,7 @@ void DecodeLivoxCustom(const std::uint8_t* data,
                    "ns",
                    use_timebase ? "relative to timebase" : "relative to header.stamp"};
   }
-  frame->scan.points.reserve(n);
-  frame->scan.times.reserve(n);
-  frame->scan.intensity.reserve(n);
-  frame->ring.reserve(n);
+  Reserve(frame, n);
   const std::uint8_t* p = r.Take(static_cast<std::size_t>(n) * kLivoxPointBytes);
   for (std::uint32_t i = 0; i < n; ++i, p += kLivoxPointBytes) {
     const auto offset_ns = Load<std::uint32_t>(p);
@@ -359,10 +363,7 @@ void DecodePointCloud2(const std::uint8_t* data,
   if (!usable(fr)) fr = FindField(fields, "line");
   if (!usable(fr)) fr = nullptr;
 
-  frame->scan.points.reserve(count);
-  frame->scan.times.reserve(count);
-  frame->scan.intensity.reserve(count);
-  frame->ring.reserve(count);
+  Reserve(frame, count);
   for (std::uint32_t row = 0; row < height; ++row) {
     const std::uint8_t* p = cloud + static_cast<std::size_t>(row) * row_step;
     for (std::uint32_t col = 0; col < width; ++col, p += point_step) {
@@ -384,10 +385,10 @@ void DecodePointCloud2(const std::uint8_t* data,
   }
   if (!state->decided) {
     // No valid point yet: nothing was kept (every point was zero or non-finite).
-    frame->scan.points.clear();
-    frame->scan.times.clear();
-    frame->scan.intensity.clear();
-    frame->ring.clear();
+    const std::size_t zero = frame->dropped_zero, nonfinite = frame->dropped_nonfinite;
+    ResetFrame(frame);
+    frame->dropped_zero = zero;
+    frame->dropped_nonfinite = nonfinite;
   }
 }
 

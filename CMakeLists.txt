@@ -27,6 +27,9 @@ limo_require(liblzf "" liblzf-dev)
 set(LIMO_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 add_subdirectory(src)
+# The HTML report (zlib for the PNG cloud views): a layer above the core.
+limo_require(ZLIB "" zlib1g-dev)
+add_subdirectory(src/report)
 # ROS1 bags (librosbag-storage-dev, libsensor-msgs-dev, libstd-msgs-dev): an optional layer
 # above the core, which never includes ROS headers.
 set(LIMO_HAVE_ROSBAG OFF)

@@ -11,5 +11,6 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libeigen3-dev libceres-dev libtbb-dev libyaml-cpp-dev libcli11-dev libnanoflann-dev liblzf-dev \
   libgtest-dev libgmock-dev libbenchmark-dev clang-format \
   librosbag-storage-dev libsensor-msgs-dev libstd-msgs-dev \
-  python3-rosbag python3-genpy python3-std-msgs >/dev/null
+  python3-rosbag python3-genpy python3-std-msgs \
+  zlib1g-dev chromium >/dev/null
 echo "limo-calib dependencies installed"

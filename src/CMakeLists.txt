@@ -26,6 +26,9 @@ add_library(limo
   solve_reduced.cpp
   uncertainty.cpp
   calibrate.cpp
+  # evaluation and the paper's experiments (Sec. V)
+  evaluate.cpp
+  experiments.cpp
   # simulator
   sim_mid360.cpp
   sim_scene.cpp

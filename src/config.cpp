@@ -29,6 +29,19 @@ CalibrationConfig MakeVanillaConfig(CalibrationConfig c) {
   return c;
 }
 
+CalibrationConfig MakePaperConfig(double voxel_size_m, double min_planarity, CalibrationConfig c) {
+  c.method = "limo";
+  c.kernels.voxel_size_m = voxel_size_m;
+  c.plane.min_planarity = min_planarity;
+  c.outer.levels = {{voxel_size_m,
+                     1.0,
+                     6,
+                     ResidualModel::kPointPair,
+                     NeighborhoodMode::kAdaptiveKnn,
+                     true}};
+  return c;
+}
+
 namespace {
 
 bool Finite(double v) { return std::isfinite(v); }

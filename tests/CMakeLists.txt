@@ -10,6 +10,8 @@ set(LIMO_TESTS
   test_solve_reduced
   test_simulate
   test_calibrate
+  test_evaluate
+  test_experiments
 )
 foreach(name IN LISTS LIMO_TESTS)
   add_executable(${name} ${name}.cpp)
@@ -49,3 +51,13 @@ if(LIMO_HAVE_ROSBAG)
     add_dependencies(test_bag_cli limo_cli)
   endif()
 endif()
+
+# The HTML report: rendering checks, and the report opened in headless Chromium (Debian
+# `chromium`), which must show every plot and log no console error.
+add_executable(test_report test_report.cpp)
+target_link_libraries(test_report PRIVATE limo::limo limo::report GTest::gtest GTest::gtest_main)
+target_include_directories(test_report PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(test_report PRIVATE LIMO_DATA_DIR="${LIMO_DATA_DIR}"
+                                                LIMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+limo_set_warnings(test_report)
+gtest_discover_tests(test_report DISCOVERY_TIMEOUT 60)

@@ -38,6 +38,28 @@ struct PassReport {
   Extrinsic estimate;          ///< after the pass
   double time_offset_s = 0.0;  ///< after the pass
   double seconds = 0.0;
+  std::vector<double> iteration_costs;  ///< solver cost at the start and after each iteration
+};
+
+/// @brief Counts of unit normals over (theta, phi) bins (paper Figs. 3 and 8): theta =
+/// acos(|n_z|) in [0, 90] deg and phi = atan2(n_y, n_x) in [-180, 180) deg after turning n to
+/// n_z >= 0, so that n and -n fall in one bin (as homogenization bins them).
+struct NormalHistogram {
+  double bin_deg = 10.0;
+  int theta_bins = 0;       ///< 90 / bin_deg
+  int phi_bins = 0;         ///< 360 / bin_deg
+  std::vector<int> counts;  ///< theta-major: counts[t * phi_bins + p]
+  std::size_t total = 0;
+};
+NormalHistogram HistogramOfNormals(const std::vector<Eigen::Vector3f>& normals, double bin_deg);
+
+/// @brief What the report shows of the pipeline's inside.
+struct Diagnostics {
+  /// Normals of the first pass of the first level (the paper's method): every planar primitive
+  /// before homogenization (Fig. 8 top) and the ones it kept (Fig. 8 bottom).
+  std::vector<Eigen::Vector3f> normals_before;
+  std::vector<Eigen::Vector3f> normals_after;
+  std::size_t kernels = 0;  ///< kernels of that pass
 };
 
 /// @brief Uncertainty and observability of the estimated parameters.
@@ -75,6 +97,7 @@ struct CalibrationResult {
   Uncertainty uncertainty;
   std::vector<std::string> warnings;
   double runtime_s = 0.0;  ///< wall time of Calibrate()
+  Diagnostics diagnostics;
 };
 
 /// @brief Receives one line per stage and pass. Called from the calling thread only.

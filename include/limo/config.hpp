@@ -186,6 +186,13 @@ struct CalibrationConfig {
 /// radius neighbourhoods on 1.0 m voxels, unweighted covariance, star pairs.
 CalibrationConfig MakeVanillaConfig(CalibrationConfig base = {});
 
+/// @brief The paper's LiMo-Calib alone at one voxel size [m] and planarity threshold (Table I,
+/// Figs. 4-5): one level on every point with adaptive kNN kernels, distance-weighted planes,
+/// planarity weights, normal homogenization and the pair residual of eq. 4.
+CalibrationConfig MakePaperConfig(double voxel_size_m,
+                                  double min_planarity,
+                                  CalibrationConfig base = {});
+
 /// @brief Checks ranges and consistency; throws limo::Error(kInvalidConfig) listing every problem.
 void Validate(const CalibrationConfig& config);
 

@@ -178,6 +178,15 @@ void AddCalibrate(CLI::App* app, CalibrateOptions* o) {
       ->check(CLI::IsMember({"auto", "on", "off"}));
   c->add_option("--truth", o->truth, "true rig YAML: print the error of the result");
   c->add_option("--deskewed", o->deskewed, "write the base-frame cloud under the result (PCD)");
+  c->add_option("--report", o->report.path, "write a self-contained HTML report of the run");
+  c->add_option(
+      "--report-sweep", o->report.sweep, "include a limo sweep --json file in the report");
+  c->add_option("--report-stability",
+                o->report.stability,
+                "include a limo stability --json file in the report");
+  c->add_option("--regions",
+                o->report.regions,
+                "report: plane boxes for the plane-fitting error (default: found automatically)");
   c->add_option("--threads", o->threads, "worker threads (0: all cores)");
   c->add_option("--seed", o->seed, "seed of every random choice");
   c->add_flag("--verbose,-v", o->verbose, "print each stage's counts and time");
@@ -224,6 +233,10 @@ int RunCalibrate(const CalibrateOptions& o) {
     if (!o.quiet) std::printf("  wrote %s\n", o.output.c_str());
   }
   if (!o.deskewed.empty()) WriteDeskewed(o.deskewed, scan, encoder, result.rig);
+  if (!o.report.path.empty()) {
+    WriteRunReport(o.report, "", in.source, scan, encoder, result, truth.get());
+    if (!o.quiet) std::printf("  wrote %s\n", o.report.path.c_str());
+  }
   if (Unconstrained(result)) {
     std::cerr << "limo: the scene does not constrain every parameter (see 'observability'); "
                  "add structure facing other directions or more motor travel\n";

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "limo/calibrate.hpp"
 #include "limo/error.hpp"
@@ -38,10 +39,17 @@ struct InputOptions {
   void Add(CLI::App* c);
 };
 
+/// Report sources shared by calibrate --report and limo report.
+struct ReportOptions {
+  std::string path;              // --report / -o: the HTML file
+  std::string sweep, stability;  // JSON files of limo sweep / limo stability to include
+  std::string regions;           // region boxes (YAML); empty: found automatically
+};
 struct CalibrateOptions {
   InputOptions in;
   std::string rig, output, config, truth, method = "limo";
   std::string time_offset, deskewed;
+  ReportOptions report;
   int threads = -1;
   std::int64_t seed = -1;
   bool verbose = false, quiet = false;
@@ -77,6 +85,29 @@ struct DemoOptions {
 struct ConfigOptions {
   std::string method = "limo";
 };
+struct EvaluateOptions {
+  InputOptions in;
+  std::vector<std::string> rigs, labels;
+  std::string truth, regions, save_regions, csv, json, config;
+};
+struct SweepOptions {
+  InputOptions in;
+  std::string rig, truth, regions, config, csv, json, report;
+  std::vector<double> voxels, planarities;
+  bool quiet = false;
+};
+struct StabilityOptions {
+  InputOptions in;
+  std::string rig, truth, config, csv, json, report;
+  std::vector<std::string> methods = {"limo", "vanilla"};
+  int batches = 5;
+  bool quiet = false;
+};
+struct ReportCommandOptions {
+  InputOptions in;
+  std::string result, truth;
+  ReportOptions report;
+};
 
 void AddCalibrate(CLI::App* app, CalibrateOptions* o);
 void AddInspect(CLI::App* app, InspectOptions* o);
@@ -92,5 +123,23 @@ int RunCalibrate(const CalibrateOptions& o);
 int RunSimulate(const SimulateOptions& o);
 int RunDemo(const DemoOptions& o);
 int RunConfig(const ConfigOptions& o);
+void AddEvaluate(CLI::App* app, EvaluateOptions* o);
+void AddSweep(CLI::App* app, SweepOptions* o);
+void AddStability(CLI::App* app, StabilityOptions* o);
+void AddReport(CLI::App* app, ReportCommandOptions* o);
+int RunEvaluate(const EvaluateOptions& o);
+int RunSweep(const SweepOptions& o);
+int RunStability(const StabilityOptions& o);
+int RunReport(const ReportCommandOptions& o);
+/// Records the command line for reports ("how the run was made").
+void SetInvocation(int argc, char** argv);
+/// Writes the HTML report of a calibration (calibrate --report, limo report).
+void WriteRunReport(const ReportOptions& o,
+                    const std::string& command,
+                    const std::string& source,
+                    const Scan& scan,
+                    const EncoderSamples& encoder,
+                    const CalibrationResult& result,
+                    const Rig* truth);
 
 }  // namespace limo::cli

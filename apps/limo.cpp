@@ -45,6 +45,10 @@ int main(int argc, char** argv) {
   limo::cli::InspectOptions inspect;
   limo::cli::ExtractOptions extract;
   limo::cli::AssembleOptions assemble;
+  limo::cli::EvaluateOptions evaluate;
+  limo::cli::SweepOptions sweep;
+  limo::cli::StabilityOptions stability;
+  limo::cli::ReportCommandOptions report;
   limo::cli::AddCalibrate(&app, &calibrate);
   limo::cli::AddSimulate(&app, &simulate);
   limo::cli::AddDemo(&app, &demo);
@@ -52,6 +56,11 @@ int main(int argc, char** argv) {
   limo::cli::AddInspect(&app, &inspect);
   limo::cli::AddExtract(&app, &extract);
   limo::cli::AddAssemble(&app, &assemble);
+  limo::cli::AddEvaluate(&app, &evaluate);
+  limo::cli::AddSweep(&app, &sweep);
+  limo::cli::AddStability(&app, &stability);
+  limo::cli::AddReport(&app, &report);
+  limo::cli::SetInvocation(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -66,6 +75,10 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("inspect")) return limo::cli::RunInspect(inspect);
     if (app.got_subcommand("extract")) return limo::cli::RunExtract(extract);
     if (app.got_subcommand("assemble")) return limo::cli::RunAssemble(assemble);
+    if (app.got_subcommand("evaluate")) return limo::cli::RunEvaluate(evaluate);
+    if (app.got_subcommand("sweep")) return limo::cli::RunSweep(sweep);
+    if (app.got_subcommand("stability")) return limo::cli::RunStability(stability);
+    if (app.got_subcommand("report")) return limo::cli::RunReport(report);
   } catch (const limo::Error& e) {
     std::cerr << "limo: " << limo::ToString(e.code()) << ": " << e.what() << "\n";
     return limo::cli::ExitCodeOf(e.code());

@@ -26,3 +26,9 @@ if(LIMO_HAVE_ROSBAG)
   set_target_properties(limo_bench_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   limo_set_warnings(limo_bench_bag)
 endif()
+
+# docs/RESULTS.md: the paper's Table I on the three simulated site kinds (scripts/results.sh).
+add_executable(limo_results results.cpp)
+target_link_libraries(limo_results PRIVATE limo::limo CLI11::CLI11)
+set_target_properties(limo_results PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+limo_set_warnings(limo_results)

@@ -145,6 +145,7 @@ struct PassContext {
   bool estimate_dt;
   double dt_lo, dt_hi;
   std::uint64_t seed;
+  Diagnostics* diagnostics;  ///< filled by this pass when set (the run's first pass)
 };
 
 // One outer pass: eq. 1 assembly, IV-A kernels, eq. 6 neighbourhoods, eqs. 7-8 planes,
@@ -192,6 +193,8 @@ PassReport RunPass(const PassContext& ctx,
   homogenize.enabled = homogenize.enabled && ctx.level->homogenize;
   HomogenizeStats hstats;
   std::vector<std::uint32_t> selected = Homogenize(planes, homogenize, Mix(ctx.seed, 2), &hstats);
+  const std::vector<std::uint32_t> hstats_selected =
+      ctx.diagnostics ? selected : std::vector<std::uint32_t>{};
   rep.selected = selected.size();
   rep.occupied_bins = hstats.occupied_bins;
   lap("homogenize");
@@ -211,6 +214,15 @@ PassReport RunPass(const PassContext& ctx,
   rep.cost_before = solve_report->cost_before;
   rep.cost_after = solve_report->cost_after;
   rep.solver_iterations = solve_report->iterations;
+  rep.iteration_costs = solve_report->iteration_costs;
+  if (ctx.diagnostics) {
+    // Fig. 8: the primitives' normals before and after homogenization (first pass only).
+    Diagnostics& d = *ctx.diagnostics;
+    d.kernels = kernels.size();
+    for (const Plane& pl : planes) d.normals_before.push_back(pl.normal.cast<float>());
+    for (std::uint32_t i : hstats_selected)
+      d.normals_after.push_back(planes[i].normal.cast<float>());
+  }
   rep.seconds = pass_clock.Seconds();
   if (log) {
     log(
@@ -344,7 +356,8 @@ CalibrationResult CalibrateInArena(const Scan& scan,
                             estimate_dt,
                             dt0 - margin,
                             dt0 + margin,
-                            Mix(config.seed, li)};
+                            Mix(config.seed, li),
+                            result.passes.empty() ? &result.diagnostics : nullptr};
       SolveReport solve;
       PassReport rep = RunPass(ctx, &p_base, &state, &solve, &timings, log);
       if (!solve.usable) {

@@ -2,6 +2,8 @@
 // Copyright (c) 2026 the limo-calib authors
 #include "limo/homogenize.hpp"
 
+#include "limo/calibrate.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -68,6 +70,31 @@ std::vector<std::uint32_t> Homogenize(const std::vector<Plane>& planes,
   s.selected = selected.size();
   if (stats) *stats = s;
   return selected;
+}
+
+}  // namespace limo
+
+namespace limo {
+
+NormalHistogram HistogramOfNormals(const std::vector<Eigen::Vector3f>& normals, double bin_deg) {
+  NormalHistogram h;
+  h.bin_deg = bin_deg > 0.0 ? bin_deg : 10.0;
+  h.theta_bins = std::max(1, static_cast<int>(std::ceil(90.0 / h.bin_deg - 1e-9)));
+  h.phi_bins = std::max(1, static_cast<int>(std::ceil(360.0 / h.bin_deg - 1e-9)));
+  h.counts.assign(static_cast<std::size_t>(h.theta_bins * h.phi_bins), 0);
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  for (const Eigen::Vector3f& raw : normals) {
+    if (!raw.allFinite() || raw.squaredNorm() == 0.0f) continue;
+    Eigen::Vector3d n = raw.cast<double>().normalized();
+    if (n.z() < 0.0) n = -n;  // n and -n are one orientation
+    const double theta = std::acos(std::clamp(n.z(), -1.0, 1.0)) * kDeg;
+    const double phi = std::atan2(n.y(), n.x()) * kDeg;
+    const int t = std::clamp(static_cast<int>(theta / h.bin_deg), 0, h.theta_bins - 1);
+    const int p = std::clamp(static_cast<int>((phi + 180.0) / h.bin_deg), 0, h.phi_bins - 1);
+    ++h.counts[static_cast<std::size_t>(t * h.phi_bins + p)];
+    ++h.total;
+  }
+  return h;
 }
 
 }  // namespace limo

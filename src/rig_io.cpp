@@ -935,7 +935,26 @@ void WritePass(Writer* w, const PassReport& p) {
   w->Close();
   w->Value("time_offset_s", FormatDouble(p.time_offset_s));
   w->Value("seconds", FormatDouble(p.seconds));
+  w->Value("iteration_costs", FlowList(p.iteration_costs), "at the start and after each");
   w->EndItem();
+}
+
+void WriteHistogram(Writer* w, const std::string& key, const NormalHistogram& h) {
+  w->Open(key);
+  w->Value("bin_deg", FormatDouble(h.bin_deg));
+  w->Value("theta_bins", ToYaml(h.theta_bins), "theta = acos(|n_z|), 0..90 deg");
+  w->Value("phi_bins", ToYaml(h.phi_bins), "phi = atan2(n_y, n_x), -180..180 deg");
+  w->Value("total", ToYaml(h.total));
+  w->Value("counts", FlowList(h.counts), "theta-major");
+  w->Close();
+}
+
+void WriteDiagnostics(Writer* w, const Diagnostics& d) {
+  w->Open("diagnostics", "first pass: primitive normals before/after homogenization (Fig. 8)");
+  w->Value("kernels", ToYaml(d.kernels));
+  WriteHistogram(w, "normals_before", HistogramOfNormals(d.normals_before, 10.0));
+  WriteHistogram(w, "normals_after", HistogramOfNormals(d.normals_after, 10.0));
+  w->Close();
 }
 
 void WritePasses(Writer* w, const std::vector<PassReport>& passes) {
@@ -986,6 +1005,7 @@ void WriteCalibration(Writer* w, const CalibrationResult& r, const CalibrationCo
   WriteTimings(w, r.timings);
   WriteUncertainty(w, r.uncertainty);
   WritePasses(w, r.passes);
+  WriteDiagnostics(w, r.diagnostics);
   WriteStrings(w, "warnings", r.warnings);
   w->Open("parameters", "the full configuration of the run (loadable with --config)");
   DumpConfigTo(w, config);
@@ -1032,6 +1052,121 @@ std::string DumpConfig(const CalibrationConfig& config) {
   Writer w;
   DumpConfigTo(&w, config);
   return w.Take();
+}
+
+namespace {
+
+template <class T>
+T Field(const YAML::Node& n, const char* key, T fallback = T{}) {
+  const YAML::Node v = n ? n[key] : YAML::Node();
+  if (!v || v.IsNull()) return fallback;
+  try {
+    return v.as<T>();
+  } catch (const YAML::Exception&) {
+    throw Error(ErrorCode::kParse, std::string("'") + key + "' has the wrong type");
+  }
+}
+
+std::vector<Eigen::Vector3f> NormalsFromHistogram(const YAML::Node& h) {
+  std::vector<Eigen::Vector3f> out;
+  if (!h) return out;
+  const double bin = Field<double>(h, "bin_deg", 10.0);
+  const int nt = Field<int>(h, "theta_bins"), np = Field<int>(h, "phi_bins");
+  const auto counts = Field<std::vector<int>>(h, "counts");
+  if (nt <= 0 || np <= 0 || counts.size() != static_cast<std::size_t>(nt * np))
+    throw Error(ErrorCode::kParse, "diagnostics: a normal histogram does not fill its bins");
+  for (int t = 0; t < nt; ++t) {
+    for (int p = 0; p < np; ++p) {
+      const double theta = DegToRad((t + 0.5) * bin), phi = DegToRad(-180.0 + (p + 0.5) * bin);
+      const Eigen::Vector3f n(static_cast<float>(std::sin(theta) * std::cos(phi)),
+                              static_cast<float>(std::sin(theta) * std::sin(phi)),
+                              static_cast<float>(std::cos(theta)));
+      out.insert(out.end(), static_cast<std::size_t>(std::max(0, counts[t * np + p])), n);
+    }
+  }
+  return out;
+}
+
+CalibrationResult ParseResultText(const std::string& text) {
+  const YAML::Node root = LoadYaml(text);
+  CalibrationResult r;
+  r.rig = ParseRigText(text);
+  const YAML::Node c = root["calibration"];
+  if (!c || !c.IsMap())
+    throw Error(ErrorCode::kParse, "no 'calibration' section: not a result file");
+  r.initial = r.rig;
+  if (const YAML::Node i = c["initial"]) {
+    r.initial.extrinsic = ParseExtrinsic(i);
+    r.initial.motor.time_offset_s = Field<double>(i, "time_offset_s");
+  }
+  r.time_offset_estimated = Field<bool>(c, "time_offset_estimated");
+  r.time_offset_note = Field<std::string>(c, "time_offset_note");
+  r.converged = Field<bool>(c, "converged");
+  const YAML::Node k = c["counts"];
+  r.input_points = Field<std::size_t>(k, "input_points");
+  r.used_points = Field<std::size_t>(k, "used_points");
+  r.dropped_range = Field<std::size_t>(k, "dropped_range");
+  r.dropped_no_encoder = Field<std::size_t>(k, "dropped_no_encoder");
+  r.dropped_speed = Field<std::size_t>(k, "dropped_speed");
+  r.kernels = Field<std::size_t>(k, "kernels");
+  r.planes = Field<std::size_t>(k, "planes");
+  r.selected = Field<std::size_t>(k, "selected");
+  r.residuals = Field<std::size_t>(k, "residuals");
+  r.initial_cost = Field<double>(c, "initial_cost");
+  r.final_cost = Field<double>(c, "final_cost");
+  r.outer_iterations = Field<int>(c, "outer_iterations");
+  r.solver_iterations = Field<int>(c, "solver_iterations");
+  r.runtime_s = Field<double>(c, "runtime_s");
+  if (const YAML::Node t = c["timings"]; t && t.IsMap())
+    for (const auto& kv : t)
+      r.timings.push_back({kv.first.as<std::string>(), kv.second.as<double>()});
+  if (const YAML::Node u = c["uncertainty"]) {
+    if (const YAML::Node sd = u["stddev"]; sd && sd.IsMap()) {
+      for (const auto& kv : sd) {
+        r.uncertainty.names.push_back(kv.first.as<std::string>());
+        r.uncertainty.stddev.push_back(kv.second.as<double>());
+      }
+    }
+    if (const YAML::Node vd = u["verdict"]; vd && vd.IsMap())
+      for (const auto& kv : vd) r.uncertainty.verdict.push_back(kv.second.as<std::string>());
+    r.uncertainty.condition_number = Field<double>(u, "condition_number");
+  }
+  if (const YAML::Node ps = c["passes"]; ps && ps.IsSequence()) {
+    for (const YAML::Node& p : ps) {
+      PassReport rep;
+      rep.level = Field<int>(p, "level");
+      rep.voxel_size_m = Field<double>(p, "voxel_size_m");
+      rep.points = Field<std::size_t>(p, "points");
+      rep.k = Field<int>(p, "k");
+      rep.kernels = Field<std::size_t>(p, "kernels");
+      rep.planes = Field<std::size_t>(p, "planes");
+      rep.selected = Field<std::size_t>(p, "selected");
+      rep.occupied_bins = Field<std::size_t>(p, "occupied_bins");
+      rep.residuals = Field<std::size_t>(p, "residuals");
+      rep.cost_before = Field<double>(p, "cost_before");
+      rep.cost_after = Field<double>(p, "cost_after");
+      rep.solver_iterations = Field<int>(p, "solver_iterations");
+      if (const YAML::Node e = p["estimate"]) rep.estimate = ParseExtrinsic(e);
+      rep.time_offset_s = Field<double>(p, "time_offset_s");
+      rep.seconds = Field<double>(p, "seconds");
+      rep.iteration_costs = Field<std::vector<double>>(p, "iteration_costs");
+      r.passes.push_back(rep);
+    }
+  }
+  if (const YAML::Node d = c["diagnostics"]) {
+    r.diagnostics.kernels = Field<std::size_t>(d, "kernels");
+    r.diagnostics.normals_before = NormalsFromHistogram(d["normals_before"]);
+    r.diagnostics.normals_after = NormalsFromHistogram(d["normals_after"]);
+  }
+  if (const YAML::Node w = c["warnings"]; w && w.IsSequence())
+    for (const YAML::Node& item : w) r.warnings.push_back(item.as<std::string>());
+  return r;
+}
+
+}  // namespace
+
+CalibrationResult ReadResult(const std::string& path) {
+  return WithSource(path, [&] { return ParseResultText(ReadText(path)); });
 }
 
 }  // namespace limo

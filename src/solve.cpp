@@ -214,6 +214,8 @@ SolveReport Solve(const SolveProblem& sp,
   report.iterations = static_cast<int>(summary.iterations.size()) - 1;
   report.usable = summary.IsSolutionUsable();
   report.message = summary.message;
+  for (const ceres::IterationSummary& it : summary.iterations)
+    report.iteration_costs.push_back(it.cost);
   if (!report.usable) return report;
   state->q_motor_lidar = Eigen::Map<const Eigen::Quaterniond>(q).normalized();
   state->t_motor_lidar = Eigen::Map<const Eigen::Vector3d>(t);

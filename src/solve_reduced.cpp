@@ -483,9 +483,11 @@ SolveReport Minimize(const Members& m,
   }
   const char* why = nullptr;
   int iterations = 0;
+  report.iteration_costs.push_back(lm.lin.cost);
   while (!why && iterations < config.max_iterations) {
     ++iterations;
     why = Iterate(&lm, x);
+    report.iteration_costs.push_back(lm.lin.cost);
   }
   report.cost_after = lm.lin.cost;
   report.iterations = iterations;

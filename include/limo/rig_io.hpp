@@ -30,6 +30,12 @@ void WriteResult(const std::string& path,
                  const CalibrationResult& result,
                  const CalibrationConfig& config);
 
+/// @brief Reads a result file written by WriteResult back into a CalibrationResult (for
+/// `limo report`): rig, initial rig, counts, costs, passes with their iteration costs,
+/// uncertainty (names, stddev, verdict), warnings, runtime; the diagnostics' normals are
+/// restored at their histogram bins' centres. Throws limo::Error (kIo, kParse).
+CalibrationResult ReadResult(const std::string& path);
+
 /// @brief Loads a config YAML mirroring CalibrationConfig one to one, over `base`. Unknown keys
 /// are errors (typos must not pass silently). Throws limo::Error(kIo / kParse / kInvalidConfig).
 CalibrationConfig LoadConfig(const std::string& path, CalibrationConfig base = {});

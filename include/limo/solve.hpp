@@ -51,6 +51,7 @@ struct SolveReport {
   std::size_t residuals = 0;
   bool usable = false;
   std::string message;  ///< Ceres' termination message
+  std::vector<double> iteration_costs;  ///< cost at the start and after each iteration
   /// Robust Gauss-Newton information J^T J in the tangent space (phi_x, phi_y, t_x, t_y[, dt])
   /// at the solution, and the residual variance estimate.
   Eigen::MatrixXd information;

@@ -1,0 +1,523 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+//
+// `limo evaluate`, `limo sweep`, `limo stability`, `limo report` and calibrate's --report: the
+// paper's metric and experiments (Sec. V) and the HTML report.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "commands.hpp"
+#include "input.hpp"
+#include "limo/assemble.hpp"
+#include "limo/error.hpp"
+#include "limo/evaluate.hpp"
+#include "limo/experiments.hpp"
+#include "limo/motor.hpp"
+#include "limo/report.hpp"
+#include "limo/rig_io.hpp"
+
+namespace limo::cli {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+std::string& InvocationText() {
+  static std::string text;
+  return text;
+}
+
+std::string Machine() {
+  std::string model = "unknown CPU";
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("model name", 0) == 0) {
+      model = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  return model + ", " + std::to_string(std::thread::hardware_concurrency()) + " threads";
+}
+
+std::string NowIso() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+/// The method's config: limo (default), vanilla, or the paper's LiMo-Calib alone (paper).
+CalibrationConfig MethodConfig(const std::string& method, const std::string& config_path) {
+  CalibrationConfig c;
+  if (method == "vanilla") {
+    c = MakeVanillaConfig();
+  } else if (method == "paper") {
+    c = MakePaperConfig(2.0, 0.7);
+  } else if (method != "limo") {
+    throw Error(ErrorCode::kInvalidConfig,
+                "unknown method '" + method + "' (limo, vanilla or paper)");
+  }
+  if (!config_path.empty()) c = LoadConfig(config_path, c);
+  Validate(c);
+  return c;
+}
+
+/// The evaluation regions: from a file, or found in the cloud assembled with `reference`.
+RegionSelection SelectRegions(const std::string& regions_path,
+                              const Scan& scan,
+                              const MotorTrajectory& motor,
+                              const Rig& reference,
+                              const EvaluationConfig& config) {
+  std::vector<PlaneRegion> regions;
+  if (!regions_path.empty()) {
+    regions = ReadRegions(regions_path);
+  } else {
+    regions = FindPlaneRegions(
+        AssembleScan(scan, motor, reference, config.max_encoder_gap_s).points, config);
+  }
+  if (regions.empty()) {
+    throw Error(ErrorCode::kDegenerate,
+                "no planar region large enough for the plane-fitting error was found; pick "
+                "planes by hand with --regions regions.yaml (boxes in the base frame)");
+  }
+  return SelectRegionPoints(scan, motor, reference, regions, config);
+}
+
+/// A deterministic subsample of the scan assembled with `rig`, for the cloud views.
+CloudSample Sample(const Scan& scan, const MotorTrajectory& motor, const Rig& rig) {
+  constexpr std::size_t kMaxPoints = 60000;
+  const std::size_t stride = std::max<std::size_t>(1, scan.size() / kMaxPoints);
+  Scan sub;
+  for (std::size_t i = 0; i < scan.size(); i += stride) {
+    sub.points.push_back(scan.points[i]);
+    sub.times.push_back(scan.times[i]);
+  }
+  std::vector<std::uint32_t> kept;
+  const Scan base = AssembleScan(sub, motor, rig, 0.1, nullptr, &kept);
+  CloudSample out;
+  std::size_t hint = 0;
+  for (std::size_t k = 0; k < base.size(); ++k) {
+    out.points.push_back(base.points[k].cast<float>());
+    double theta = 0.0, omega = 0.0;
+    motor.Interpolate(
+        sub.times[kept[k]] + rig.motor.time_offset_s, HUGE_VAL, &theta, &omega, &hint);
+    out.motor_angle.push_back(static_cast<float>(theta));
+  }
+  return out;
+}
+
+void PrintEvaluation(const std::vector<RigEvaluation>& ev, const RegionSelection& sel) {
+  std::printf(
+      "\n  plane-fitting error (mean squared distance to the fitted plane) on %zu regions\n",
+      sel.regions.size());
+  std::printf("  %-22s %12s %10s", "rig", "mse [m^2]", "rms [mm]");
+  const bool truth = !ev.empty() && ev.front().truth_error.has_value();
+  if (truth) std::printf(" %10s %10s %8s %8s", "roll err", "pitch err", "x err", "y err");
+  std::printf("\n");
+  for (const RigEvaluation& e : ev) {
+    std::printf(
+        "  %-22s %12.4e %10.3f", e.label.c_str(), e.mean_mse_m2, std::sqrt(e.mean_mse_m2) * 1e3);
+    if (e.truth_error)
+      std::printf(" %9.4f° %9.4f° %6.2fmm %6.2fmm",
+                  e.truth_error->roll_deg,
+                  e.truth_error->pitch_deg,
+                  e.truth_error->x_mm,
+                  e.truth_error->y_mm);
+    std::printf("\n");
+  }
+  std::printf("\n  %-8s %8s", "region", "points");
+  for (const RigEvaluation& e : ev) std::printf(" %14.14s", e.label.c_str());
+  std::printf("   (rms [mm])\n");
+  for (std::size_t r = 0; r < sel.regions.size(); ++r) {
+    std::printf("  %-8s %8zu", sel.regions[r].name.c_str(), sel.members[r].size());
+    for (const RigEvaluation& e : ev) std::printf(" %14.3f", e.regions[r].rms_m * 1e3);
+    std::printf("\n");
+  }
+}
+
+void WriteEvaluationCsv(const std::string& path, const std::vector<RigEvaluation>& ev) {
+  std::ofstream out(path);
+  out << "rig,region,points,mse_m2,rms_m\n";
+  char buf[256];
+  for (const RigEvaluation& e : ev) {
+    for (const RegionError& r : e.regions) {
+      std::snprintf(
+          buf, sizeof(buf), ",%s,%zu,%.10g,%.10g\n", r.name.c_str(), r.points, r.mse_m2, r.rms_m);
+      out << e.label << buf;
+    }
+    std::snprintf(buf, sizeof(buf), ",all,,%.10g,%.10g\n", e.mean_mse_m2, std::sqrt(e.mean_mse_m2));
+    out << e.label << buf;
+  }
+  if (!out) throw Error(ErrorCode::kIo, path + ": cannot write");
+}
+
+void WriteEvaluationJson(const std::string& path, const std::vector<RigEvaluation>& ev) {
+  std::ofstream out(path);
+  char buf[512];
+  out << "{\"rigs\": [\n";
+  for (std::size_t i = 0; i < ev.size(); ++i) {
+    const RigEvaluation& e = ev[i];
+    const Extrinsic& x = e.rig.extrinsic;
+    std::snprintf(
+        buf,
+        sizeof(buf),
+        "  {\"label\": \"%s\", \"roll_deg\": %.10g, \"pitch_deg\": %.10g, \"x_m\": %.10g, "
+        "\"y_m\": %.10g, \"mean_mse_m2\": %.10g, \"mean_region_mse_m2\": %.10g",
+        e.label.c_str(),
+        x.roll_rad * kRadToDeg,
+        x.pitch_rad * kRadToDeg,
+        x.translation.x(),
+        x.translation.y(),
+        e.mean_mse_m2,
+        e.mean_region_mse_m2);
+    out << buf;
+    if (e.truth_error) {
+      std::snprintf(
+          buf,
+          sizeof(buf),
+          ", \"truth_error\": {\"roll_deg\": %.10g, \"pitch_deg\": %.10g, \"x_mm\": %.10g, "
+          "\"y_mm\": %.10g}",
+          e.truth_error->roll_deg,
+          e.truth_error->pitch_deg,
+          e.truth_error->x_mm,
+          e.truth_error->y_mm);
+      out << buf;
+    }
+    out << ", \"regions\": [";
+    for (std::size_t r = 0; r < e.regions.size(); ++r) {
+      std::snprintf(buf,
+                    sizeof(buf),
+                    "%s{\"name\": \"%s\", \"points\": %zu, \"mse_m2\": %.10g}",
+                    r ? ", " : "",
+                    e.regions[r].name.c_str(),
+                    e.regions[r].points,
+                    e.regions[r].mse_m2);
+      out << buf;
+    }
+    out << "]}" << (i + 1 < ev.size() ? ",\n" : "\n");
+  }
+  out << "]}\n";
+  if (!out) throw Error(ErrorCode::kIo, path + ": cannot write");
+}
+
+std::unique_ptr<Rig> TruthOf(const std::string& path) {
+  return path.empty() ? nullptr : std::make_unique<Rig>(ReadRig(path));
+}
+
+void AddRegionsOption(CLI::App* c, std::string* regions) {
+  c->add_option("--regions",
+                *regions,
+                "plane boxes in the base frame (YAML, see docs); default: found automatically");
+}
+
+ExperimentProgress Progress(ProgressBar* bar) {
+  return [bar](std::size_t done, std::size_t total) {
+    bar->Update(static_cast<double>(done) / static_cast<double>(total));
+  };
+}
+
+}  // namespace
+
+void SetInvocation(int argc, char** argv) {
+  std::string s;
+  for (int i = 0; i < argc; ++i) s += (i ? " " : "") + std::string(argv[i]);
+  InvocationText() = s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The report of one calibration.
+// ---------------------------------------------------------------------------------------------
+
+void WriteRunReport(const ReportOptions& o,
+                    const std::string& command,
+                    const std::string& source,
+                    const Scan& scan,
+                    const EncoderSamples& encoder,
+                    const CalibrationResult& result,
+                    const Rig* truth) {
+  const MotorTrajectory motor(encoder, result.initial.motor);
+  const EvaluationConfig ec;
+  // Regions chosen once, in the best cloud available: the truth's, else the calibrated one.
+  const Rig& reference = truth ? *truth : result.rig;
+  const RegionSelection sel = SelectRegions(o.regions, scan, motor, reference, ec);
+  std::vector<std::pair<std::string, Rig>> rigs = {{"initial", result.initial},
+                                                   {"calibrated", result.rig}};
+  ReportInput in;
+  in.command = command.empty() ? InvocationText() : command;
+  in.source = source;
+  in.machine = Machine();
+  in.date = NowIso();
+  in.result = &result;
+  in.initial = result.initial;
+  in.calibrated = result.rig;
+  if (truth) in.truth = *truth;
+  in.regions = sel.regions;
+  in.evaluation = EvaluateRigs(scan, motor, sel, rigs, truth, ec);
+  in.before = Sample(scan, motor, result.initial);
+  in.after = Sample(scan, motor, result.rig);
+  SweepResult sweep;
+  StabilityResult stability;
+  if (!o.sweep.empty()) {
+    sweep = ReadSweepJson(o.sweep);
+    in.sweep = &sweep;
+  }
+  if (!o.stability.empty()) {
+    stability = ReadStabilityJson(o.stability);
+    in.stability = &stability;
+  }
+  WriteReport(o.path, in);
+}
+
+// ---------------------------------------------------------------------------------------------
+// evaluate
+// ---------------------------------------------------------------------------------------------
+
+void AddEvaluate(CLI::App* app, EvaluateOptions* o) {
+  CLI::App* c = app->add_subcommand(
+      "evaluate", "the plane-fitting error of one or more rigs on the same planar regions");
+  o->in.Add(c);
+  c->add_option("--rig",
+                o->rigs,
+                "rig or result YAML; repeat for several (e.g. initial, vanilla, "
+                "limo)")
+      ->required();
+  c->add_option("--label", o->labels, "a name per --rig (default: the file names)");
+  c->add_option(
+      "--truth", o->truth, "true rig (simulated data): also the errors in roll, pitch, x, y");
+  AddRegionsOption(c, &o->regions);
+  c->add_option("--save-regions", o->save_regions, "write the regions used (YAML)");
+  c->add_option("--csv", o->csv, "write per-region errors as CSV");
+  c->add_option("--json", o->json, "write the evaluation as JSON");
+  c->add_option("--config", o->config, "parameter YAML (for the input window)");
+}
+
+int RunEvaluate(const EvaluateOptions& o) {
+  CheckSources(o.in);
+  if (!o.labels.empty() && o.labels.size() != o.rigs.size())
+    throw Error(ErrorCode::kInvalidConfig, "give one --label per --rig");
+  CalibrationConfig config = MethodConfig("limo", o.config);
+  config.input = WithOverrides(config.input, o.in);
+  std::vector<std::pair<std::string, Rig>> rigs;
+  for (std::size_t i = 0; i < o.rigs.size(); ++i) {
+    const std::string label =
+        o.labels.empty() ? std::filesystem::path(o.rigs[i]).stem().string() : o.labels[i];
+    rigs.emplace_back(label, WithOverrides(ReadRig(o.rigs[i]), o.in));
+  }
+  const MotorModel& m0 = rigs.front().second.motor;
+  for (const auto& [label, rig] : rigs) {
+    if (rig.motor.sign != m0.sign || rig.motor.units != m0.units ||
+        rig.motor.offset_rad != m0.offset_rad || rig.motor.counts_per_rev != m0.counts_per_rev)
+      throw Error(ErrorCode::kInvalidInput,
+                  "rig '" + label + "' has another motor model (sign, units, offset) than '" +
+                      rigs.front().first + "': the rigs must describe the same encoder");
+  }
+  const std::unique_ptr<Rig> truth = TruthOf(o.truth);
+  const LoadedInput in = LoadInput(o.in, rigs.front().second, config.input, StderrIsTerminal());
+  const MotorTrajectory motor(in.encoder, m0);
+  const EvaluationConfig ec;
+  const Rig& reference = truth ? *truth : rigs.back().second;
+  const RegionSelection sel = SelectRegions(o.regions, in.scan, motor, reference, ec);
+  if (!o.save_regions.empty()) WriteRegions(o.save_regions, sel.regions);
+  const std::vector<RigEvaluation> ev = EvaluateRigs(in.scan, motor, sel, rigs, truth.get(), ec);
+  std::printf("limo evaluate: %s (%zu points; regions %s in the cloud of '%s')\n",
+              in.source.c_str(),
+              in.scan.size(),
+              o.regions.empty() ? "found" : "read",
+              truth ? "truth" : rigs.back().first.c_str());
+  PrintEvaluation(ev, sel);
+  if (!o.csv.empty()) WriteEvaluationCsv(o.csv, ev);
+  if (!o.json.empty()) WriteEvaluationJson(o.json, ev);
+  return kExitOk;
+}
+
+// ---------------------------------------------------------------------------------------------
+// sweep
+// ---------------------------------------------------------------------------------------------
+
+void AddSweep(CLI::App* app, SweepOptions* o) {
+  CLI::App* c = app->add_subcommand(
+      "sweep",
+      "voxel size x planarity threshold grid: plane-fitting error and runtime per cell "
+      "(the paper's Figs. 4 and 5)");
+  o->in.Add(c);
+  c->add_option("--rig", o->rig, "initial rig YAML")->required();
+  c->add_option("--truth", o->truth, "true rig (simulated data)");
+  c->add_option("--voxels", o->voxels, "voxel sizes [m] (default 0.5 1 1.5 2 2.5 3)")
+      ->delimiter(',');
+  c->add_option("--planarities", o->planarities, "planarity thresholds (default 0.3 .. 0.9)")
+      ->delimiter(',');
+  AddRegionsOption(c, &o->regions);
+  c->add_option("--config", o->config, "base parameter YAML");
+  c->add_option("--csv", o->csv, "write the grid as CSV");
+  c->add_option("--json", o->json, "write the grid as JSON (for limo report --sweep)");
+  c->add_option("--report", o->report, "also write an HTML report with the heat maps");
+  c->add_flag("--quiet,-q", o->quiet, "print nothing but errors");
+}
+
+int RunSweep(const SweepOptions& o) {
+  CheckSources(o.in);
+  CalibrationConfig base = MethodConfig("limo", o.config);
+  base.input = WithOverrides(base.input, o.in);
+  const Rig rig = WithOverrides(ReadRig(o.rig), o.in);
+  const std::unique_ptr<Rig> truth = TruthOf(o.truth);
+  const bool tty = StderrIsTerminal() && !o.quiet;
+  const LoadedInput in = LoadInput(o.in, rig, base.input, tty);
+  const MotorTrajectory motor(in.encoder, rig.motor);
+  // The regions come from the best cloud available: the truth, or a default calibration.
+  const CalibrationResult reference = Calibrate(in.scan, in.encoder, rig, base);
+  const EvaluationConfig ec;
+  const RegionSelection sel =
+      SelectRegions(o.regions, in.scan, motor, truth ? *truth : reference.rig, ec);
+  SweepConfig sc;
+  if (!o.voxels.empty()) sc.voxel_sizes_m = o.voxels;
+  if (!o.planarities.empty()) sc.planarities = o.planarities;
+  ProgressBar bar("sweep", tty);
+  const SweepResult s =
+      RunSweep(in.scan, in.encoder, rig, base, sc, sel, truth.get(), ec, Progress(&bar));
+  bar.Clear();
+  if (!o.quiet) {
+    std::printf("limo sweep: %s, %zu regions; plane-fitting error [m^2] / runtime [s]\n",
+                in.source.c_str(),
+                sel.regions.size());
+    std::printf("  %-10s", "voxel \\ p");
+    for (double p : s.planarities) std::printf(" %17.2f", p);
+    std::printf("\n");
+    for (std::size_t v = 0; v < s.voxel_sizes_m.size(); ++v) {
+      std::printf("  %-8.2f m", s.voxel_sizes_m[v]);
+      for (std::size_t p = 0; p < s.planarities.size(); ++p) {
+        const SweepCell& c = s.at(v, p);
+        if (c.ok) {
+          std::printf("   %9.3e/%5.2f", c.mse_m2, c.runtime_s);
+        } else {
+          std::printf(" %17s", "failed");
+        }
+      }
+      std::printf("\n");
+    }
+  }
+  if (!o.csv.empty()) WriteSweepCsv(o.csv, s);
+  if (!o.json.empty()) WriteSweepJson(o.json, s);
+  if (!o.report.empty()) {
+    ReportOptions ro;
+    ro.path = o.report;
+    ro.regions = o.regions;
+    const std::string tmp = o.report + ".sweep.json";
+    WriteSweepJson(tmp, s);
+    ro.sweep = tmp;
+    WriteRunReport(ro, "", in.source, in.scan, in.encoder, reference, truth.get());
+    std::filesystem::remove(tmp);
+  }
+  return kExitOk;
+}
+
+// ---------------------------------------------------------------------------------------------
+// stability
+// ---------------------------------------------------------------------------------------------
+
+void AddStability(CLI::App* app, StabilityOptions* o) {
+  CLI::App* c =
+      app->add_subcommand("stability",
+                          "split the scan into consecutive batches and calibrate each alone (the "
+                          "paper's Figs. 6 and 7)");
+  o->in.Add(c);
+  c->add_option("--rig", o->rig, "initial rig YAML")->required();
+  c->add_option("--truth", o->truth, "true rig (simulated data)");
+  c->add_option("--batches", o->batches, "number of consecutive batches")->capture_default_str();
+  c->add_option("--methods", o->methods, "methods: limo, vanilla, paper")->delimiter(',');
+  c->add_option("--config", o->config, "parameter YAML applied to every method");
+  c->add_option("--csv", o->csv, "write one row per batch and method as CSV");
+  c->add_option("--json", o->json, "write the results as JSON (for limo report --stability)");
+  c->add_option("--report", o->report, "also write an HTML report with the stability plots");
+  c->add_flag("--quiet,-q", o->quiet, "print nothing but errors");
+}
+
+int RunStability(const StabilityOptions& o) {
+  CheckSources(o.in);
+  CalibrationConfig window = MethodConfig("limo", o.config);
+  window.input = WithOverrides(window.input, o.in);
+  const Rig rig = WithOverrides(ReadRig(o.rig), o.in);
+  const std::unique_ptr<Rig> truth = TruthOf(o.truth);
+  const bool tty = StderrIsTerminal() && !o.quiet;
+  const LoadedInput in = LoadInput(o.in, rig, window.input, tty);
+  std::vector<std::pair<std::string, CalibrationConfig>> methods;
+  for (const std::string& m : o.methods) methods.emplace_back(m, MethodConfig(m, o.config));
+  ProgressBar bar("stability", tty);
+  const StabilityResult s =
+      RunStability(in.scan, in.encoder, rig, methods, o.batches, truth.get(), Progress(&bar));
+  bar.Clear();
+  if (!o.quiet) {
+    std::printf("limo stability: %s, %d batches of about %zu points\n",
+                in.source.c_str(),
+                s.batches,
+                in.scan.size() / static_cast<std::size_t>(s.batches));
+    std::printf("  %-8s %7s %11s %11s %9s %9s %10s\n",
+                "method",
+                "batches",
+                "roll sd",
+                "pitch sd",
+                "x sd",
+                "y sd",
+                "runtime");
+    for (const MethodSpread& m : s.spread)
+      std::printf("  %-8s %7zu %10.4f° %10.4f° %7.2fmm %7.2fmm %9.3fs\n",
+                  m.method.c_str(),
+                  m.batches,
+                  m.roll_std_deg,
+                  m.pitch_std_deg,
+                  m.x_std_mm,
+                  m.y_std_mm,
+                  m.mean_runtime_s);
+    for (const BatchResult& b : s.results)
+      if (!b.ok)
+        std::printf("  %s batch %d failed: %s\n", b.method.c_str(), b.batch, b.error.c_str());
+  }
+  if (!o.csv.empty()) WriteStabilityCsv(o.csv, s);
+  if (!o.json.empty()) WriteStabilityJson(o.json, s);
+  if (!o.report.empty()) {
+    const CalibrationResult whole = Calibrate(in.scan, in.encoder, rig, methods.front().second);
+    ReportOptions ro;
+    ro.path = o.report;
+    const std::string tmp = o.report + ".stability.json";
+    WriteStabilityJson(tmp, s);
+    ro.stability = tmp;
+    WriteRunReport(ro, "", in.source, in.scan, in.encoder, whole, truth.get());
+    std::filesystem::remove(tmp);
+  }
+  return kExitOk;
+}
+
+// ---------------------------------------------------------------------------------------------
+// report
+// ---------------------------------------------------------------------------------------------
+
+void AddReport(CLI::App* app, ReportCommandOptions* o) {
+  CLI::App* c = app->add_subcommand(
+      "report", "the HTML report of a saved calibration result (with its data)");
+  o->in.Add(c);
+  c->add_option("--result", o->result, "result YAML of limo calibrate")->required();
+  c->add_option("--truth", o->truth, "true rig (simulated data)");
+  c->add_option("--sweep", o->report.sweep, "limo sweep --json output to include");
+  c->add_option("--stability", o->report.stability, "limo stability --json output to include");
+  AddRegionsOption(c, &o->report.regions);
+  c->add_option("--output,-o", o->report.path, "the HTML file")->required();
+}
+
+int RunReport(const ReportCommandOptions& o) {
+  CheckSources(o.in);
+  const CalibrationResult result = ReadResult(o.result);
+  CalibrationConfig window;
+  window.input = WithOverrides(window.input, o.in);
+  const Rig rig = WithOverrides(result.initial, o.in);
+  const LoadedInput in = LoadInput(o.in, rig, window.input, StderrIsTerminal());
+  const std::unique_ptr<Rig> truth = TruthOf(o.truth);
+  WriteRunReport(o.report, "", in.source, in.scan, in.encoder, result, truth.get());
+  std::printf("wrote %s\n", o.report.path.c_str());
+  return kExitOk;
+}
+
+}  // namespace limo::cli

@@ -434,6 +434,7 @@ int RunDemo(const DemoOptions& o) {
   c.truth = f.truth;
   c.method = o.method;
   c.output = o.out + "/result.yaml";
+  c.report.path = o.out + "/report.html";
   c.verbose = o.verbose;
   return RunCalibrate(c);
 }

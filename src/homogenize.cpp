@@ -88,7 +88,7 @@ NormalHistogram HistogramOfNormals(const std::vector<Eigen::Vector3f>& normals, 
     Eigen::Vector3d n = raw.cast<double>().normalized();
     if (n.z() < 0.0) n = -n;  // n and -n are one orientation
     const double theta = std::acos(std::clamp(n.z(), -1.0, 1.0)) * kDeg;
-    const double phi = std::atan2(n.y(), n.x()) * kDeg;
+    const double phi = std::atan2(n.y() + 0.0, n.x() + 0.0) * kDeg;  // + 0.0: no -0 (phi -180)
     const int t = std::clamp(static_cast<int>(theta / h.bin_deg), 0, h.theta_bins - 1);
     const int p = std::clamp(static_cast<int>((phi + 180.0) / h.bin_deg), 0, h.phi_bins - 1);
     ++h.counts[static_cast<std::size_t>(t * h.phi_bins + p)];

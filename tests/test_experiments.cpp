@@ -11,6 +11,7 @@
 #include "limo/assemble.hpp"
 #include "limo/calibrate.hpp"
 #include "limo/config.hpp"
+#include "limo/error.hpp"
 #include "limo/evaluate.hpp"
 #include "limo/experiments.hpp"
 #include "limo/motor.hpp"

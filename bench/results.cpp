@@ -238,15 +238,16 @@ int main(int argc, char** argv) {
     md << "\n";
   }
   md << "## Reading the table\n\n"
-     << "- As in the paper, every calibration removes most of the original misalignment and "
-        "LiMo-Calib's planarity reweighting and normal homogenization reach a lower plane-fitting "
-        "error than Vanilla with fewer primitives. The ground-truth columns show what the paper's "
-        "metric cannot: how far each result is from the true mount.\n"
-     << "- The plane-fitting error saturates at the noise floor of the regions, so small "
-        "differences between good calibrations show in the truth errors rather than in it.\n"
-     << "- `kernels / planar / selected`: the first pass's voxel kernels, the planar primitives "
-        "that passed the planarity filter, and those normal homogenization kept (the paper: "
-        "4964 kernels reduced to 1535 on its Site 3). Vanilla does not homogenize.\n";
+     << "- Every calibration removes the original misalignment: the plane-fitting error falls "
+        "from the doubled-wall level of the original cloud to the noise floor of the regions.\n"
+     << "- On these simulated sites every calibrated row reaches that floor, so the paper's metric "
+        "barely separates them (the paper's real sites, with other noise, scenes and initial "
+        "errors, show larger gaps). The ground-truth columns, which the paper could not measure, "
+        "do separate them: they are the accuracy to compare.\n"
+     << "- `kernels / planar / selected`: the first pass's voxel kernels, the primitives that "
+        "passed the planarity threshold, and those normal homogenization kept (the paper: 4964 "
+        "kernels reduced to 1535 on its Site 3). Vanilla keeps every planar primitive and does "
+        "not homogenize; its radius neighbourhoods on every point make it the slowest row.\n";
   std::ofstream file(out);
   file << md.str();
   if (!file) {

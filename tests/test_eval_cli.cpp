@@ -129,10 +129,10 @@ TEST_F(EvalCli, EvaluateRanksTheRigsOnTheSameRegions) {
   }
   EXPECT_EQ(all_rows, 3u);
   EXPECT_GT(initial, 1.5 * limo);
-  // the same regions from the file give the same numbers
-  r = Limo("evaluate " + Files() + " --rig " + P("sim/initial.yaml") + " --rig " +
-           P("vanilla.yaml") + " --rig " + P("limo.yaml") + " --regions " + P("regions.yaml") +
-           " --truth " + P("sim/truth.yaml") + " --csv " + P("eval2.csv"));
+  // the same regions from the file give the same numbers (the bag's data: its stamps are ns)
+  r = Limo("evaluate " + Bag() + " --rig " + P("sim/initial.yaml") + " --rig " + P("vanilla.yaml") +
+           " --rig " + P("limo.yaml") + " --regions " + P("regions.yaml") + " --truth " +
+           P("sim/truth.yaml") + " --csv " + P("eval2.csv"));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(Slurp(P("eval2.csv")), csv);
   // one label per rig

@@ -10,7 +10,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <thread>
 
 #include "commands.hpp"
 #include "input.hpp"
@@ -30,18 +29,6 @@ constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 std::string& InvocationText() {
   static std::string text;
   return text;
-}
-
-std::string Machine() {
-  std::string model = "unknown CPU";
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("model name", 0) == 0) {
-      model = line.substr(line.find(':') + 2);
-      break;
-    }
-  }
-  return model + ", " + std::to_string(std::thread::hardware_concurrency()) + " threads";
 }
 
 std::string NowIso() {
@@ -244,20 +231,26 @@ void WriteRunReport(const ReportOptions& o,
   const EvaluationConfig ec;
   // Regions chosen once, in the best cloud available: the truth's, else the calibrated one.
   const Rig& reference = truth ? *truth : result.rig;
-  const RegionSelection sel = SelectRegions(o.regions, scan, motor, reference, ec);
+  RegionSelection sel;
+  try {
+    sel = SelectRegions(o.regions, scan, motor, reference, ec);
+  } catch (const Error& e) {
+    // A scene without large planes still gets its report, without the plane-fitting error.
+    if (e.code() != ErrorCode::kDegenerate || !o.regions.empty()) throw;
+  }
   std::vector<std::pair<std::string, Rig>> rigs = {{"initial", result.initial},
                                                    {"calibrated", result.rig}};
   ReportInput in;
   in.command = command.empty() ? InvocationText() : command;
   in.source = source;
-  in.machine = Machine();
+  in.machine = DescribeMachine();
   in.date = NowIso();
   in.result = &result;
   in.initial = result.initial;
   in.calibrated = result.rig;
   if (truth) in.truth = *truth;
   in.regions = sel.regions;
-  in.evaluation = EvaluateRigs(scan, motor, sel, rigs, truth, ec);
+  if (!sel.regions.empty()) in.evaluation = EvaluateRigs(scan, motor, sel, rigs, truth, ec);
   in.before = Sample(scan, motor, result.initial);
   in.after = Sample(scan, motor, result.rig);
   SweepResult sweep;

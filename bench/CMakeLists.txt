@@ -29,6 +29,6 @@ endif()
 
 # docs/RESULTS.md: the paper's Table I on the three simulated site kinds (scripts/results.sh).
 add_executable(limo_results results.cpp)
-target_link_libraries(limo_results PRIVATE limo::limo CLI11::CLI11)
+target_link_libraries(limo_results PRIVATE limo::limo limo::report CLI11::CLI11)
 set_target_properties(limo_results PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 limo_set_warnings(limo_results)

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_run.hpp"
 #include "limo/io.hpp"
 #include "limo/rig_io.hpp"
 
@@ -24,17 +25,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Result = limo::test::CliResult;
+using limo::test::Slurp;
 
 class BagCli : public ::testing::Test {
  protected:
@@ -53,13 +45,7 @@ class BagCli : public ::testing::Test {
   Result Limo(const std::string& args) const { return Sh(std::string(LIMO_CLI) + " " + args); }
 
   Result Sh(const std::string& command) const {
-    const std::string out = P("stdout.txt"), err = P("stderr.txt");
-    const int status = std::system((command + " >" + out + " 2>" + err).c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = Slurp(out);
-    r.err = Slurp(err);
-    return r;
+    return limo::test::RunShell(command, dir_.string());
   }
 
   /// Simulates `points` returns as a bag with the given message types (plus the plain files).

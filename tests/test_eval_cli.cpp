@@ -13,23 +13,15 @@
 #include <sstream>
 #include <string>
 
+#include "cli_run.hpp"
 #include "limo/rig_io.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Result = limo::test::CliResult;
+using limo::test::Slurp;
 
 std::size_t Lines(const std::string& path) {
   std::ifstream in(path);
@@ -58,14 +50,7 @@ class EvalCli : public ::testing::Test {
   }
 
   static Result Limo(const std::string& args) {
-    const std::string out = P("stdout.txt"), err = P("stderr.txt");
-    const int status =
-        std::system((std::string(LIMO_CLI) + " " + args + " >" + out + " 2>" + err).c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = Slurp(out);
-    r.err = Slurp(err);
-    return r;
+    return limo::test::RunShell(std::string(LIMO_CLI) + " " + args, dir_.string());
   }
 
   static fs::path dir_;

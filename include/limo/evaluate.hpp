@@ -26,9 +26,10 @@ namespace limo {
 
 /// @brief An oriented box in the base frame B that holds one planar region.
 struct PlaneRegion {
-  std::string name;                                   ///< e.g. "r1" or a name from the file
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();   ///< [m] in B
-  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity(); ///< columns: in-plane u, in-plane v, normal n
+  std::string name;                                  ///< e.g. "r1" or a name from the file
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< [m] in B
+  Eigen::Matrix3d axes =
+      Eigen::Matrix3d::Identity();  ///< columns: in-plane u, in-plane v, normal n
   Eigen::Vector3d half_size = Eigen::Vector3d::Zero();  ///< [m] half extents along u, v, n
   /// @brief True when p (in B) lies inside the box.
   bool Contains(const Eigen::Vector3d& p) const;
@@ -36,19 +37,19 @@ struct PlaneRegion {
 
 /// @brief Automatic region finding and the box thickness (YAML section `evaluation`).
 struct EvaluationConfig {
-  double voxel_size_m = 1.0;          ///< [m] voxels whose planes are grown into regions
-  int min_voxel_points = 30;          ///< fewer points: the voxel is not a plane candidate
-  double max_voxel_thickness_m = 0.03;  ///< [m] rms distance to the voxel's plane at most
-  double merge_angle_deg = 8.0;       ///< [deg] neighbouring voxel planes merge below this angle
-  double merge_offset_m = 0.06;       ///< [m] ... and when each centroid is this close to the
-                                      ///< other's plane
+  double voxel_size_m = 1.0;             ///< [m] voxels whose planes are grown into regions
+  int min_voxel_points = 30;             ///< fewer points: the voxel is not a plane candidate
+  double max_voxel_thickness_m = 0.03;   ///< [m] rms distance to the voxel's plane at most
+  double merge_angle_deg = 8.0;          ///< [deg] neighbouring voxel planes merge below this angle
+  double merge_offset_m = 0.06;          ///< [m] ... and when each centroid is this close to the
+                                         ///< other's plane
   std::size_t min_region_points = 2000;  ///< smaller regions are not used
   double min_region_area_m2 = 2.0;       ///< [m^2] smaller regions (u x v extent) are not used
   int max_regions = 10;                  ///< the largest this many regions, by point count
   double box_half_thickness_m = 0.15;    ///< [m] half thickness of a region's box along n
   std::size_t max_region_points = 20000;  ///< points evaluated per region at most (seeded
                                           ///< subsample of the box's points)
-  double max_encoder_gap_s = 0.1;  ///< [s] points in longer encoder gaps are not assembled
+  double max_encoder_gap_s = 0.1;         ///< [s] points in longer encoder gaps are not assembled
   std::uint64_t seed = 1;
 };
 
@@ -105,8 +106,8 @@ struct RigEvaluation {
   std::string label;  ///< e.g. the rig file's name, or "initial", "vanilla", "limo"
   Rig rig;
   std::vector<RegionError> regions;  ///< in the order of RegionSelection::regions
-  double mean_mse_m2 = 0.0;      ///< over all region points (point-weighted)
-  double mean_region_mse_m2 = 0.0;  ///< mean of the regions' mse (each region counts once)
+  double mean_mse_m2 = 0.0;          ///< over all region points (point-weighted)
+  double mean_region_mse_m2 = 0.0;   ///< mean of the regions' mse (each region counts once)
   std::optional<TruthError> truth_error;
   /// Signed point-to-plane distances [m] of every evaluated point (for residual histograms).
   std::vector<float> distances;

@@ -34,8 +34,8 @@ struct SweepCell {
   bool ok = false;
   std::string error;  ///< why the calibration failed (e.g. no primitives), when !ok
   Rig rig;
-  double mse_m2 = 0.0;     ///< plane-fitting error (point-weighted, EvaluateRigs)
-  double runtime_s = 0.0;  ///< wall time of Calibrate()
+  double mse_m2 = 0.0;                   ///< plane-fitting error (point-weighted, EvaluateRigs)
+  double runtime_s = 0.0;                ///< wall time of Calibrate()
   std::size_t planes = 0, selected = 0;  ///< of the final pass
   std::optional<TruthError> truth_error;
 };
@@ -69,7 +69,7 @@ struct BatchResult {
   bool ok = false;
   std::string error;
   Rig rig;
-  std::vector<double> iteration_costs;  ///< every pass's solver costs, concatenated
+  std::vector<double> iteration_costs;   ///< every pass's solver costs, concatenated
   std::vector<std::size_t> pass_starts;  ///< index in iteration_costs where each pass begins
   double runtime_s = 0.0;
   std::optional<TruthError> truth_error;
@@ -78,7 +78,7 @@ struct BatchResult {
 /// @brief Spread of one method's estimates over the batches that calibrated.
 struct MethodSpread {
   std::string method;
-  std::size_t batches = 0;                ///< that calibrated
+  std::size_t batches = 0;  ///< that calibrated
   double roll_std_deg = 0.0, pitch_std_deg = 0.0;
   double x_std_mm = 0.0, y_std_mm = 0.0;
   double roll_range_deg = 0.0, pitch_range_deg = 0.0;  ///< max - min

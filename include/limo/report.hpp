@@ -31,10 +31,10 @@ struct CloudSample {
 /// @brief Everything a report shows. Pointers may be null: that part is left out.
 struct ReportInput {
   std::string title = "limo-calib report";
-  std::string command;   ///< how the run was made (shown verbatim)
-  std::string source;    ///< the data: bag or point file
-  std::string machine;   ///< e.g. "AMD EPYC, 2 cores"
-  std::string date;      ///< ISO 8601
+  std::string command;                        ///< how the run was made (shown verbatim)
+  std::string source;                         ///< the data: bag or point file
+  std::string machine;                        ///< e.g. "AMD EPYC, 2 cores"
+  std::string date;                           ///< ISO 8601
   const CalibrationResult* result = nullptr;  ///< the calibration (costs, passes, uncertainty,
                                               ///< diagnostics, warnings)
   Rig initial;                                ///< the initial guess
@@ -47,6 +47,9 @@ struct ReportInput {
   const SweepResult* sweep = nullptr;
   const StabilityResult* stability = nullptr;
 };
+
+/// @brief "<CPU model>, <N> threads" of this machine (from /proc/cpuinfo), for reports.
+std::string DescribeMachine();
 
 /// @brief The report as one HTML document.
 std::string RenderReport(const ReportInput& input);

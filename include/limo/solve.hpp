@@ -50,7 +50,7 @@ struct SolveReport {
   int iterations = 0;
   std::size_t residuals = 0;
   bool usable = false;
-  std::string message;  ///< Ceres' termination message
+  std::string message;                  ///< Ceres' termination message
   std::vector<double> iteration_costs;  ///< cost at the start and after each iteration
   /// Robust Gauss-Newton information J^T J in the tangent space (phi_x, phi_y, t_x, t_y[, dt])
   /// at the solution, and the residual variance estimate.

@@ -4,8 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <set>
+#include <string>
+#include <thread>
 
 #include "io_internal.hpp"
 #include "limo/error.hpp"
@@ -1170,6 +1173,18 @@ std::string RenderReport(const ReportInput& input) {
 
 void WriteReport(const std::string& path, const ReportInput& input) {
   io_detail::WriteFileAtomic(path, RenderReport(input));
+}
+
+std::string DescribeMachine() {
+  std::string model = "unknown CPU";
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("model name", 0) == 0) {
+      model = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  return model + ", " + std::to_string(std::thread::hardware_concurrency()) + " threads";
 }
 
 }  // namespace limo

@@ -33,12 +33,8 @@ CalibrationConfig MakePaperConfig(double voxel_size_m, double min_planarity, Cal
   c.method = "limo";
   c.kernels.voxel_size_m = voxel_size_m;
   c.plane.min_planarity = min_planarity;
-  c.outer.levels = {{voxel_size_m,
-                     1.0,
-                     6,
-                     ResidualModel::kPointPair,
-                     NeighborhoodMode::kAdaptiveKnn,
-                     true}};
+  c.outer.levels = {
+      {voxel_size_m, 1.0, 6, ResidualModel::kPointPair, NeighborhoodMode::kAdaptiveKnn, true}};
   return c;
 }
 

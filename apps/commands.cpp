@@ -127,6 +127,8 @@ void PrintResult(const CalibrationResult& r, const Rig* truth_rig) {
               r.solver_iterations,
               r.converged ? "converged" : "stopped at the pass limit",
               r.runtime_s);
+  std::printf("  verdict: %s\n", r.verdict.c_str());
+  for (const auto& h : r.hints) std::printf("  hint: %s\n", h.c_str());
   for (const auto& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
 }
 
@@ -138,11 +140,7 @@ void WriteDeskewed(const std::string& path,
   WritePointCloud(path, AssembleScan(scan, motor, rig, HUGE_VAL), CloudFormat::kPcdBinary);
 }
 
-bool Unconstrained(const CalibrationResult& r) {
-  for (const auto& v : r.uncertainty.verdict)
-    if (v == "unconstrained") return true;
-  return false;
-}
+bool Unconstrained(const CalibrationResult& r) { return r.verdict == "degenerate"; }
 
 }  // namespace
 
@@ -223,6 +221,11 @@ int RunCalibrate(const CalibrateOptions& o) {
     std::printf("limo calibrate (%s): %s\n", config.method.c_str(), in.source.c_str());
     PrintResult(result, truth.get());
     if (o.verbose) {
+      std::printf("  sensitivity (information per residual):");
+      for (std::size_t i = 0; i < result.uncertainty.sensitivity.size(); ++i)
+        std::printf(
+            " %s %.3g;", result.uncertainty.names[i].c_str(), result.uncertainty.sensitivity[i]);
+      std::printf("\n");
       std::printf("  stage times:");
       for (const auto& s : result.timings) std::printf(" %s %.3f s;", s.name.c_str(), s.seconds);
       std::printf(" file loading %.3f s\n", load_s);
@@ -238,8 +241,8 @@ int RunCalibrate(const CalibrateOptions& o) {
     if (!o.quiet) std::printf("  wrote %s\n", o.report.path.c_str());
   }
   if (Unconstrained(result)) {
-    std::cerr << "limo: the scene does not constrain every parameter (see 'observability'); "
-                 "add structure facing other directions or more motor travel\n";
+    std::cerr << "limo: degenerate: the scene does not constrain every parameter; the result "
+                 "says so and must not be used as it is (see the hints above)\n";
     return kExitUnconstrained;
   }
   return kExitOk;
@@ -248,7 +251,8 @@ int RunCalibrate(const CalibrateOptions& o) {
 void AddSimulate(CLI::App* app, SimulateOptions* o) {
   CLI::App* c = app->add_subcommand("simulate", "write a simulated scan, encoder and true rig");
   c->add_option("--out", o->out, "output directory")->capture_default_str();
-  c->add_option("--scene", o->scene, "room | trees | pipes | real")->capture_default_str();
+  c->add_option("--scene", o->scene, "room | trees | pipes | real | floor | corridor")
+      ->capture_default_str();
   c->add_option("--real-scan", o->config.real_scan_path, "scene from a real scan (scene real)");
   c->add_option("--format",
                 o->format,
@@ -333,7 +337,7 @@ struct SimulatedFiles {
 SimulatedFiles WriteSimulation(const SimulateOptions& o) {
   SimulationConfig sc = o.config;
   sc.scene = SceneKindFromString(o.scene);
-  if (o.speed_rpm > 0.0) sc.motor_speed_rad_s = o.speed_rpm * 2.0 * M_PI / 60.0;
+  if (o.speed_rpm >= 0.0) sc.motor_speed_rad_s = o.speed_rpm * 2.0 * M_PI / 60.0;
   std::string units = o.units;
   if (!o.bag.empty()) {
 #ifndef LIMO_HAVE_ROSBAG

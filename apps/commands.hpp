@@ -71,7 +71,7 @@ struct AssembleOptions {
 struct SimulateOptions {
   std::string out = "sim", scene = "room", real_scan, format = "pcd-binary";
   SimulationConfig config;
-  double speed_rpm = 0.0;  // 0: keep config.motor_speed_rad_s
+  double speed_rpm = -1.0;  // < 0: keep config.motor_speed_rad_s; 0: a motor that stands still
   std::string units = "rad";
   std::string bag, bag_lidar = "livox", bag_motor = "string";  // --bag: also write a ROS1 bag
   bool quiet = false;

@@ -82,3 +82,6 @@ observability:
   weak_translation_m: 0.0005        # [m]
   weak_time_offset_s: 0.001         # [s]
   unconstrained_factor: 20.0
+  min_translation_sensitivity: 0.001
+  min_rotation_sensitivity: 0.001
+  min_rotation_deg: 300.0

@@ -7,6 +7,7 @@
 
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdarg>
@@ -319,6 +320,23 @@ CalibrationResult CalibrateInArena(const Scan& scan,
                        motor.start_time(),
                        motor.end_time()));
   }
+  {
+    // Eq. 4 pairs points seen at motor angles at least min_angle_gap_deg apart: a motor that
+    // stands still, or turns less than that, leaves nothing to calibrate with.
+    const auto [lo, hi] = std::minmax_element(prepared.theta.begin(), prepared.theta.end());
+    const double travel_deg = (*hi - *lo) * 180.0 / M_PI;
+    if (travel_deg < config.correspondences.min_angle_gap_deg) {
+      throw Error(ErrorCode::kDegenerate,
+                  Format("the motor turned only %.1f deg over the %zu usable points (mean speed "
+                         "%.3f rad/s): the calibration pairs points seen at least %.0f deg apart "
+                         "(correspondences.min_angle_gap_deg); record while the motor turns, a "
+                         "full turn at best",
+                         travel_deg,
+                         prepared.size(),
+                         prepared.mean_omega,
+                         config.correspondences.min_angle_gap_deg));
+    }
+  }
   const bool estimate_dt = DecideTimeOffset(prepared, config.solver, &result.time_offset_note);
   result.time_offset_estimated = estimate_dt;
   if (log) log("time offset: " + result.time_offset_note);
@@ -424,6 +442,36 @@ CalibrationResult CalibrateInArena(const Scan& scan,
   result.residuals = last.residuals;
   result.uncertainty =
       EstimateUncertainty(last_solve, state, yaw0, estimate_dt, config.observability);
+  // Verdict and hints: the 1-sigma, the geometric sensitivity and the motor travel.
+  const auto [theta_lo, theta_hi] =
+      std::minmax_element(prepared.theta.begin(), prepared.theta.end());
+  const double rotation_deg = (*theta_hi - *theta_lo) * 180.0 / M_PI;
+  const Assessment assessment =
+      Assess(result.uncertainty, rotation_deg, estimate_dt, config.observability);
+  result.verdict = assessment.verdict;
+  result.hints = assessment.hints;
+  // A parameter the scene does not constrain is not estimated: it keeps its initial value, so a
+  // degenerate result never carries a number that looks calibrated but is noise.
+  std::string held;
+  int n_held = 0;
+  for (std::size_t i = 0; i < result.uncertainty.names.size() && i < 4; ++i) {
+    if (result.uncertainty.verdict[i] != "unconstrained") continue;
+    Extrinsic& e = result.rig.extrinsic;
+    const Extrinsic& e0 = initial.extrinsic;
+    const std::string& name = result.uncertainty.names[i];
+    if (name == "roll_deg") e.roll_rad = e0.roll_rad;
+    if (name == "pitch_deg") e.pitch_rad = e0.pitch_rad;
+    if (name == "x_m") e.translation.x() = e0.translation.x();
+    if (name == "y_m") e.translation.y() = e0.translation.y();
+    held += (held.empty() ? "" : ", ") + name.substr(0, name.find('_'));
+    ++n_held;
+  }
+  if (n_held > 0) {
+    result.hints.push_back(
+        held + (n_held > 1 ? " kept at their initial values" : " kept at its initial value") +
+        ": the scene does not constrain " + (n_held > 1 ? "them" : "it") +
+        ", so no estimate is given");
+  }
   for (std::size_t i = 0; i < result.uncertainty.verdict.size(); ++i) {
     if (result.uncertainty.verdict[i] != "ok")
       result.warnings.push_back(result.uncertainty.names[i] + " is " +

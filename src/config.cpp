@@ -135,6 +135,12 @@ void Validate(const CalibrationConfig& c) {
           "observability.weak_time_offset_s must be > 0");
   p.Check(Finite(ob.unconstrained_factor) && ob.unconstrained_factor >= 1.0,
           "observability.unconstrained_factor must be >= 1");
+  p.Check(Finite(ob.min_translation_sensitivity) && ob.min_translation_sensitivity >= 0.0,
+          "observability.min_translation_sensitivity must be >= 0");
+  p.Check(Finite(ob.min_rotation_sensitivity) && ob.min_rotation_sensitivity >= 0.0,
+          "observability.min_rotation_sensitivity must be >= 0");
+  p.Check(Finite(ob.min_rotation_deg) && ob.min_rotation_deg >= 0.0,
+          "observability.min_rotation_deg must be >= 0");
   p.ThrowIfAny();
 }
 

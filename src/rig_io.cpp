@@ -136,6 +136,9 @@ IfIs<S, ObservabilityConfig> Fields(V& v, S& c) {
   v("weak_translation_m", c.weak_translation_m);
   v("weak_time_offset_s", c.weak_time_offset_s);
   v("unconstrained_factor", c.unconstrained_factor);
+  v("min_translation_sensitivity", c.min_translation_sensitivity);
+  v("min_rotation_sensitivity", c.min_rotation_sensitivity);
+  v("min_rotation_deg", c.min_rotation_deg);
 }
 
 template <class V, class S>
@@ -910,6 +913,7 @@ void WriteUncertainty(Writer* w, const Uncertainty& u) {
   w->Value("condition_number", FormatDouble(u.condition_number));
   w->Value("information_eigenvalues", FlowList(u.information_eigenvalues));
   WritePerName(w, "verdict", u.names, u.verdict, "ok | weak | unconstrained");
+  WritePerName(w, "sensitivity", u.names, u.sensitivity, "information per residual");
   w->Close();
 }
 
@@ -1003,6 +1007,10 @@ void WriteCalibration(Writer* w, const CalibrationResult& r, const CalibrationCo
   WriteInitial(w, r.initial);
   WriteSummary(w, r);
   WriteTimings(w, r.timings);
+  w->Value("verdict",
+           PlainOrQuoted(r.verdict.empty() ? "unknown" : r.verdict),
+           "ok | weak | degenerate (some parameter unconstrained: do not use)");
+  WriteStrings(w, "hints", r.hints);
   WriteUncertainty(w, r.uncertainty);
   WritePasses(w, r.passes);
   WriteDiagnostics(w, r.diagnostics);
@@ -1158,6 +1166,9 @@ CalibrationResult ParseResultText(const std::string& text) {
     r.diagnostics.normals_before = NormalsFromHistogram(d["normals_before"]);
     r.diagnostics.normals_after = NormalsFromHistogram(d["normals_after"]);
   }
+  r.verdict = Field<std::string>(c, "verdict");
+  if (const YAML::Node h = c["hints"]; h && h.IsSequence())
+    for (const YAML::Node& item : h) r.hints.push_back(item.as<std::string>());
   if (const YAML::Node w = c["warnings"]; w && w.IsSequence())
     for (const YAML::Node& item : w) r.warnings.push_back(item.as<std::string>());
   return r;

@@ -229,6 +229,10 @@ Scene MakeRoomScene(std::uint64_t seed);
 Scene MakeTreesScene(std::uint64_t seed);
 /// @brief Industrial (Site 3): floor, walls, columns, overhead pipes and beams, tanks.
 Scene MakePipesScene(std::uint64_t seed);
+/// @brief A flat ground plane 0.6-0.9 m below the sensor, nothing else (x, y unobservable).
+Scene MakeFloorScene(std::uint64_t seed);
+/// @brief A corridor 1.6-2.4 m wide, 2.5-3 m high and 80 m long, open at both ends.
+Scene MakeCorridorScene(std::uint64_t seed);
 
 /// @brief Options of the surfel scene built from a real scan.
 struct RealSceneOptions {

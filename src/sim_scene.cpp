@@ -42,7 +42,8 @@ constexpr int kMaxCellsPerAxis = 1024;
 
 // Scene generators.
 constexpr int kPlacementTries = 100;
-constexpr std::uint64_t kRoomTag = 101, kTreesTag = 102, kPipesTag = 103;
+constexpr std::uint64_t kRoomTag = 101, kTreesTag = 102, kPipesTag = 103, kFloorTag = 104,
+                        kCorridorTag = 105;
 
 // ---------------------------------------------------------------------------------------------
 // Intersection of one primitive in its local frame.
@@ -960,6 +961,40 @@ Scene MakePipesScene(std::uint64_t seed) {
   return s;
 }
 
+Scene MakeFloorScene(std::uint64_t seed) {
+  Rng rng(DeriveSeed(seed, Stream::kScene, kFloorTag));
+  Scene s;
+  s.Add(HorizontalRect(
+      {0.0, 0.0, -rng.Uniform(0.6, 0.9)}, 0.0, 60.0, 60.0, Reflectivity(rng, 0.1, 0.3)));
+  s.Build();
+  return s;
+}
+
+Scene MakeCorridorScene(std::uint64_t seed) {
+  Rng rng(DeriveSeed(seed, Stream::kScene, kCorridorTag));
+  const double yaw = rng.Uniform(0.0, kPi), half_width = 0.5 * rng.Uniform(1.6, 2.4);
+  const double floor_z = -rng.Uniform(0.6, 0.9), ceiling_z = floor_z + rng.Uniform(2.5, 3.0);
+  const double offset = rng.Uniform(-0.3, 0.3) * half_width;  // the sensor off the centre line
+  const Eigen::Vector2d along(std::cos(yaw), std::sin(yaw)), across(-std::sin(yaw), std::cos(yaw));
+  constexpr double kHalfLength = 40.0;
+  Scene s;
+  const Eigen::Vector2d c = -offset * across;
+  s.Add(HorizontalRect(
+      {c.x(), c.y(), floor_z}, yaw, kHalfLength, half_width, Reflectivity(rng, 0.1, 0.3)));
+  s.Add(HorizontalRect(
+      {c.x(), c.y(), ceiling_z}, yaw, kHalfLength, half_width, Reflectivity(rng, 0.2, 0.5)));
+  for (const double side : {-1.0, 1.0}) {
+    const Eigen::Vector2d w = c + side * half_width * across;
+    s.Add(VerticalRect(w - kHalfLength * along,
+                       w + kHalfLength * along,
+                       floor_z,
+                       ceiling_z,
+                       Reflectivity(rng, 0.3, 0.7)));
+  }
+  s.Build();
+  return s;
+}
+
 Scene BuildScene(const SimulationConfig& config) {
   switch (config.scene) {
     case SceneKind::kRoom:
@@ -968,6 +1003,10 @@ Scene BuildScene(const SimulationConfig& config) {
       return MakeTreesScene(config.seed);
     case SceneKind::kPipes:
       return MakePipesScene(config.seed);
+    case SceneKind::kFloor:
+      return MakeFloorScene(config.seed);
+    case SceneKind::kCorridor:
+      return MakeCorridorScene(config.seed);
     case SceneKind::kReal: {
       RealSceneOptions o;
       o.min_range_m = config.real_min_range_m;

@@ -400,16 +400,25 @@ const char* ToString(SceneKind k) {
       return "pipes";
     case SceneKind::kReal:
       return "real";
+    case SceneKind::kFloor:
+      return "floor";
+    case SceneKind::kCorridor:
+      return "corridor";
   }
   return "?";
 }
 
 SceneKind SceneKindFromString(const std::string& s) {
-  for (const SceneKind k :
-       {SceneKind::kRoom, SceneKind::kTrees, SceneKind::kPipes, SceneKind::kReal})
+  for (const SceneKind k : {SceneKind::kRoom,
+                            SceneKind::kTrees,
+                            SceneKind::kPipes,
+                            SceneKind::kReal,
+                            SceneKind::kFloor,
+                            SceneKind::kCorridor})
     if (s == ToString(k)) return k;
-  throw Error(ErrorCode::kInvalidConfig,
-              "unknown scene '" + s + "' (expected one of: room, trees, pipes, real)");
+  throw Error(
+      ErrorCode::kInvalidConfig,
+      "unknown scene '" + s + "' (expected one of: room, trees, pipes, real, floor, corridor)");
 }
 
 Simulation Simulate(const SimulationConfig& config) {

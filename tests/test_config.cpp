@@ -77,6 +77,9 @@ CalibrationConfig EveryFieldChanged() {
   c.observability.weak_translation_m = 0.001;
   c.observability.weak_time_offset_s = 0.0025;
   c.observability.unconstrained_factor = 10.0;
+  c.observability.min_translation_sensitivity = 0.005;
+  c.observability.min_rotation_sensitivity = 0.0025;
+  c.observability.min_rotation_deg = 180.0;
   return c;
 }
 

@@ -70,6 +70,10 @@ struct Uncertainty {
   std::vector<double> information_eigenvalues;  ///< of the normalised information matrix
   double condition_number = 0.0;                ///< of the normalised information matrix
   std::vector<std::string> verdict;             ///< per parameter: "ok", "weak" or "unconstrained"
+  /// Per parameter: the mean squared sensitivity of a residual to it, information / residuals
+  /// (1/rad^2, 1/m^2, 1/s^2). A translation is geometrically unconstrained when this is near 0
+  /// (every plane faces up or down), however small its 1-sigma looks.
+  std::vector<double> sensitivity;
 };
 
 /// @brief Result of Calibrate().
@@ -95,6 +99,10 @@ struct CalibrationResult {
   std::vector<PassReport> passes;
   std::vector<StageTiming> timings;
   Uncertainty uncertainty;
+  /// "ok", "weak" or "degenerate": degenerate when some parameter is unconstrained by the scene
+  /// (the result must not be used as it is); see `hints` for what to change.
+  std::string verdict;
+  std::vector<std::string> hints;
   std::vector<std::string> warnings;
   double runtime_s = 0.0;  ///< wall time of Calibrate()
   Diagnostics diagnostics;

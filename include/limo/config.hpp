@@ -164,6 +164,13 @@ struct ObservabilityConfig {
   double weak_translation_m = 0.0005;  ///< [m] 1-sigma of x/y above this: "weak"
   double weak_time_offset_s = 0.001;   ///< [s] 1-sigma of the time offset above this: "weak"
   double unconstrained_factor = 20.0;  ///< 1-sigma above factor * weak threshold: "unconstrained"
+  /// [1/m^2] x/y whose sensitivity (Uncertainty::sensitivity, the mean squared horizontal part
+  /// of the normals a residual sees) is below this are "unconstrained" (floor only: ~1e-5;
+  /// scenes with walls: 0.07 to 0.3), below 10x this "weak"
+  double min_translation_sensitivity = 1e-3;
+  /// [m^2 / rad^2] roll/pitch with a sensitivity below this are "unconstrained", below 10x "weak"
+  double min_rotation_sensitivity = 1e-3;
+  double min_rotation_deg = 300.0;  ///< [deg] less motor travel over the scan adds a hint
 };
 
 /// @brief Everything the calibration needs besides the data and the initial rig.

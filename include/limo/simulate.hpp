@@ -34,6 +34,9 @@ enum class SceneKind {
   kTrees,  ///< few planes, trees and clutter (Site 2): ground, one facade, trunks, crowns
   kPipes,  ///< pipes and overhead structures (Site 3): floor, columns, overhead pipes, beams
   kReal,   ///< surfels fitted to a real scan (SimulationConfig::real_scan_path)
+  // Scenes that cannot constrain every parameter (tests of the observability verdict):
+  kFloor,     ///< a flat ground plane and nothing else
+  kCorridor,  ///< a long narrow corridor: floor, ceiling and two long walls, open ends
 };
 const char* ToString(SceneKind k);
 SceneKind SceneKindFromString(const std::string& s);

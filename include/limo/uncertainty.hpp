@@ -8,6 +8,9 @@
 #include "limo/calibrate.hpp"
 #include "limo/solve.hpp"
 
+#include <string>
+#include <vector>
+
 namespace limo {
 
 /// @brief Covariance sigma2 * H^-1 of the tangent parameters (phi_x, phi_y, t_x, t_y[, dt]),
@@ -20,5 +23,18 @@ Uncertainty EstimateUncertainty(const SolveReport& report,
                                 double yaw_rad,
                                 bool with_time_offset,
                                 const ObservabilityConfig& config);
+
+/// @brief The overall verdict and what a person can do about a weak scene.
+struct Assessment {
+  std::string verdict;             ///< "ok", "weak" or "degenerate" (a parameter unconstrained)
+  std::vector<std::string> hints;  ///< actionable, one sentence each
+};
+
+/// @brief Verdict and hints from the per-parameter verdicts, the sensitivities and the motor
+/// travel over the points used [deg].
+Assessment Assess(const Uncertainty& u,
+                  double rotation_deg,
+                  bool time_offset_estimated,
+                  const ObservabilityConfig& config);
 
 }  // namespace limo

@@ -12,6 +12,7 @@ set(LIMO_TESTS
   test_calibrate
   test_evaluate
   test_experiments
+  test_trust
 )
 foreach(name IN LISTS LIMO_TESTS)
   add_executable(${name} ${name}.cpp)

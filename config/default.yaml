@@ -21,6 +21,8 @@ preprocess:                         # stage 0: which points enter the calibratio
   max_encoder_gap_s: 0.1            # [s] drop points whose bracketing encoder samples are
                                     # farther apart than this (encoder dropouts)
   max_motor_speed_rad_s: 0.0        # [rad/s] drop points where |omega| exceeds this; 0 = off
+  max_plausible_speed_rad_s: 60.0   # [rad/s] a mean encoder speed above this (570
+                                    # rpm) is an input error (units?)
 
 kernels:                            # stage 2 (paper IV-A): voxel kernels
   voxel_size_m: 1.0                 # [m] voxel edge; a kernel is the centroid of one voxel

@@ -18,6 +18,7 @@ preprocess:
   max_range_m: 40.0                 # [m]
   max_encoder_gap_s: 0.1            # [s]
   max_motor_speed_rad_s: 0.0        # [rad/s] 0 = off
+  max_plausible_speed_rad_s: 60.0   # [rad/s]
 
 kernels:
   voxel_size_m: 1.0                 # vanilla: [m] 1.0 m voxels

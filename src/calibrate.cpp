@@ -285,6 +285,7 @@ CalibrationResult CalibrateInArena(const Scan& scan,
 
   // theta(t) = sign * angle + offset from the encoder, unwrapped, interpolated per point.
   const MotorTrajectory motor(encoder, initial.motor);
+  CheckPlausibility(scan, motor, initial.motor, config.preprocess, config.input);
   CheckCoverage(scan, motor, initial.motor.time_offset_s, config.input.max_uncovered_fraction);
   PreprocessStats pstats;
   const double margin = config.solver.max_time_offset_step_s;

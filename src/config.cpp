@@ -62,6 +62,8 @@ void Validate(const CalibrationConfig& c) {
           "preprocess.max_encoder_gap_s must be > 0");
   p.Check(Finite(pre.max_motor_speed_rad_s) && pre.max_motor_speed_rad_s >= 0.0,
           "preprocess.max_motor_speed_rad_s must be >= 0 (0 = off)");
+  p.Check(Finite(pre.max_plausible_speed_rad_s) && pre.max_plausible_speed_rad_s > 0.0,
+          "preprocess.max_plausible_speed_rad_s must be > 0");
   p.Check(Finite(c.kernels.voxel_size_m) && c.kernels.voxel_size_m > 0.0,
           "kernels.voxel_size_m must be > 0");
   p.Check(c.kernels.min_points_per_voxel >= 1, "kernels.min_points_per_voxel must be >= 1");

@@ -475,6 +475,19 @@ Scan AssembleScan(std::size_t n,
   }
   info->points_in_file = n;
   FilterPoints(&scan, options.drop_zero_points, info);
+  if (n > 0 && static_cast<double>(info->dropped_nonfinite) >
+                   options.max_nonfinite_fraction * static_cast<double>(n)) {
+    char buf[200];
+    std::snprintf(buf,
+                  sizeof(buf),
+                  "%zu of %zu points (%.1f %%) have NaN or infinite coordinates or times; more "
+                  "than %.0f %% means the file or its time field is broken",
+                  info->dropped_nonfinite,
+                  n,
+                  100.0 * static_cast<double>(info->dropped_nonfinite) / static_cast<double>(n),
+                  100.0 * options.max_nonfinite_fraction);
+    throw Error(ErrorCode::kInvalidInput, buf);
+  }
   return scan;
 }
 

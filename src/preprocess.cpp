@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <utility>
 
 #include "limo/error.hpp"
 
@@ -138,6 +139,100 @@ void CheckCoverage(const Scan& scan,
                       "input.start_s / input.duration_s) or raise "
                       "input.max_uncovered_fraction.");
   throw Error(ErrorCode::kInvalidInput, buf);
+}
+
+void CheckPlausibility(const Scan& scan,
+                       const MotorTrajectory& motor,
+                       const MotorModel& model,
+                       const PreprocessConfig& preprocess,
+                       const InputConfig& input) {
+  const std::vector<double>& t = motor.times();
+  const double span = t.back() - t.front();
+  const double travel = std::abs(motor.thetas().back() - motor.thetas().front());
+  const double speed = span > 0.0 ? travel / span : 0.0;
+  char buf[640];
+  if (speed > preprocess.max_plausible_speed_rad_s) {
+    const char* cause = model.units == AngleUnits::kRad
+                            ? "are the angles degrees declared as radians (motor.units: deg)?"
+                        : model.units == AngleUnits::kCounts
+                            ? "is motor.counts_per_rev right?"
+                            : "are the angles in the units motor.units says?";
+    std::snprintf(buf,
+                  sizeof(buf),
+                  "implausible encoder: a mean speed of %.1f rad/s (%.0f rpm) over %.3f s; %s "
+                  "(limit preprocess.max_plausible_speed_rad_s = %.0f rad/s)",
+                  speed,
+                  speed * 60.0 / (2.0 * M_PI),
+                  span,
+                  cause,
+                  preprocess.max_plausible_speed_rad_s);
+    throw Error(ErrorCode::kInvalidInput, buf);
+  }
+  // Time units: spans that differ by a power of 1000 with no overlap are a unit mix-up.
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (double v : scan.times) {
+    if (!std::isfinite(v)) continue;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  if (std::isfinite(lo) && hi > lo && span > 0.0) {
+    const double mid_p = 0.5 * (lo + hi), mid_e = 0.5 * (t.front() + t.back());
+    const bool disjoint = hi < t.front() || lo > t.back();
+    for (const auto& [factor, unit] : {std::pair<double, const char*>{1e3, "milliseconds"},
+                                       {1e6, "microseconds"},
+                                       {1e9, "nanoseconds"}}) {
+      for (const bool encoder_bigger : {true, false}) {
+        const double ratio = encoder_bigger ? mid_e / mid_p : mid_p / mid_e;
+        if (!disjoint || !(ratio > 0.5 * factor && ratio < 2.0 * factor)) continue;
+        std::snprintf(buf,
+                      sizeof(buf),
+                      "the %s times look like %s read as seconds: points %.6g..%.6g, encoder "
+                      "%.6g..%.6g (a factor of about %.0e); %s",
+                      encoder_bigger ? "encoder" : "point",
+                      unit,
+                      lo,
+                      hi,
+                      t.front(),
+                      t.back(),
+                      factor,
+                      encoder_bigger ? "the encoder CSV's time column must be seconds"
+                                     : "set the point time unit (--time-unit, lidar.time_unit)");
+        throw Error(ErrorCode::kInvalidInput, buf);
+      }
+    }
+  }
+  // Encoder gaps: points in gaps longer than max_encoder_gap_s have no trustworthy angle.
+  std::size_t in_gap = 0, finite = 0, hint = 0;
+  double theta = 0.0, omega = 0.0, worst_gap = 0.0, worst_at = 0.0;
+  for (std::size_t k = 1; k < t.size(); ++k) {
+    if (t[k] - t[k - 1] > worst_gap) {
+      worst_gap = t[k] - t[k - 1];
+      worst_at = t[k - 1];
+    }
+  }
+  if (worst_gap <= preprocess.max_encoder_gap_s) return;
+  for (double v : scan.times) {
+    if (!std::isfinite(v)) continue;
+    const double te = v + model.time_offset_s;
+    if (te < t.front() || te > t.back()) continue;
+    ++finite;
+    if (!motor.Interpolate(te, preprocess.max_encoder_gap_s, &theta, &omega, &hint)) ++in_gap;
+  }
+  if (finite > 0 &&
+      static_cast<double>(in_gap) > input.max_uncovered_fraction * static_cast<double>(finite)) {
+    std::snprintf(buf,
+                  sizeof(buf),
+                  "the encoder has gaps: %zu of %zu points (%.1f %%) fall in gaps longer than "
+                  "preprocess.max_encoder_gap_s = %.3f s (the longest: %.3f s at %.3f s); check "
+                  "the encoder's connection and rate, or select a window without gaps",
+                  in_gap,
+                  finite,
+                  100.0 * static_cast<double>(in_gap) / static_cast<double>(finite),
+                  preprocess.max_encoder_gap_s,
+                  worst_gap,
+                  worst_at);
+    throw Error(ErrorCode::kInvalidInput, buf);
+  }
 }
 
 PreparedScan Preprocess(const Scan& scan,

@@ -52,6 +52,7 @@ IfIs<S, PreprocessConfig> Fields(V& v, S& c) {
   v("max_range_m", c.max_range_m);
   v("max_encoder_gap_s", c.max_encoder_gap_s);
   v("max_motor_speed_rad_s", c.max_motor_speed_rad_s);
+  v("max_plausible_speed_rad_s", c.max_plausible_speed_rad_s);
 }
 
 template <class V, class S>
@@ -1081,15 +1082,27 @@ std::vector<Eigen::Vector3f> NormalsFromHistogram(const YAML::Node& h) {
   const double bin = Field<double>(h, "bin_deg", 10.0);
   const int nt = Field<int>(h, "theta_bins"), np = Field<int>(h, "phi_bins");
   const auto counts = Field<std::vector<int>>(h, "counts");
-  if (nt <= 0 || np <= 0 || counts.size() != static_cast<std::size_t>(nt * np))
+  if (nt <= 0 || np <= 0 ||
+      counts.size() != static_cast<std::size_t>(nt) * static_cast<std::size_t>(np))
     throw Error(ErrorCode::kParse, "diagnostics: a normal histogram does not fill its bins");
+  // The counts come from the file: a few bytes must not ask for gigabytes of normals.
+  constexpr std::size_t kMaxNormals = std::size_t{1} << 24;
+  std::size_t total = 0;
+  for (const int c : counts) total += static_cast<std::size_t>(std::max(0, c));
+  if (total > kMaxNormals)
+    throw Error(ErrorCode::kParse,
+                "diagnostics: a normal histogram holds " + std::to_string(total) +
+                    " normals (at most " + std::to_string(kMaxNormals) + ")");
+  out.reserve(total);
   for (int t = 0; t < nt; ++t) {
     for (int p = 0; p < np; ++p) {
       const double theta = DegToRad((t + 0.5) * bin), phi = DegToRad(-180.0 + (p + 0.5) * bin);
       const Eigen::Vector3f n(static_cast<float>(std::sin(theta) * std::cos(phi)),
                               static_cast<float>(std::sin(theta) * std::sin(phi)),
                               static_cast<float>(std::cos(theta)));
-      out.insert(out.end(), static_cast<std::size_t>(std::max(0, counts[t * np + p])), n);
+      const int c = counts[static_cast<std::size_t>(t) * static_cast<std::size_t>(np) +
+                           static_cast<std::size_t>(p)];
+      out.insert(out.end(), static_cast<std::size_t>(std::max(0, c)), n);
     }
   }
   return out;
@@ -1177,7 +1190,15 @@ CalibrationResult ParseResultText(const std::string& text) {
 }  // namespace
 
 CalibrationResult ReadResult(const std::string& path) {
-  return WithSource(path, [&] { return ParseResultText(ReadText(path)); });
+  return WithSource(path, [&] {
+    const std::string text = ReadText(path);
+    try {
+      return ParseResultText(text);
+    } catch (const YAML::Exception& e) {
+      // A value of the wrong kind (as<>() of a map, a key that is a list, ...).
+      throw Error(ErrorCode::kParse, "malformed result" + AtLine(e.mark) + ": " + e.msg);
+    }
+  });
 }
 
 }  // namespace limo

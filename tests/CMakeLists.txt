@@ -13,6 +13,7 @@ set(LIMO_TESTS
   test_evaluate
   test_experiments
   test_trust
+  test_bad_input
 )
 foreach(name IN LISTS LIMO_TESTS)
   add_executable(${name} ${name}.cpp)

@@ -33,6 +33,7 @@ CalibrationConfig EveryFieldChanged() {
   c.preprocess.max_range_m = 55.5;
   c.preprocess.max_encoder_gap_s = 0.03125;
   c.preprocess.max_motor_speed_rad_s = 7.5;
+  c.preprocess.max_plausible_speed_rad_s = 33.0;
   c.kernels.voxel_size_m = 0.7;
   c.kernels.min_points_per_voxel = 12;
   c.neighbors.max_voxel_points = 99;

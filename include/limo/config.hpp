@@ -32,6 +32,8 @@ struct PreprocessConfig {
   double max_encoder_gap_s = 0.1;  ///< [s] drop points whose bracketing encoder samples are
                                    ///< farther apart than this (encoder dropouts)
   double max_motor_speed_rad_s = 0.0;  ///< [rad/s] drop points where |omega| exceeds this; 0 = off
+  double max_plausible_speed_rad_s = 60.0;  ///< [rad/s] a mean encoder speed above this (570
+                                            ///< rpm) is an input error (units?)
 };
 
 /// @brief Stage 2 (paper IV-A): voxel kernels.

@@ -23,6 +23,9 @@ struct PointReadOptions {
   TimeUnit time_unit = TimeUnit::kAuto;
   bool drop_zero_points = true;  ///< drop exact (0,0,0) points (no-return placeholders)
   bool require_time = true;      ///< throw if no time field is found
+  /// Points with NaN/Inf coordinates or time are dropped and counted; more than this fraction of
+  /// the file is an error (kInvalidInput).
+  double max_nonfinite_fraction = 0.5;
 };
 
 /// @brief Statistics of one read, for the verbose report.

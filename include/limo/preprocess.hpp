@@ -43,6 +43,18 @@ void CheckCoverage(const Scan& scan,
                    double time_offset_s,
                    double max_uncovered_fraction);
 
+/// @brief Catches input that is well-formed but implausible, before any work: an encoder whose
+/// speed is far beyond any LiDAR motor (degrees declared as radians, wrong counts per turn),
+/// point and encoder times that differ by a factor of about 1e3, 1e6 or 1e9 (milli-, micro-,
+/// nanoseconds read as seconds), and encoder gaps longer than max_encoder_gap_s under more than
+/// max_uncovered_fraction of the points. Throws limo::Error(kInvalidInput) naming the likely
+/// cause and the setting to change.
+void CheckPlausibility(const Scan& scan,
+                       const MotorTrajectory& motor,
+                       const MotorModel& model,
+                       const PreprocessConfig& preprocess,
+                       const InputConfig& input);
+
 /// @brief The points that enter the calibration, with their motor angles.
 struct PreparedScan {
   std::vector<Eigen::Vector3d> p_lidar;  ///< [m] point in L

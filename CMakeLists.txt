@@ -6,9 +6,19 @@ option(LIMO_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(LIMO_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" OFF)
 option(LIMO_BUILD_APPS "Build the limo command-line tool" ON)
 option(LIMO_WERROR "Treat compiler warnings as errors" OFF)
+option(LIMO_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (Clang only, scripts/fuzz.sh)" OFF)
 set(LIMO_WITH_ROSBAG AUTO CACHE STRING
     "Build the ROS1 bag reader/writer (limo::bag, the bag commands): ON, OFF or AUTO (if found)")
 set_property(CACHE LIMO_WITH_ROSBAG PROPERTY STRINGS ON OFF AUTO)
+set(LIMO_SANITIZE "" CACHE STRING
+    "Sanitizers for every target of the project, e.g. address,undefined (empty: none)")
+if(LIMO_SANITIZE)
+  # Before any add_subdirectory, so the library, the CLI and the tests all get them; every
+  # report is fatal (-fno-sanitize-recover=all), see scripts/test_sanitizers.sh.
+  add_compile_options(-fsanitize=${LIMO_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${LIMO_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -53,6 +63,9 @@ if(LIMO_BUILD_TESTS)
   enable_testing()
   limo_require(GTest "" libgtest-dev)
   add_subdirectory(tests)
+endif()
+if(LIMO_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 if(LIMO_BUILD_BENCHMARKS)
   limo_require(benchmark "" libbenchmark-dev)

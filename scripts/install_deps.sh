@@ -12,5 +12,6 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libgtest-dev libgmock-dev libbenchmark-dev clang-format \
   librosbag-storage-dev libsensor-msgs-dev libstd-msgs-dev \
   python3-rosbag python3-genpy python3-std-msgs \
-  zlib1g-dev chromium >/dev/null
+  zlib1g-dev chromium \
+  clang libclang-rt-14-dev >/dev/null
 echo "limo-calib dependencies installed"

@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "evaluate_internal.hpp"
 #include "io_internal.hpp"
 #include "limo/assemble.hpp"
 #include "limo/error.hpp"
@@ -630,8 +631,9 @@ std::vector<PlaneRegion> FindPlaneRegions(const std::vector<Eigen::Vector3d>& p_
   return out;
 }
 
-std::vector<PlaneRegion> ReadRegions(const std::string& path) {
-  const std::string text = io_detail::ReadWholeFile(path);
+namespace evaluate_detail {
+
+std::vector<PlaneRegion> ParseRegions(const std::string& text, const std::string& path) {
   try {
     YAML::Node root;
     try {
@@ -658,6 +660,12 @@ std::vector<PlaneRegion> ReadRegions(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw Error(ErrorCode::kParse, path + ": " + e.what());
   }
+}
+
+}  // namespace evaluate_detail
+
+std::vector<PlaneRegion> ReadRegions(const std::string& path) {
+  return evaluate_detail::ParseRegions(io_detail::ReadWholeFile(path), path);
 }
 
 void WriteRegions(const std::string& path, const std::vector<PlaneRegion>& regions) {

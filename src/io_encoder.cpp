@@ -121,11 +121,11 @@ void ParseDataRow(const std::string& path,
 
 }  // namespace
 
-EncoderSamples ReadEncoderCsv(const std::string& path) {
-  const std::string bytes = io_detail::ReadWholeFile(path);
-  const std::string_view view(bytes);
+namespace io_detail {
+
+EncoderSamples ParseEncoderCsv(const std::string& path, std::string_view view) {
   EncoderSamples out;
-  const auto rows = static_cast<std::size_t>(std::count(bytes.begin(), bytes.end(), '\n'));
+  const auto rows = static_cast<std::size_t>(std::count(view.begin(), view.end(), '\n'));
   out.times.reserve(rows);
   out.angles.reserve(rows);
   bool have_header = false;
@@ -153,6 +153,13 @@ EncoderSamples ReadEncoderCsv(const std::string& path) {
         path + ": " + std::to_string(out.size()) + " encoder sample(s); at least 2 are needed");
   }
   return out;
+}
+
+}  // namespace io_detail
+
+EncoderSamples ReadEncoderCsv(const std::string& path) {
+  const std::string bytes = io_detail::ReadWholeFile(path);
+  return io_detail::ParseEncoderCsv(path, bytes);
 }
 
 void WriteEncoderCsv(const std::string& path, const EncoderSamples& samples) {

@@ -153,6 +153,9 @@ Scan ReadPly(const std::string& path,
              std::string_view bytes,
              const PointReadOptions& options,
              PointReadInfo* info);
+/// @brief Encoder CSV reader on an in-memory file (ReadEncoderCsv on a file's bytes); `path`
+/// names the source in error messages.
+EncoderSamples ParseEncoderCsv(const std::string& path, std::string_view text);
 /// @brief Encodes a whole PCD file (format must be a kPcd* value).
 std::string EncodePcd(const std::string& path, const Scan& scan, CloudFormat format);
 /// @brief Encodes a whole PLY file (format must be a kPly* value).

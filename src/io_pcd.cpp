@@ -222,11 +222,21 @@ void ReadAsciiBody(const std::string& path,
     first_token[i] = layout.tokens_per_row;
     layout.tokens_per_row += h.fields[i].count;
   }
-  layout.slot_of_token.assign(layout.tokens_per_row, -1);
+  // A row takes at least 2 bytes per value and COUNT allows 2^20 values per field: check before
+  // allocating the per-token table (a 4 KB header could ask for gigabytes), with the message of
+  // ParseAsciiRows' own check. No row is read without points: no table then.
+  const std::size_t remaining = bytes.size() - h.data_offset;
+  if (h.points > 0 && layout.tokens_per_row > remaining / 2 + 1) {
+    ThrowParse(path,
+               "the header declares " + std::to_string(h.points) + " points but only " +
+                   std::to_string(remaining) + " bytes of ascii data follow (from line " +
+                   std::to_string(h.lines + 1) + ")");
+  }
+  if (h.points > 0) layout.slot_of_token.assign(layout.tokens_per_row, -1);
   for (int s = 0; s < kNumSlots; ++s) {
     const int f = choice.field[s];
     if (f < 0) continue;
-    layout.slot_of_token[first_token[f]] = s;
+    if (h.points > 0) layout.slot_of_token[first_token[f]] = s;
     layout.slot_type[s] = h.fields[f].scalar;
     layout.slot_name[s] = h.fields[f].name;
   }
@@ -247,7 +257,8 @@ Columns RecordColumns(const unsigned char* data,
     const PcdField& field = h.fields[f];
     cols[s].type = field.scalar;
     cols[s].stride = soa ? field.size * field.count : h.point_size;
-    cols[s].base = data + (soa ? field.offset * h.points : field.offset);
+    // No offset on a null `data` (binary_compressed before decompression): UB even if unused.
+    if (data) cols[s].base = data + (soa ? field.offset * h.points : field.offset);
   }
   return cols;
 }

@@ -14,6 +14,7 @@ set(LIMO_TESTS
   test_experiments
   test_trust
   test_bad_input
+  test_fuzz_regressions
 )
 foreach(name IN LISTS LIMO_TESTS)
   add_executable(${name} ${name}.cpp)

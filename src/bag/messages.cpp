@@ -247,6 +247,10 @@ double ReadAs(const std::uint8_t* p, std::uint8_t type) {
   }
 }
 
+/// A ring/line value as int without undefined behaviour (a float field may hold NaN or 1e30):
+/// clamped to the uint16 range AddPoint keeps, NaN as 0.
+int ToRing(double v) { return std::isnan(v) ? 0 : static_cast<int>(std::clamp(v, 0.0, 65535.0)); }
+
 const Field* FindField(const std::vector<Field>& fields, const std::string& name) {
   for (const Field& f : fields)
     if (f.name == name) return &f;
@@ -313,7 +317,9 @@ void DecodePointCloud2(const std::uint8_t* data,
   r.U8();  // is_dense: the message must be complete
   if (big_endian) throw Error(ErrorCode::kParse, "PointCloud2 is big-endian (not supported)");
   const auto usable = [&](const Field* f) {
-    return f && FieldBytes(f->type) > 0 && f->offset + FieldBytes(f->type) <= point_step;
+    // 64-bit sum: an offset near 2^32 must not wrap around to a small one.
+    return f && FieldBytes(f->type) > 0 &&
+           std::uint64_t{f->offset} + static_cast<std::uint64_t>(FieldBytes(f->type)) <= point_step;
   };
   const Field* fx = FindField(fields, "x");
   const Field* fy = FindField(fields, "y");
@@ -364,7 +370,8 @@ void DecodePointCloud2(const std::uint8_t* data,
   if (!usable(fr)) fr = nullptr;
 
   Reserve(frame, count);
-  for (std::uint32_t row = 0; row < height; ++row) {
+  // No rows for width 0: 2^32 - 1 empty rows would be a hang (and row_step 0 passes the check).
+  for (std::uint32_t row = 0; count > 0 && row < height; ++row) {
     const std::uint8_t* p = cloud + static_cast<std::size_t>(row) * row_step;
     for (std::uint32_t col = 0; col < width; ++col, p += point_step) {
       const double tv = ReadAs(p + ft->offset, ft->type);
@@ -380,7 +387,7 @@ void DecodePointCloud2(const std::uint8_t* data,
                z,
                t,
                fi ? static_cast<float>(ReadAs(p + fi->offset, fi->type)) : 0.0f,
-               fr ? static_cast<int>(ReadAs(p + fr->offset, fr->type)) : 0);
+               fr ? ToRing(ReadAs(p + fr->offset, fr->type)) : 0);
     }
   }
   if (!state->decided) {

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Builds the library, the CLI and the tests with AddressSanitizer + UndefinedBehaviorSanitizer
+# (LIMO_SANITIZE) and runs the whole test suite; any sanitizer report fails the test that hit it.
+# BUILD_DIR overrides the build directory (default build-asan). Needs the dependencies of
+# scripts/install_deps.sh (run it first on a fresh machine).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root="$PWD"
+build_dir="${BUILD_DIR:-build-asan}"
+start=$SECONDS
+
+# GCC's -fsanitize=undefined leaves out float-cast-overflow (a double out of range of the integer
+# it is cast to, or NaN cast to an integer): it is undefined behaviour all the same, so it is added.
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DLIMO_SANITIZE="${LIMO_SANITIZE:-address,undefined,float-cast-overflow}" \
+  -DLIMO_BUILD_TESTS=ON -DLIMO_BUILD_BENCHMARKS=OFF -DLIMO_WERROR=ON >/dev/null
+cmake --build "$build_dir" -j"$(nproc)"
+echo "test_sanitizers: build done after $((SECONDS - start)) s"
+
+# Every report is fatal: the compiler flags make UBSan abort (-fno-sanitize-recover=all), these
+# options make ASan/LSan abort and let no leak, stack use after return or string overread pass.
+# The suppressions name third-party code only (see the comments in the files).
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1:detect_invalid_pointer_pairs=0"
+export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$root/scripts/ubsan.supp"
+# apps/limo.cpp re-executes itself with GLIBC_TUNABLES for huge pages: pointless under ASan
+# (which has its own allocator), and it doubles the start-up of every CLI run of the tests.
+export LIMO_NO_HUGEPAGES=1
+# The sanitized binaries are several times slower than a Release build: a generous per-test
+# timeout replaces the default of gtest_discover_tests.
+ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)" --timeout "${LIMO_SANITIZE_TIMEOUT:-900}"
+echo "test_sanitizers: build and tests took $((SECONDS - start)) s"

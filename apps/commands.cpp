@@ -120,6 +120,11 @@ void PrintResult(const CalibrationResult& r, const Rig* truth_rig) {
               r.selected,
               r.planes,
               r.residuals);
+  std::printf("  dropped: %zu out of range, %zu without encoder, %zu too fast, %zu in crop boxes\n",
+              r.dropped_range,
+              r.dropped_no_encoder,
+              r.dropped_speed,
+              r.dropped_crop);
   std::printf("  final-level cost %.6g -> %.6g, %d passes, %d solver iterations, %s, %.3f s\n",
               r.initial_cost,
               r.final_cost,
@@ -127,6 +132,14 @@ void PrintResult(const CalibrationResult& r, const Rig* truth_rig) {
               r.solver_iterations,
               r.converged ? "converged" : "stopped at the pass limit",
               r.runtime_s);
+  if (r.starts.total > 1)
+    std::printf(
+        "  starts: %d of %d agreed (first level from the initial guess and %d displaced "
+        "ones), start %d went on\n",
+        r.starts.agreed,
+        r.starts.total,
+        r.starts.total - 1,
+        r.starts.chosen + 1);
   std::printf("  verdict: %s\n", r.verdict.c_str());
   for (const auto& h : r.hints) std::printf("  hint: %s\n", h.c_str());
   for (const auto& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
@@ -213,7 +226,7 @@ int RunCalibrate(const CalibrateOptions& o) {
       if (line.rfind("level", 0) == 0) std::cerr << "\r" << line << "   " << std::flush;
     };
   }
-  const CalibrationResult result = Calibrate(scan, encoder, rig, config, log);
+  CalibrationResult result = Calibrate(scan, encoder, rig, config, log);
   if (tty && !o.quiet && !o.verbose) std::cerr << "\r" << std::string(60, ' ') << "\r";
   std::unique_ptr<Rig> truth;
   if (!o.truth.empty()) truth = std::make_unique<Rig>(ReadRig(o.truth));
@@ -231,6 +244,7 @@ int RunCalibrate(const CalibrateOptions& o) {
       std::printf(" file loading %.3f s\n", load_s);
     }
   }
+  StripWallClock(&result);  // --reproducible: the files carry no run times
   if (!o.output.empty()) {
     WriteResult(o.output, result, config);
     if (!o.quiet) std::printf("  wrote %s\n", o.output.c_str());
@@ -269,6 +283,14 @@ void AddSimulate(CLI::App* app, SimulateOptions* o) {
       ->capture_default_str();
   c->add_option("--outliers", o->config.outlier_fraction, "outlier fraction")
       ->capture_default_str();
+  c->add_option("--dust", o->config.dust_fraction, "share of returns on airborne dust, 0.3-4 m")
+      ->capture_default_str();
+  c->add_option(
+       "--multipath", o->config.multipath_fraction, "share of returns lengthened by 0.2-3 m")
+      ->capture_default_str();
+  c->add_option("--people", o->config.people, "people walking through the scene at 1.2 m/s")
+      ->capture_default_str();
+  c->add_flag("--robot-body", o->config.robot_body, "a quadruped's body and legs under the motor");
   c->add_option("--encoder-rate", o->config.encoder_rate_hz, "encoder rate [Hz]")
       ->capture_default_str();
   c->add_option("--encoder-counts", o->config.encoder_counts_per_rev, "counts per turn (0: none)")

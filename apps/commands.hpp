@@ -11,6 +11,7 @@
 
 #include "limo/calibrate.hpp"
 #include "limo/error.hpp"
+#include "limo/experiments.hpp"
 #include "limo/io.hpp"
 #include "limo/simulate.hpp"
 
@@ -133,6 +134,13 @@ int RunStability(const StabilityOptions& o);
 int RunReport(const ReportCommandOptions& o);
 /// Records the command line for reports ("how the run was made").
 void SetInvocation(int argc, char** argv);
+/// `--reproducible`: the output files carry no wall-clock values (run and stage times, the
+/// date), so that the same input, config and seed give byte-identical files.
+bool& Reproducible();
+/// When Reproducible(): sets every wall-clock value of the result to 0.
+void StripWallClock(CalibrationResult* r);
+void StripWallClock(SweepResult* s);
+void StripWallClock(StabilityResult* s);
 /// Writes the HTML report of a calibration (calibrate --report, limo report).
 void WriteRunReport(const ReportOptions& o,
                     const std::string& command,

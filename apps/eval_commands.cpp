@@ -210,6 +210,29 @@ ExperimentProgress Progress(ProgressBar* bar) {
 
 }  // namespace
 
+bool& Reproducible() {
+  static bool on = false;
+  return on;
+}
+
+void StripWallClock(CalibrationResult* r) {
+  if (!Reproducible()) return;
+  r->runtime_s = 0.0;
+  for (StageTiming& t : r->timings) t.seconds = 0.0;
+  for (PassReport& p : r->passes) p.seconds = 0.0;
+}
+
+void StripWallClock(SweepResult* s) {
+  if (!Reproducible()) return;
+  for (SweepCell& c : s->cells) c.runtime_s = 0.0;
+}
+
+void StripWallClock(StabilityResult* s) {
+  if (!Reproducible()) return;
+  for (BatchResult& b : s->results) b.runtime_s = 0.0;
+  for (MethodSpread& m : s->spread) m.mean_runtime_s = 0.0;
+}
+
 void SetInvocation(int argc, char** argv) {
   std::string s;
   for (int i = 0; i < argc; ++i) s += (i ? " " : "") + std::string(argv[i]);
@@ -244,8 +267,10 @@ void WriteRunReport(const ReportOptions& o,
   in.command = command.empty() ? InvocationText() : command;
   in.source = source;
   in.machine = DescribeMachine();
-  in.date = NowIso();
-  in.result = &result;
+  in.date = Reproducible() ? "(not recorded: --reproducible)" : NowIso();
+  CalibrationResult shown = result;
+  StripWallClock(&shown);  // --reproducible
+  in.result = &shown;
   in.initial = result.initial;
   in.calibrated = result.rig;
   if (truth) in.truth = *truth;
@@ -370,9 +395,10 @@ int RunSweep(const SweepOptions& o) {
   if (!o.voxels.empty()) sc.voxel_sizes_m = o.voxels;
   if (!o.planarities.empty()) sc.planarities = o.planarities;
   ProgressBar bar("sweep", tty);
-  const SweepResult s =
+  SweepResult s =
       RunSweep(in.scan, in.encoder, rig, base, sc, sel, truth.get(), ec, Progress(&bar));
   bar.Clear();
+  StripWallClock(&s);
   if (!o.quiet) {
     std::printf("limo sweep: %s, %zu regions; plane-fitting error [m^2] / runtime [s]\n",
                 in.source.c_str(),
@@ -440,9 +466,10 @@ int RunStability(const StabilityOptions& o) {
   std::vector<std::pair<std::string, CalibrationConfig>> methods;
   for (const std::string& m : o.methods) methods.emplace_back(m, MethodConfig(m, o.config));
   ProgressBar bar("stability", tty);
-  const StabilityResult s =
+  StabilityResult s =
       RunStability(in.scan, in.encoder, rig, methods, o.batches, truth.get(), Progress(&bar));
   bar.Clear();
+  StripWallClock(&s);
   if (!o.quiet) {
     std::printf("limo stability: %s, %d batches of about %zu points\n",
                 in.source.c_str(),

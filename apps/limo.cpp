@@ -38,6 +38,12 @@ int main(int argc, char** argv) {
   CLI::App app{"limo: on-site LiDAR-motor calibration (LiMo-Calib) and a ground-truth simulator"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "limo 0.1.0");
+  app.add_flag("--reproducible",
+               limo::cli::Reproducible(),
+               "write no wall-clock values (run times, date) into output files: the same input "
+               "and seed give byte-identical files")
+      ->configurable(false);
+  app.fallthrough();  // `limo calibrate ... --reproducible` works too
   limo::cli::CalibrateOptions calibrate;
   limo::cli::SimulateOptions simulate;
   limo::cli::DemoOptions demo;

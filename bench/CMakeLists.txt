@@ -32,3 +32,9 @@ add_executable(limo_results results.cpp)
 target_link_libraries(limo_results PRIVATE limo::limo limo::report CLI11::CLI11)
 set_target_properties(limo_results PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 limo_set_warnings(limo_results)
+
+# docs/basin.md: success rate over a grid of initial errors (scripts/bench_basin.sh).
+add_executable(limo_basin basin.cpp)
+target_link_libraries(limo_basin PRIVATE limo::limo CLI11::CLI11)
+set_target_properties(limo_basin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+limo_set_warnings(limo_basin)

@@ -32,8 +32,8 @@ const Cloud& RoomCloud() {
     sc.seed = 1;
     const limo::Simulation sim = limo::Simulate(sc);
     const limo::MotorTrajectory motor(sim.encoder, sim.truth.motor);
-    const limo::PreparedScan prepared =
-        limo::Preprocess(sim.scan, motor, 0.0, 0.05, limo::PreprocessConfig{}, nullptr);
+    const limo::PreparedScan prepared = limo::Preprocess(
+        sim.scan, motor, 0.0, 0.05, limo::PreprocessConfig{}, sim.initial.extrinsic, nullptr);
     Cloud c;
     limo::AssembleBase(
         prepared, sim.truth.extrinsic.Rotation(), sim.truth.extrinsic.translation, &c.points);

@@ -23,6 +23,13 @@ preprocess:                         # stage 0: which points enter the calibratio
   max_motor_speed_rad_s: 0.0        # [rad/s] drop points where |omega| exceeds this; 0 = off
   max_plausible_speed_rad_s: 60.0   # [rad/s] a mean encoder speed above this (570
                                     # rpm) is an input error (units?)
+  # Points inside any of these boxes are dropped. frame base: fixed to the robot (body, legs),
+  # tested at Rz(theta) (R p_L + t) with the INITIAL rig (give a few cm of margin); frame lidar:
+  # turns with the LiDAR (mount, cable), tested at p_L. min_range_m already removes everything
+  # within 1 m; a box is for a larger robot, or with a lower min_range_m. A quadruped's body and
+  # legs under the motor (x forward, z up, motor axis at the origin):
+  # crop_boxes: [{frame: base, min_m: [-0.55, -0.35, -1.0], max_m: [0.55, 0.35, -0.1]}]
+  crop_boxes: []
 
 kernels:                            # stage 2 (paper IV-A): voxel kernels
   voxel_size_m: 1.0                 # [m] voxel edge; a kernel is the centroid of one voxel
@@ -97,6 +104,13 @@ outer:                              # stage 9: outer loop (re-assemble, re-extra
   rotation_tolerance_deg: 0.0001    # [deg] stop when a pass moves roll/pitch less
   translation_tolerance_m: 1.0e-05  # [m] stop when a pass moves x/y less
   sigma_tolerance: 0.5              # stop when a pass moves every parameter < this x its 1-sigma
+
+starts:                            # several starts of the first level (wide basin)
+  count: 3                          # the initial guess and count - 1 displaced ones; 1 = off
+  spread_deg: 5.0                   # [deg] roll/pitch displacement of the extra starts
+  spread_m: 0.05                    # [m] x/y displacement of the extra starts
+  agree_deg: 0.1                    # [deg] ends agree when roll and pitch differ less than this
+  agree_m: 0.01                     # [m] ... and x and y less than this (coarse level)
 
 observability:                      # thresholds of the per-parameter observability verdict
   weak_rotation_deg: 0.01           # [deg] 1-sigma of roll/pitch above this: "weak"

@@ -18,3 +18,5 @@ outer:
       residual: point_pair
       neighborhood: adaptive_knn
       homogenize: true
+starts:
+  count: 1                          # one start, as the paper

@@ -19,6 +19,7 @@ preprocess:
   max_encoder_gap_s: 0.1            # [s]
   max_motor_speed_rad_s: 0.0        # [rad/s] 0 = off
   max_plausible_speed_rad_s: 60.0   # [rad/s]
+  crop_boxes: []                    # none (see config/default.yaml for an example)
 
 kernels:
   voxel_size_m: 1.0                 # vanilla: [m] 1.0 m voxels
@@ -77,6 +78,13 @@ outer:
   rotation_tolerance_deg: 0.0001    # [deg]
   translation_tolerance_m: 1.0e-05  # [m]
   sigma_tolerance: 0.5              # stop when a pass moves every parameter < this x its 1-sigma
+
+starts:                            # vanilla: one start, as published
+  count: 1
+  spread_deg: 5.0                   # [deg]
+  spread_m: 0.05                    # [m]
+  agree_deg: 0.1                    # [deg]
+  agree_m: 0.01                     # [m]
 
 observability:
   weak_rotation_deg: 0.01           # [deg]

@@ -32,6 +32,7 @@ add_library(limo
   # simulator
   sim_mid360.cpp
   sim_scene.cpp
+  sim_disturbances.cpp
   sim_real_scene.cpp
   simulate.cpp
 )

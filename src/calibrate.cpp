@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <limits>
 #include <map>
 
 #include "limo/assemble.hpp"
@@ -266,9 +267,165 @@ bool PassConverged(const Extrinsic& a,
   return params || within_noise || rel < c.relative_cost_tolerance;
 }
 
-}  // namespace
+// What the outer passes of one level need besides the state.
+struct LevelContext {
+  const MotorTrajectory* motor;
+  const CalibrationConfig* config;
+  bool estimate_dt;
+  double dt0, margin, yaw0;
+};
 
-namespace {
+struct LevelRun {
+  std::vector<PassReport> passes;
+  SolveReport last_solve;
+  SolveState state;
+  bool converged = false;
+  double prepared_offset_s = 0.0;  ///< the time offset the prepared angles were looked up with
+};
+
+// Stage 9 at one level: re-assemble, re-extract and re-solve until the pass converges.
+LevelRun RunLevel(std::size_t li,
+                  const LevelConfig& level,
+                  SolveState state,
+                  const LevelContext& lc,
+                  PreparedScan* prepared,
+                  std::vector<Eigen::Vector3d>* p_base,
+                  Diagnostics* diagnostics,
+                  Timings* timings,
+                  const LogCallback& log) {
+  const CalibrationConfig& config = *lc.config;
+  LevelRun run;
+  for (int pass = 0; pass < level.max_outer_iterations && !run.converged; ++pass) {
+    if (log)
+      log(Format("level %zu (voxel %.2f m, sample %.3f) pass %d",
+                 li,
+                 level.voxel_size_m,
+                 level.sample_fraction,
+                 pass));
+    // Re-look-up theta(t + dt) when the time offset moved (stage 1 re-assembly). Below
+    // kRelookupStepS the residuals' first-order shift (omega - mean omega) * (dt - dt_ref) is
+    // exact to well below a microradian, so the look-up is skipped.
+    if (lc.estimate_dt &&
+        std::abs(prepared->time_offset_s - state.time_offset_s) > kRelookupStepS) {
+      const Clock clock;
+      UpdateMotorAngles(*lc.motor, state.time_offset_s, prepared);
+      timings->Add("preprocess", clock.Seconds());
+    }
+    const Extrinsic before = ExtrinsicOf(state);
+    const double dt_before = state.time_offset_s;
+    const PassContext ctx{prepared,
+                          &config,
+                          &level,
+                          lc.estimate_dt,
+                          lc.dt0 - lc.margin,
+                          lc.dt0 + lc.margin,
+                          Mix(config.seed, li),
+                          run.passes.empty() ? diagnostics : nullptr};
+    SolveReport solve;
+    PassReport rep = RunPass(ctx, p_base, &state, &solve, timings, log);
+    if (!solve.usable) {
+      throw Error(solve.residuals == 0 ? ErrorCode::kDegenerate : ErrorCode::kNotConverged,
+                  Format("level %zu pass %d: %s (%zu planes, %zu residuals); the scene may lack "
+                         "planar structure at %.2f m or the initial rig is far off",
+                         li,
+                         pass,
+                         solve.message.c_str(),
+                         rep.planes,
+                         rep.residuals,
+                         level.voxel_size_m));
+    }
+    // Gauge: bring yaw back to its initial value (rotates t with it; the cost is invariant).
+    FixYawGauge(lc.yaw0, &state);
+    rep.level = static_cast<int>(li);
+    rep.estimate = ExtrinsicOf(state);
+    rep.time_offset_s = state.time_offset_s;
+    const Uncertainty pass_uncertainty =
+        EstimateUncertainty(solve, state, lc.yaw0, lc.estimate_dt, config.observability);
+    run.converged = PassConverged(
+        before, rep.estimate, state.time_offset_s - dt_before, rep, pass_uncertainty, config.outer);
+    if (log)
+      log(
+          Format("  cost %.6g -> %.6g in %d iterations; roll %.5f pitch %.5f deg, x %.5f y "
+                 "%.5f m, dt %.6f s; %.3f s",
+                 rep.cost_before,
+                 rep.cost_after,
+                 rep.solver_iterations,
+                 rep.estimate.roll_rad * 180 / M_PI,
+                 rep.estimate.pitch_rad * 180 / M_PI,
+                 rep.estimate.translation.x(),
+                 rep.estimate.translation.y(),
+                 rep.time_offset_s,
+                 rep.seconds));
+    run.passes.push_back(rep);
+    run.last_solve = solve;
+  }
+  run.state = state;
+  run.prepared_offset_s = prepared->time_offset_s;
+  return run;
+}
+
+// The initial guess and StartsConfig::count - 1 guesses displaced from it: roll/pitch by
+// spread_deg and x/y by spread_m, in evenly spaced directions (the translation's turned against
+// the rotation's, so that the starts do not probe one combination only).
+std::vector<SolveState> StartStates(const SolveState& initial, const StartsConfig& c) {
+  std::vector<SolveState> starts{initial};
+  const Extrinsic e0 = ExtrinsicOf(initial);
+  const int extra = c.count - 1;
+  for (int k = 0; k < extra; ++k) {
+    const double a = 2.0 * M_PI * (k + 0.5) / extra;
+    const double b = a + M_PI * (k % 2 ? 0.5 : -0.5);
+    Extrinsic e = e0;
+    e.roll_rad += c.spread_deg * M_PI / 180.0 * std::cos(a);
+    e.pitch_rad += c.spread_deg * M_PI / 180.0 * std::sin(a);
+    e.translation.x() += c.spread_m * std::cos(b);
+    e.translation.y() += c.spread_m * std::sin(b);
+    SolveState s = initial;
+    s.q_motor_lidar = Eigen::Quaterniond(e.Rotation());
+    s.t_motor_lidar = e.translation;
+    starts.push_back(s);
+  }
+  return starts;
+}
+
+bool Agree(const Extrinsic& a, const Extrinsic& b, const StartsConfig& c) {
+  const double deg = c.agree_deg * M_PI / 180.0;
+  return std::abs(a.roll_rad - b.roll_rad) < deg && std::abs(a.pitch_rad - b.pitch_rad) < deg &&
+         std::abs(a.translation.x() - b.translation.x()) < c.agree_m &&
+         std::abs(a.translation.y() - b.translation.y()) < c.agree_m;
+}
+
+// Groups the starts' ends: the start agreeing with the most others wins (ties: the lower cost
+// per residual); chosen = -1 when every start failed.
+StartsReport GroupStarts(const std::vector<SolveState>& begins,
+                         const std::vector<LevelRun>& runs,
+                         const std::vector<bool>& ok,
+                         const StartsConfig& c) {
+  StartsReport r;
+  r.total = static_cast<int>(begins.size());
+  r.chosen = -1;
+  r.agreed = 0;
+  for (std::size_t i = 0; i < begins.size(); ++i) {
+    r.begin.push_back(ExtrinsicOf(begins[i]));
+    r.end.push_back(ok[i] ? ExtrinsicOf(runs[i].state) : r.begin.back());
+    const PassReport* last = ok[i] ? &runs[i].passes.back() : nullptr;
+    r.cost.push_back(last && last->residuals > 0
+                         ? last->cost_after / static_cast<double>(last->residuals)
+                         : std::numeric_limits<double>::quiet_NaN());
+  }
+  for (std::size_t i = 0; i < begins.size(); ++i) {
+    if (!ok[i]) continue;
+    int agreed = 0;
+    for (std::size_t j = 0; j < begins.size(); ++j) agreed += ok[j] && Agree(r.end[i], r.end[j], c);
+    const bool better =
+        agreed > r.agreed ||
+        (agreed == r.agreed && r.cost[i] < r.cost[static_cast<std::size_t>(r.chosen)]);
+    if (r.chosen < 0 || better) {
+      r.chosen = static_cast<int>(i);
+      r.agreed = agreed;
+    }
+  }
+  return r;
+}
 
 CalibrationResult CalibrateInArena(const Scan& scan,
                                    const EncoderSamples& encoder,
@@ -290,12 +447,19 @@ CalibrationResult CalibrateInArena(const Scan& scan,
   PreprocessStats pstats;
   const double margin = config.solver.max_time_offset_step_s;
   PreparedScan prepared =
-      Preprocess(scan, motor, initial.motor.time_offset_s, margin, config.preprocess, &pstats);
+      Preprocess(scan,
+                 motor,
+                 initial.motor.time_offset_s,
+                 margin,
+                 config.preprocess,
+                 initial.extrinsic,  // base-frame crop boxes are placed with the initial guess
+                 &pstats);
   timings.Add("preprocess", clock.Seconds());
   result.used_points = pstats.kept;
   result.dropped_range = pstats.range + pstats.nonfinite;
   result.dropped_no_encoder = pstats.no_encoder;
   result.dropped_speed = pstats.speed;
+  result.dropped_crop = pstats.cropped;
   if (log)
     log(
         Format("preprocess: %zu points, kept %zu (range %zu, no encoder %zu, speed %zu, "
@@ -347,81 +511,63 @@ CalibrationResult CalibrateInArena(const Scan& scan,
   const double dt0 = initial.motor.time_offset_s;
   std::vector<LevelConfig> levels = config.outer.levels;
   if (levels.empty()) levels.push_back({config.kernels.voxel_size_m, 1.0, 5});
+  const LevelContext lc{&motor, &config, estimate_dt, dt0, margin, yaw0};
 
-  SolveReport last_solve;
+  // Wide basin: the first level from the initial guess and from displaced guesses; the largest
+  // group of agreeing ends wins and its cheapest member goes on (StartsConfig).
   std::vector<Eigen::Vector3d> p_base;  // reused by every pass
-  for (std::size_t li = 0; li < levels.size(); ++li) {
-    bool level_converged = false;
-    for (int pass = 0; pass < levels[li].max_outer_iterations && !level_converged; ++pass) {
-      if (log)
-        log(Format("level %zu (voxel %.2f m, sample %.3f) pass %d",
-                   li,
-                   levels[li].voxel_size_m,
-                   levels[li].sample_fraction,
-                   pass));
-      // Re-look-up theta(t + dt) when the time offset moved (stage 1 re-assembly). Below
-      // kRelookupStepS the residuals' first-order shift (omega - mean omega) * (dt - dt_ref) is
-      // exact to well below a microradian, so the look-up is skipped.
-      if (estimate_dt && std::abs(prepared.time_offset_s - state.time_offset_s) > kRelookupStepS) {
-        clock = Clock();
-        UpdateMotorAngles(motor, state.time_offset_s, &prepared);
-        timings.Add("preprocess", clock.Seconds());
-      }
-      const Extrinsic before = ExtrinsicOf(state);
-      const double dt_before = state.time_offset_s;
-      const PassContext ctx{&prepared,
-                            &config,
-                            &levels[li],
-                            estimate_dt,
-                            dt0 - margin,
-                            dt0 + margin,
-                            Mix(config.seed, li),
-                            result.passes.empty() ? &result.diagnostics : nullptr};
-      SolveReport solve;
-      PassReport rep = RunPass(ctx, &p_base, &state, &solve, &timings, log);
-      if (!solve.usable) {
-        throw Error(solve.residuals == 0 ? ErrorCode::kDegenerate : ErrorCode::kNotConverged,
-                    Format("level %zu pass %d: %s (%zu planes, %zu residuals); the scene may lack "
-                           "planar structure at %.2f m or the initial rig is far off",
-                           li,
-                           pass,
-                           solve.message.c_str(),
-                           rep.planes,
-                           rep.residuals,
-                           levels[li].voxel_size_m));
-      }
-      // Gauge: bring yaw back to its initial value (rotates t with it; the cost is invariant).
-      FixYawGauge(yaw0, &state);
-      rep.level = static_cast<int>(li);
-      rep.estimate = ExtrinsicOf(state);
-      rep.time_offset_s = state.time_offset_s;
-      const Uncertainty pass_uncertainty =
-          EstimateUncertainty(solve, state, yaw0, estimate_dt, config.observability);
-      level_converged = PassConverged(before,
-                                      rep.estimate,
-                                      state.time_offset_s - dt_before,
-                                      rep,
-                                      pass_uncertainty,
-                                      config.outer);
-      if (log)
-        log(
-            Format("  cost %.6g -> %.6g in %d iterations; roll %.5f pitch %.5f deg, x %.5f y "
-                   "%.5f m, dt %.6f s; %.3f s",
-                   rep.cost_before,
-                   rep.cost_after,
-                   rep.solver_iterations,
-                   rep.estimate.roll_rad * 180 / M_PI,
-                   rep.estimate.pitch_rad * 180 / M_PI,
-                   rep.estimate.translation.x(),
-                   rep.estimate.translation.y(),
-                   rep.time_offset_s,
-                   rep.seconds));
-      result.passes.push_back(rep);
-      result.solver_iterations += rep.solver_iterations;
-      last_solve = solve;
+  const std::vector<SolveState> begins = StartStates(state, config.starts);
+  std::vector<LevelRun> first(begins.size());
+  std::vector<bool> ok(begins.size(), false);
+  Error first_error(ErrorCode::kNotConverged, "");
+  for (std::size_t si = 0; si < begins.size(); ++si) {
+    if (log && begins.size() > 1) log(Format("start %zu of %zu", si + 1, begins.size()));
+    try {
+      first[si] = RunLevel(0,
+                           levels[0],
+                           begins[si],
+                           lc,
+                           &prepared,
+                           &p_base,
+                           si == 0 ? &result.diagnostics : nullptr,
+                           &timings,
+                           log);
+      ok[si] = true;
+    } catch (const Error& e) {
+      if (si == 0) first_error = e;  // a displaced start may fail where the initial guess holds
+      if (log) log(Format("  start %zu failed: %s", si + 1, e.what()));
     }
-    result.converged = level_converged;
   }
+  result.starts = GroupStarts(begins, first, ok, config.starts);
+  if (result.starts.chosen < 0) throw first_error;  // every start failed
+  LevelRun run = std::move(first[static_cast<std::size_t>(result.starts.chosen)]);
+  if (begins.size() > 1) {
+    if (log)
+      log(Format("starts: %d of %d agreed; start %d goes on",
+                 result.starts.agreed,
+                 result.starts.total,
+                 result.starts.chosen + 1));
+    // Motor angles as the chosen start left them, so that it continues exactly as if alone.
+    if (prepared.time_offset_s != run.prepared_offset_s) {
+      clock = Clock();
+      UpdateMotorAngles(motor, run.prepared_offset_s, &prepared);
+      timings.Add("preprocess", clock.Seconds());
+    }
+  }
+  // The finer levels from the chosen start's end (coarse to fine).
+  for (std::size_t li = 1; li < levels.size(); ++li) {
+    LevelRun next =
+        RunLevel(li, levels[li], run.state, lc, &prepared, &p_base, nullptr, &timings, log);
+    run.passes.insert(run.passes.end(), next.passes.begin(), next.passes.end());
+    run.state = next.state;
+    run.last_solve = next.last_solve;
+    run.converged = next.converged;
+  }
+  state = run.state;
+  result.passes = std::move(run.passes);
+  result.converged = run.converged;
+  for (const PassReport& rep : result.passes) result.solver_iterations += rep.solver_iterations;
+  const SolveReport& last_solve = run.last_solve;
 
   // Result: calibrated roll, pitch, x, y (+ dt); yaw, z and the motor model as given.
   const PassReport& last = result.passes.back();
@@ -478,6 +624,32 @@ CalibrationResult CalibrateInArena(const Scan& scan,
       result.warnings.push_back(result.uncertainty.names[i] + " is " +
                                 result.uncertainty.verdict[i] + " (1-sigma " +
                                 Format("%.3g", result.uncertainty.stddev[i]) + ")");
+  }
+  const StartsReport& st = result.starts;
+  if (st.total > 1 && st.agreed < st.total) {
+    result.warnings.push_back(Format(
+        "%d of %d starts of the first level agreed (within %.3g deg and %.3g mm; the others began "
+        "%.3g deg and %.3g mm from the initial guess): either the initial guess is far off and "
+        "they did not get there within the first level's passes, or the cost has several minima; "
+        "the largest agreeing group was taken (calibration.starts). Run again from the result "
+        "to confirm",
+        st.agreed,
+        st.total,
+        config.starts.agree_deg,
+        config.starts.agree_m * 1e3,
+        config.starts.spread_deg,
+        config.starts.spread_m * 1e3));
+  }
+  if (st.chosen > 0 &&
+      !Agree(st.end[0], st.end[static_cast<std::size_t>(st.chosen)], config.starts)) {
+    result.warnings.push_back(Format(
+        "the initial guess did not lead to the chosen solution, a displaced start did: the "
+        "initial rig is probably far off (roll %+.2f, pitch %+.2f deg, x %+.1f, y %+.1f mm from "
+        "the result); feed the result back in and run again to confirm",
+        (st.begin[0].roll_rad - result.rig.extrinsic.roll_rad) * 180.0 / M_PI,
+        (st.begin[0].pitch_rad - result.rig.extrinsic.pitch_rad) * 180.0 / M_PI,
+        (st.begin[0].translation.x() - result.rig.extrinsic.translation.x()) * 1e3,
+        (st.begin[0].translation.y() - result.rig.extrinsic.translation.y()) * 1e3));
   }
   if (!result.converged)
     result.warnings.push_back(

@@ -26,6 +26,7 @@ CalibrationConfig MakeVanillaConfig(CalibrationConfig c) {
   c.homogenize.enabled = false;
   c.correspondences.pairing = PairStrategy::kStar;
   c.outer.levels = {{1.0, 1.0, 8, ResidualModel::kPointPair, NeighborhoodMode::kRadius, false}};
+  c.starts.count = 1;  // one start, as published
   return c;
 }
 
@@ -35,6 +36,7 @@ CalibrationConfig MakePaperConfig(double voxel_size_m, double min_planarity, Cal
   c.plane.min_planarity = min_planarity;
   c.outer.levels = {
       {voxel_size_m, 1.0, 6, ResidualModel::kPointPair, NeighborhoodMode::kAdaptiveKnn, true}};
+  c.starts.count = 1;  // one start, as the paper
   return c;
 }
 
@@ -64,6 +66,17 @@ void Validate(const CalibrationConfig& c) {
           "preprocess.max_motor_speed_rad_s must be >= 0 (0 = off)");
   p.Check(Finite(pre.max_plausible_speed_rad_s) && pre.max_plausible_speed_rad_s > 0.0,
           "preprocess.max_plausible_speed_rad_s must be > 0");
+  for (std::size_t i = 0; i < pre.crop_boxes.size(); ++i) {
+    const CropBox& b = pre.crop_boxes[i];
+    const std::string at = "preprocess.crop_boxes[" + std::to_string(i) + "]";
+    bool finite = true, ordered = true;
+    for (int a = 0; a < 3; ++a) {
+      finite = finite && Finite(b.min_m[a]) && Finite(b.max_m[a]);
+      ordered = ordered && b.min_m[a] < b.max_m[a];
+    }
+    p.Check(finite, at + ": min_m and max_m must be finite");
+    p.Check(!finite || ordered, at + ": min_m must be below max_m on every axis (x, y, z)");
+  }
   p.Check(Finite(c.kernels.voxel_size_m) && c.kernels.voxel_size_m > 0.0,
           "kernels.voxel_size_m must be > 0");
   p.Check(c.kernels.min_points_per_voxel >= 1, "kernels.min_points_per_voxel must be >= 1");
@@ -128,6 +141,14 @@ void Validate(const CalibrationConfig& c) {
           "outer.translation_tolerance_m must be >= 0");
   p.Check(Finite(c.outer.sigma_tolerance) && c.outer.sigma_tolerance >= 0.0,
           "outer.sigma_tolerance must be >= 0 (0 = off)");
+  const auto& st = c.starts;
+  p.Check(st.count >= 1 && st.count <= 64, "starts.count must be in [1, 64]");
+  p.Check(Finite(st.spread_deg) && st.spread_deg >= 0.0 && st.spread_deg <= 45.0,
+          "starts.spread_deg must be in [0, 45]");
+  p.Check(Finite(st.spread_m) && st.spread_m >= 0.0 && st.spread_m <= 1.0,
+          "starts.spread_m must be in [0, 1]");
+  p.Check(Finite(st.agree_deg) && st.agree_deg > 0.0, "starts.agree_deg must be > 0");
+  p.Check(Finite(st.agree_m) && st.agree_m > 0.0, "starts.agree_m must be > 0");
   const auto& ob = c.observability;
   p.Check(Finite(ob.weak_rotation_deg) && ob.weak_rotation_deg > 0.0,
           "observability.weak_rotation_deg must be > 0");
@@ -187,6 +208,8 @@ const std::pair<const char*, TimeOffsetMode> kTimeOffsetNames[] = {
     {"off", TimeOffsetMode::kOff}, {"on", TimeOffsetMode::kOn}, {"auto", TimeOffsetMode::kAuto}};
 const std::pair<const char*, RefineSolver> kRefineSolverNames[] = {
     {"ceres", RefineSolver::kCeres}, {"reduced", RefineSolver::kReduced}};
+const std::pair<const char*, CropFrame> kCropFrameNames[] = {{"base", CropFrame::kBase},
+                                                             {"lidar", CropFrame::kLidar}};
 
 }  // namespace
 
@@ -196,6 +219,7 @@ const char* ToString(PairStrategy v) { return NameOf(v, kPairNames); }
 const char* ToString(ResidualModel v) { return NameOf(v, kResidualNames); }
 const char* ToString(TimeOffsetMode v) { return NameOf(v, kTimeOffsetNames); }
 const char* ToString(RefineSolver v) { return NameOf(v, kRefineSolverNames); }
+const char* ToString(CropFrame v) { return NameOf(v, kCropFrameNames); }
 void FromString(const std::string& s, NeighborhoodMode* v) {
   ParseName(s, "neighborhood mode", kNeighborhoodNames, v);
 }
@@ -211,6 +235,9 @@ void FromString(const std::string& s, TimeOffsetMode* v) {
 }
 void FromString(const std::string& s, RefineSolver* v) {
   ParseName(s, "refine solver", kRefineSolverNames, v);
+}
+void FromString(const std::string& s, CropFrame* v) {
+  ParseName(s, "crop box frame", kCropFrameNames, v);
 }
 
 }  // namespace limo

@@ -17,24 +17,57 @@ namespace limo {
 
 namespace {
 
-enum class Verdict : std::uint8_t { kKeep, kNonFinite, kRange, kNoEncoder, kSpeed };
+enum class Verdict : std::uint8_t { kKeep, kNonFinite, kRange, kNoEncoder, kCrop, kSpeed };
 
-Verdict Classify(const Eigen::Vector3d& p,
+/// Everything a point's verdict depends on besides the point.
+struct Filter {
+  const MotorTrajectory& motor;
+  double offset;  ///< [s] time offset of the angle lookup
+  double margin;  ///< [s] distance kept from either end of the encoder span
+  const PreprocessConfig& config;
+  Eigen::Matrix3d R_motor_lidar;  ///< initial guess, for the base-frame crop boxes
+  Eigen::Vector3d t_motor_lidar;
+};
+
+bool Inside(const CropBox& b, const Eigen::Vector3d& p) {
+  for (int a = 0; a < 3; ++a)
+    if (!(p[a] >= b.min_m[a] && p[a] <= b.max_m[a])) return false;
+  return true;
+}
+
+/// Inside any crop box: `lidar` boxes at p_L, `base` boxes at p_B under the initial guess.
+bool Cropped(const Filter& f, const Eigen::Vector3d& p_lidar, double theta) {
+  bool have_base = false;
+  Eigen::Vector3d p_base;
+  for (const CropBox& b : f.config.crop_boxes) {
+    if (b.frame == CropFrame::kLidar) {
+      if (Inside(b, p_lidar)) return true;
+      continue;
+    }
+    if (!have_base) {
+      p_base = RotZ(theta) * (f.R_motor_lidar * p_lidar + f.t_motor_lidar);
+      have_base = true;
+    }
+    if (Inside(b, p_base)) return true;
+  }
+  return false;
+}
+
+Verdict Classify(const Filter& f,
+                 const Eigen::Vector3d& p,
                  double t,
-                 const MotorTrajectory& motor,
-                 double offset,
-                 double margin,
-                 const PreprocessConfig& c,
                  double* theta,
                  double* omega,
                  std::size_t* hint) {
+  const PreprocessConfig& c = f.config;
   if (!p.allFinite() || !std::isfinite(t)) return Verdict::kNonFinite;
   const double r = p.norm();
   if (r < c.min_range_m || r > c.max_range_m) return Verdict::kRange;
-  const double te = t + offset;
-  if (te - margin < motor.start_time() || te + margin > motor.end_time())
+  const double te = t + f.offset;
+  if (te - f.margin < f.motor.start_time() || te + f.margin > f.motor.end_time())
     return Verdict::kNoEncoder;
-  if (!motor.Interpolate(te, c.max_encoder_gap_s, theta, omega, hint)) return Verdict::kNoEncoder;
+  if (!f.motor.Interpolate(te, c.max_encoder_gap_s, theta, omega, hint)) return Verdict::kNoEncoder;
+  if (!c.crop_boxes.empty() && Cropped(f, p, *theta)) return Verdict::kCrop;
   if (c.max_motor_speed_rad_s > 0.0 && std::abs(*omega) > c.max_motor_speed_rad_s)
     return Verdict::kSpeed;
   return Verdict::kKeep;
@@ -240,24 +273,23 @@ PreparedScan Preprocess(const Scan& scan,
                         double time_offset_s,
                         double time_margin_s,
                         const PreprocessConfig& config,
+                        const Extrinsic& T_motor_lidar,
                         PreprocessStats* stats) {
   const std::size_t n = scan.size();
   if (scan.times.size() != n)
     throw Error(ErrorCode::kInvalidInput, "scan: points and times differ in length");
+  const Filter filter{motor,
+                      time_offset_s,
+                      time_margin_s,
+                      config,
+                      T_motor_lidar.Rotation(),
+                      T_motor_lidar.translation};
   std::vector<Verdict> verdict(n);
   std::vector<double> theta(n), omega(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& r) {
     std::size_t hint = 0;
     for (std::size_t i = r.begin(); i != r.end(); ++i)
-      verdict[i] = Classify(scan.points[i],
-                            scan.times[i],
-                            motor,
-                            time_offset_s,
-                            time_margin_s,
-                            config,
-                            &theta[i],
-                            &omega[i],
-                            &hint);
+      verdict[i] = Classify(filter, scan.points[i], scan.times[i], &theta[i], &omega[i], &hint);
   });
   PreprocessStats s;
   s.input = n;
@@ -280,6 +312,9 @@ PreparedScan Preprocess(const Scan& scan,
         continue;
       case Verdict::kNoEncoder:
         ++s.no_encoder;
+        continue;
+      case Verdict::kCrop:
+        ++s.cropped;
         continue;
       case Verdict::kSpeed:
         ++s.speed;

@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
@@ -47,12 +48,20 @@ IfIs<S, InputConfig> Fields(V& v, S& c) {
 }
 
 template <class V, class S>
+IfIs<S, CropBox> Fields(V& v, S& c) {
+  v("frame", c.frame);
+  v("min_m", c.min_m);
+  v("max_m", c.max_m);
+}
+
+template <class V, class S>
 IfIs<S, PreprocessConfig> Fields(V& v, S& c) {
   v("min_range_m", c.min_range_m);
   v("max_range_m", c.max_range_m);
   v("max_encoder_gap_s", c.max_encoder_gap_s);
   v("max_motor_speed_rad_s", c.max_motor_speed_rad_s);
   v("max_plausible_speed_rad_s", c.max_plausible_speed_rad_s);
+  v("crop_boxes", c.crop_boxes);
 }
 
 template <class V, class S>
@@ -132,6 +141,15 @@ IfIs<S, OuterLoopConfig> Fields(V& v, S& c) {
 }
 
 template <class V, class S>
+IfIs<S, StartsConfig> Fields(V& v, S& c) {
+  v("count", c.count);
+  v("spread_deg", c.spread_deg);
+  v("spread_m", c.spread_m);
+  v("agree_deg", c.agree_deg);
+  v("agree_m", c.agree_m);
+}
+
+template <class V, class S>
 IfIs<S, ObservabilityConfig> Fields(V& v, S& c) {
   v("weak_rotation_deg", c.weak_rotation_deg);
   v("weak_translation_m", c.weak_translation_m);
@@ -155,6 +173,7 @@ IfIs<S, CalibrationConfig> Fields(V& v, S& c) {
   v("correspondences", c.correspondences);
   v("solver", c.solver);
   v("outer", c.outer);
+  v("starts", c.starts);
   v("observability", c.observability);
 }
 
@@ -163,10 +182,20 @@ struct IsVector : std::false_type {};
 template <class T, class A>
 struct IsVector<std::vector<T, A>> : std::true_type {};
 
+/// A fixed-size list of scalars, e.g. a 3-vector (`min_m: [x, y, z]`).
+template <class T>
+struct IsArray : std::false_type {};
+template <class T, std::size_t N>
+struct IsArray<std::array<T, N>> : std::true_type {};
+
 /// A field that is itself a table (a struct with a Fields overload).
 template <class T>
-constexpr bool kIsSection =
-    std::is_class_v<T> && !std::is_same_v<T, std::string> && !IsVector<T>::value;
+constexpr bool kIsSection = std::is_class_v<T> && !std::is_same_v<T, std::string> &&
+                            !IsVector<T>::value && !IsArray<T>::value;
+
+/// List items small enough to be written on one line: `[{frame: base, min_m: [...], ...}]`.
+template <class T>
+constexpr bool kFlowItems = std::is_same_v<T, CropBox>;
 
 // ---------------------------------------------------------------------------------------------
 // Scalars to text.
@@ -290,12 +319,31 @@ std::string ToYaml(const T& v) {
   }
 }
 
-template <class T>
-std::string FlowList(const std::vector<T>& values) {
+template <class List>
+std::string FlowList(const List& values) {
   std::string out = "[";
   for (std::size_t i = 0; i < values.size(); ++i) out += (i ? ", " : "") + ToYaml(values[i]);
   return out + "]";
 }
+
+/// One table as a flow map, `{key: value, ...}` (scalars and fixed arrays only).
+class FlowMapVisitor {
+ public:
+  template <class T>
+  void operator()(const char* name, const T& value) {
+    static_assert(!kIsSection<T> && !IsVector<T>::value, "flow maps hold scalars and arrays");
+    text_ += std::string(text_.empty() ? "{" : ", ") + name + ": ";
+    if constexpr (IsArray<T>::value) {
+      text_ += FlowList(value);
+    } else {
+      text_ += ToYaml(value);
+    }
+  }
+  std::string Take() { return text_.empty() ? "{}" : text_ + "}"; }
+
+ private:
+  std::string text_;
+};
 
 // ---------------------------------------------------------------------------------------------
 // A minimal block-style YAML writer (full control over numbers and comments).
@@ -357,6 +405,8 @@ class DumpVisitor {
       w_->Close();
     } else if constexpr (IsVector<T>::value) {
       DumpList(name, value);
+    } else if constexpr (IsArray<T>::value) {
+      w_->Value(name, FlowList(value));
     } else {
       w_->Value(name, ToYaml(value));
     }
@@ -367,6 +417,14 @@ class DumpVisitor {
   void DumpList(const char* name, const std::vector<T>& list) {
     if constexpr (!kIsSection<T>) {
       w_->Value(name, FlowList(list));
+    } else if constexpr (kFlowItems<T>) {
+      std::string text = "[";
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        FlowMapVisitor item;
+        Fields(item, list[i]);
+        text += (i ? ", " : "") + item.Take();
+      }
+      w_->Value(name, text + "]");
     } else if (list.empty()) {
       w_->Value(name, "[]");
     } else {
@@ -511,7 +569,10 @@ std::size_t EditDistance(const std::string& a, const std::string& b) {
   return row.back();
 }
 
-std::string Suggestion(const std::string& key, const std::vector<std::string>& names) {
+/// "; did you mean 'k'?" for a close name, else (or also, with `list_names`) the valid names.
+std::string Suggestion(const std::string& key,
+                       const std::vector<std::string>& names,
+                       bool list_names) {
   const std::size_t limit = std::max<std::size_t>(2, key.size() / 3);
   std::string best;
   std::size_t best_distance = limit + 1;
@@ -522,31 +583,36 @@ std::string Suggestion(const std::string& key, const std::vector<std::string>& n
       best_distance = d;
     }
   }
-  if (!best.empty()) return "; did you mean '" + best + "'?";
   std::string list;
   for (const auto& name : names) list += (list.empty() ? "" : ", ") + name;
-  return " (expected one of: " + list + ")";
+  const std::string expected = " (expected one of: " + list + ")";
+  if (!best.empty()) return "; did you mean '" + best + "'?" + (list_names ? expected : "");
+  return expected;
 }
 
 std::string Join(const std::string& prefix, const std::string& key) {
   return prefix.empty() ? key : prefix + "." + key;
 }
 
+/// Rejects keys not in `names` and duplicates (`code`: kInvalidConfig for the config,
+/// kInvalidInput for a rig; `list_names`: list the valid keys even with a suggestion).
 void RejectUnknownKeys(const YAML::Node& map,
                        const std::string& path,
-                       const std::vector<std::string>& names) {
+                       const std::vector<std::string>& names,
+                       ErrorCode code = ErrorCode::kInvalidConfig,
+                       bool list_names = false) {
   std::set<std::string> seen;
   for (const auto& kv : map) {
     const std::string key =
         kv.first.IsScalar() ? kv.first.Scalar() : "<" + Describe(kv.first) + ">";
     const std::string at = Join(path, key);
     if (std::find(names.begin(), names.end(), key) == names.end()) {
-      throw Error(ErrorCode::kInvalidConfig,
-                  "unknown key '" + at + "'" + AtLine(kv.first.Mark()) + Suggestion(key, names));
+      throw Error(code,
+                  "unknown key '" + at + "'" + AtLine(kv.first.Mark()) +
+                      Suggestion(key, names, list_names));
     }
     if (!seen.insert(key).second) {
-      throw Error(ErrorCode::kInvalidConfig,
-                  "duplicate key '" + at + "'" + AtLine(kv.first.Mark()));
+      throw Error(code, "duplicate key '" + at + "'" + AtLine(kv.first.Mark()));
     }
   }
 }
@@ -582,6 +648,27 @@ void ParseScalar(const YAML::Node& node, const YAML::Mark& mark, const std::stri
   }
 }
 
+/// Exactly N scalars, `[a, b, c]`.
+template <class T, std::size_t N>
+void ParseArray(const YAML::Node& node,
+                const YAML::Mark& mark,
+                const std::string& path,
+                std::array<T, N>* out) {
+  const std::string expected = "a list of " + std::to_string(N) + " numbers";
+  if (!node.IsSequence()) throw WrongType(ErrorCode::kInvalidConfig, path, mark, node, expected);
+  if (node.size() != N) {
+    throw Error(ErrorCode::kInvalidConfig,
+                "wrong length of '" + path + "'" + AtLine(mark) + ": expected " + expected +
+                    ", got " + std::to_string(node.size()));
+  }
+  std::array<T, N> parsed{};
+  for (std::size_t i = 0; i < N; ++i) {
+    const YAML::Node entry = node[i];
+    ParseScalar(entry, entry.Mark(), path + "[" + std::to_string(i) + "]", &parsed[i]);
+  }
+  *out = parsed;
+}
+
 template <class S>
 void ParseSection(const YAML::Node& node, const YAML::Mark& mark, const std::string& path, S* s);
 template <class T>
@@ -602,6 +689,8 @@ class ParseVisitor {
       ParseSection(found.value, found.mark, path, &value);
     } else if constexpr (IsVector<T>::value) {
       ParseList(found.value, found.mark, path, &value);
+    } else if constexpr (IsArray<T>::value) {
+      ParseArray(found.value, found.mark, path, &value);
     } else {
       ParseScalar(found.value, found.mark, path, &value);
     }
@@ -670,64 +759,153 @@ const char* UnitsName(AngleUnits units) {
   return "?";
 }
 
-/// Reads section.key if present; false when absent.
-bool ReadNumber(const YAML::Node& section, const std::string& path, double* out) {
-  const std::string key = path.substr(path.find('.') + 1);
-  const Lookup found = Find(section, key);
+/// A number of a rig section: its bound and what to tell a user who gets it wrong.
+struct NumberKey {
+  const char* key;
+  const char* unit;        ///< "deg" (stored in radians), "m" or "s"
+  double max_abs;          ///< |value| <= max_abs, in `unit`
+  const char* range_hint;  ///< after an out-of-range value
+  const char* write;       ///< after "is missing: write"; null: optional, default 0
+};
+
+constexpr char kAngleHint[] = "angles are in degrees: write the same angle within that range";
+constexpr char kMetresHint[] = "metres, not millimetres?";
+
+const NumberKey kExtrinsicKeys[] = {
+    {"roll_deg", "deg", 180.0, kAngleHint, "the roll about x in degrees, e.g. roll_deg: 0.0"},
+    {"pitch_deg", "deg", 180.0, kAngleHint, "the pitch about y in degrees, e.g. pitch_deg: -60.0"},
+    {"yaw_deg", "deg", 360.0, kAngleHint, "the yaw about z in degrees (fixed), e.g. yaw_deg: 0.0"},
+    {"x_m", "m", 2.0, kMetresHint, "the x offset in metres, e.g. x_m: 0.0"},
+    {"y_m", "m", 2.0, kMetresHint, "the y offset in metres, e.g. y_m: 0.0"},
+    {"z_m", "m", 2.0, kMetresHint, "the z offset in metres (fixed), e.g. z_m: 0.0"},
+};
+const NumberKey kOffsetKey{"offset_deg", "deg", 360.0, kAngleHint, nullptr};
+const NumberKey kTimeOffsetKey{"time_offset_s", "s", 1.0, "seconds, not milliseconds?", nullptr};
+
+const std::vector<std::string> kExtrinsicNames = {
+    "roll_deg", "pitch_deg", "yaw_deg", "x_m", "y_m", "z_m"};
+const std::vector<std::string> kMotorNames = {
+    "sign", "offset_deg", "time_offset_s", "units", "counts_per_rev", "topic", "stamp", "joint"};
+const std::vector<std::string> kLidarNames = {
+    "topic", "time_field", "time_unit", "time_reference", "livox_time_base"};
+
+/// A required key that is absent, and what to write for it.
+struct MissingKey {
+  std::string path;
+  std::string write;
+};
+
+/// Reads `section`.k if present (false when absent); with `strict`, |value| <= k.max_abs.
+bool ReadNumber(const YAML::Node& section,
+                const std::string& name,
+                const NumberKey& k,
+                bool strict,
+                double* out) {
+  const std::string path = name + "." + k.key;
+  const Lookup found = Find(section, k.key);
   if (!found.present) return false;
-  Decode(found.value, found.mark, path, ErrorCode::kParse, out);
-  if (!std::isfinite(*out)) {
+  const bool degrees = std::strcmp(k.unit, "deg") == 0;
+  double value = 0.0;
+  Decode(found.value, found.mark, path, ErrorCode::kParse, &value);
+  if (!std::isfinite(value)) {
     throw Error(ErrorCode::kInvalidInput,
                 "'" + path + "'" + AtLine(found.mark) + " must be finite");
   }
+  if (strict && std::abs(value) > k.max_abs) {
+    const std::string bound = ToChars(k.max_abs, 17);
+    throw Error(ErrorCode::kInvalidInput,
+                "'" + path + "'" + AtLine(found.mark) + " is " + found.value.Scalar() +
+                    ", outside [-" + bound + ", " + bound + "] " + k.unit + ": " + k.range_hint);
+  }
+  *out = degrees ? DegToRad(value) : value;
   return true;
 }
 
-void ReadAngle(const YAML::Node& section, const std::string& path, double* rad) {
-  double deg = 0.0;
-  if (ReadNumber(section, path, &deg)) *rad = DegToRad(deg);
-}
-
-YAML::Node RigSection(const YAML::Node& root, const std::string& name) {
-  const Lookup found = Find(root, name);
-  if (!found.present || found.value.IsNull()) return YAML::Node();
+/// A top-level section: absent (present = false), or a map (null reads as an empty map).
+Lookup RigSection(const YAML::Node& root, const std::string& name) {
+  Lookup found = Find(root, name);
+  if (!found.present) return found;
+  if (found.value.IsNull()) found.value = YAML::Node(YAML::NodeType::Map);
   if (!found.value.IsMap()) {
     throw WrongType(ErrorCode::kParse, name, found.mark, found.value, "a map");
   }
-  return found.value;
+  return found;
 }
 
-Extrinsic ParseExtrinsic(const YAML::Node& node) {
+/// Throws for the required keys a section lacks: one names its key and what to write, several
+/// are all named, followed by `write_all`.
+void RejectMissing(const std::vector<MissingKey>& missing,
+                   const std::string& write_all,
+                   const std::string& name,
+                   const YAML::Mark& mark) {
+  if (missing.empty()) return;
+  std::string text = "'" + missing[0].path + "'";
+  for (std::size_t i = 1; i < missing.size(); ++i) {
+    text += (i + 1 < missing.size() ? ", '" : " and '") + missing[i].path + "'";
+  }
+  text += missing.size() == 1 ? " is missing: write " + missing[0].write
+                              : " are missing: write " + write_all;
+  throw Error(ErrorCode::kInvalidInput, text + " (section '" + name + "'" + AtLine(mark) + ")");
+}
+
+/// The extrinsic's six numbers. `strict` (a rig): all six required, in range, no other keys;
+/// otherwise (a result's initial rig and pass estimates) absent keys stay 0.
+Extrinsic ParseExtrinsic(const YAML::Node& node, const YAML::Mark& mark, bool strict) {
+  const std::string name = "extrinsic";
+  if (strict) RejectUnknownKeys(node, name, kExtrinsicNames, ErrorCode::kInvalidInput, true);
   Extrinsic e;
-  ReadAngle(node, "extrinsic.roll_deg", &e.roll_rad);
-  ReadAngle(node, "extrinsic.pitch_deg", &e.pitch_rad);
-  ReadAngle(node, "extrinsic.yaw_deg", &e.yaw_rad);
-  ReadNumber(node, "extrinsic.x_m", &e.translation.x());
-  ReadNumber(node, "extrinsic.y_m", &e.translation.y());
-  ReadNumber(node, "extrinsic.z_m", &e.translation.z());
+  double* const values[] = {&e.roll_rad,
+                            &e.pitch_rad,
+                            &e.yaw_rad,
+                            &e.translation.x(),
+                            &e.translation.y(),
+                            &e.translation.z()};
+  std::vector<MissingKey> missing;
+  for (std::size_t i = 0; i < std::size(kExtrinsicKeys); ++i) {
+    const NumberKey& k = kExtrinsicKeys[i];
+    if (!ReadNumber(node, name, k, strict, values[i])) {
+      missing.push_back({name + "." + k.key, k.write});
+    }
+  }
+  if (strict) {
+    RejectMissing(missing,
+                  "all six, roll_deg, pitch_deg, yaw_deg in degrees and x_m, y_m, z_m in metres "
+                  "(0.0 where unknown)",
+                  name,
+                  mark);
+  }
   return e;
 }
 
-void ParseSign(const YAML::Node& node, MotorModel* m) {
-  double sign = m->sign;
-  if (!ReadNumber(node, "motor.sign", &sign)) return;
-  if (sign != 1.0 && sign != -1.0) {
-    throw Error(ErrorCode::kInvalidInput,
-                "'motor.sign'" + AtLine(Find(node, "sign").mark) + " must be 1 or -1, got " +
-                    Find(node, "sign").value.Scalar());
-  }
-  m->sign = static_cast<int>(sign);
+Extrinsic ReadExtrinsicValues(const YAML::Node& node) {
+  return ParseExtrinsic(node, YAML::Mark::null_mark(), false);
 }
 
-void ParseUnits(const YAML::Node& node, MotorModel* m) {
+/// motor.sign (required): 1 or -1.
+bool ParseSign(const YAML::Node& node, MotorModel* m) {
+  const Lookup found = Find(node, "sign");
+  if (!found.present) return false;
+  double sign = 0.0;
+  Decode(found.value, found.mark, "motor.sign", ErrorCode::kParse, &sign);
+  if (sign != 1.0 && sign != -1.0) {
+    throw Error(
+        ErrorCode::kInvalidInput,
+        "'motor.sign'" + AtLine(found.mark) + " must be 1 or -1, got " + found.value.Scalar());
+  }
+  m->sign = static_cast<int>(sign);
+  return true;
+}
+
+/// motor.units (required): rad, deg or counts.
+bool ParseUnits(const YAML::Node& node, MotorModel* m) {
   const Lookup found = Find(node, "units");
-  if (!found.present) return;
+  if (!found.present) return false;
   std::string name;
   Decode(found.value, found.mark, "motor.units", ErrorCode::kParse, &name);
   for (const auto& [text, value] : kUnitNames) {
     if (name == text) {
       m->units = value;
-      return;
+      return true;
     }
   }
   throw Error(
@@ -735,7 +913,8 @@ void ParseUnits(const YAML::Node& node, MotorModel* m) {
       "'motor.units'" + AtLine(found.mark) + " must be rad, deg or counts, got '" + name + "'");
 }
 
-void ParseCounts(const YAML::Node& node, MotorModel* m) {
+/// motor.counts_per_rev: >= 0, and required (> 0) when the units are counts.
+void ParseCounts(const YAML::Node& node, const YAML::Mark& section_mark, MotorModel* m) {
   const Lookup found = Find(node, "counts_per_rev");
   if (found.present) {
     Decode(found.value, found.mark, "motor.counts_per_rev", ErrorCode::kParse, &m->counts_per_rev);
@@ -744,11 +923,18 @@ void ParseCounts(const YAML::Node& node, MotorModel* m) {
     throw Error(ErrorCode::kInvalidInput,
                 "'motor.counts_per_rev'" + AtLine(found.mark) + " must be >= 0");
   }
-  if (m->units == AngleUnits::kCounts && m->counts_per_rev <= 0) {
-    const YAML::Mark mark = found.present ? found.mark : Find(node, "units").mark;
+  if (m->units != AngleUnits::kCounts) return;
+  if (!found.present) {
+    RejectMissing(
+        {{"motor.counts_per_rev", "the encoder's counts per turn (units is counts), e.g. 65536"}},
+        "",
+        "motor",
+        section_mark);
+  }
+  if (m->counts_per_rev <= 0) {
     throw Error(
         ErrorCode::kInvalidInput,
-        "'motor.counts_per_rev'" + AtLine(mark) + " must be > 0 when motor.units is counts");
+        "'motor.counts_per_rev'" + AtLine(found.mark) + " must be > 0 when motor.units is counts");
   }
 }
 
@@ -790,30 +976,50 @@ LidarStream ParseLidarStream(const YAML::Node& node) {
   return l;
 }
 
-MotorModel ParseMotor(const YAML::Node& node) {
+MotorModel ParseMotor(const YAML::Node& node, const YAML::Mark& mark) {
   MotorModel m;
-  ParseSign(node, &m);
-  ReadAngle(node, "motor.offset_deg", &m.offset_rad);
-  ReadNumber(node, "motor.time_offset_s", &m.time_offset_s);
-  ParseUnits(node, &m);
-  ParseCounts(node, &m);
+  std::vector<MissingKey> missing;
+  if (!ParseSign(node, &m)) {
+    missing.push_back({"motor.sign", "1 or -1 (theta = sign * angle + offset)"});
+  }
+  ReadNumber(node, "motor", kOffsetKey, true, &m.offset_rad);
+  ReadNumber(node, "motor", kTimeOffsetKey, true, &m.time_offset_s);
+  if (!ParseUnits(node, &m)) missing.push_back({"motor.units", "rad, deg or counts"});
+  RejectMissing(missing, "sign: 1 or -1 and units: rad, deg or counts", "motor", mark);
+  ParseCounts(node, mark, &m);
   return m;
 }
 
+/// A rig: extrinsic and motor required, lidar optional, other top-level sections ignored (a
+/// result file adds matrix, calibration, ...).
 Rig ParseRigText(const std::string& text) {
   const YAML::Node root = LoadYaml(text);
   if (!root.IsNull() && !root.IsMap()) {
     throw Error(ErrorCode::kParse,
                 "expected a map with 'extrinsic' and 'motor' sections, got " + Describe(root));
   }
-  const YAML::Node extrinsic = RigSection(root, "extrinsic");
-  if (!extrinsic.IsMap()) throw Error(ErrorCode::kInvalidInput, "no extrinsic section");
+  const Lookup extrinsic = RigSection(root, "extrinsic");
+  if (!extrinsic.present) {
+    throw Error(ErrorCode::kInvalidInput,
+                "'extrinsic' is missing: write the initial guess, extrinsic: {roll_deg: 0.0, "
+                "pitch_deg: -60.0, yaw_deg: 0.0, x_m: 0.0, y_m: 0.0, z_m: 0.0} (degrees, metres)");
+  }
   Rig rig;
-  rig.extrinsic = ParseExtrinsic(extrinsic);
-  const YAML::Node motor = RigSection(root, "motor");
-  rig.motor = ParseMotor(motor);
-  rig.motor_stream = ParseMotorStream(motor);
-  rig.lidar = ParseLidarStream(RigSection(root, "lidar"));
+  rig.extrinsic = ParseExtrinsic(extrinsic.value, extrinsic.mark, true);
+  const Lookup motor = RigSection(root, "motor");
+  if (!motor.present) {
+    throw Error(ErrorCode::kInvalidInput,
+                "'motor' is missing: write the motor model, motor: {sign: 1, units: rad} (sign 1 "
+                "or -1; units rad, deg or counts)");
+  }
+  RejectUnknownKeys(motor.value, "motor", kMotorNames, ErrorCode::kInvalidInput, true);
+  rig.motor = ParseMotor(motor.value, motor.mark);
+  rig.motor_stream = ParseMotorStream(motor.value);
+  const Lookup lidar = RigSection(root, "lidar");
+  if (lidar.present) {
+    RejectUnknownKeys(lidar.value, "lidar", kLidarNames, ErrorCode::kInvalidInput, true);
+    rig.lidar = ParseLidarStream(lidar.value);
+  }
   return rig;
 }
 
@@ -875,6 +1081,7 @@ void WriteCounts(Writer* w, const CalibrationResult& r) {
   w->Value("dropped_range", ToYaml(r.dropped_range));
   w->Value("dropped_no_encoder", ToYaml(r.dropped_no_encoder));
   w->Value("dropped_speed", ToYaml(r.dropped_speed));
+  w->Value("dropped_crop", ToYaml(r.dropped_crop));
   w->Value("kernels", ToYaml(r.kernels));
   w->Value("planes", ToYaml(r.planes));
   w->Value("selected", ToYaml(r.selected));
@@ -915,6 +1122,33 @@ void WriteUncertainty(Writer* w, const Uncertainty& u) {
   w->Value("information_eigenvalues", FlowList(u.information_eigenvalues));
   WritePerName(w, "verdict", u.names, u.verdict, "ok | weak | unconstrained");
   WritePerName(w, "sensitivity", u.names, u.sensitivity, "information per residual");
+  w->Close();
+}
+
+void WriteStarts(Writer* w, const StartsReport& s) {
+  w->Open("starts", "the first level from several guesses (starts.count)");
+  w->Value("total", ToYaml(s.total));
+  w->Value("agreed", ToYaml(s.agreed), "ends agreeing with the chosen one, itself included");
+  w->Value("chosen", ToYaml(s.chosen), "went on to the next levels; 0 = the initial guess");
+  if (s.begin.empty()) {
+    w->Value("runs", "[]");
+  } else {
+    w->Open("runs", "[roll_deg, pitch_deg, x_m, y_m] where each began and ended");
+    for (std::size_t i = 0; i < s.begin.size(); ++i) {
+      const auto values = [](const Extrinsic& e) {
+        return FlowList(std::vector<double>{RadToDeg(e.roll_rad),
+                                            RadToDeg(e.pitch_rad),
+                                            e.translation.x(),
+                                            e.translation.y()});
+      };
+      w->BeginItem();
+      w->Value("begin", values(s.begin[i]));
+      w->Value("end", values(s.end[i]));
+      w->Value("cost_per_residual", FormatDouble(s.cost[i]), "NaN: the start failed");
+      w->EndItem();
+    }
+    w->Close();
+  }
   w->Close();
 }
 
@@ -1013,6 +1247,7 @@ void WriteCalibration(Writer* w, const CalibrationResult& r, const CalibrationCo
            "ok | weak | degenerate (some parameter unconstrained: do not use)");
   WriteStrings(w, "hints", r.hints);
   WriteUncertainty(w, r.uncertainty);
+  WriteStarts(w, r.starts);
   WritePasses(w, r.passes);
   WriteDiagnostics(w, r.diagnostics);
   WriteStrings(w, "warnings", r.warnings);
@@ -1117,7 +1352,7 @@ CalibrationResult ParseResultText(const std::string& text) {
     throw Error(ErrorCode::kParse, "no 'calibration' section: not a result file");
   r.initial = r.rig;
   if (const YAML::Node i = c["initial"]) {
-    r.initial.extrinsic = ParseExtrinsic(i);
+    r.initial.extrinsic = ReadExtrinsicValues(i);
     r.initial.motor.time_offset_s = Field<double>(i, "time_offset_s");
   }
   r.time_offset_estimated = Field<bool>(c, "time_offset_estimated");
@@ -1129,6 +1364,7 @@ CalibrationResult ParseResultText(const std::string& text) {
   r.dropped_range = Field<std::size_t>(k, "dropped_range");
   r.dropped_no_encoder = Field<std::size_t>(k, "dropped_no_encoder");
   r.dropped_speed = Field<std::size_t>(k, "dropped_speed");
+  r.dropped_crop = Field<std::size_t>(k, "dropped_crop");
   r.kernels = Field<std::size_t>(k, "kernels");
   r.planes = Field<std::size_t>(k, "planes");
   r.selected = Field<std::size_t>(k, "selected");
@@ -1152,6 +1388,11 @@ CalibrationResult ParseResultText(const std::string& text) {
       for (const auto& kv : vd) r.uncertainty.verdict.push_back(kv.second.as<std::string>());
     r.uncertainty.condition_number = Field<double>(u, "condition_number");
   }
+  if (const YAML::Node st = c["starts"]; st && st.IsMap()) {
+    r.starts.total = Field<int>(st, "total");
+    r.starts.agreed = Field<int>(st, "agreed");
+    r.starts.chosen = Field<int>(st, "chosen");
+  }
   if (const YAML::Node ps = c["passes"]; ps && ps.IsSequence()) {
     for (const YAML::Node& p : ps) {
       PassReport rep;
@@ -1167,7 +1408,7 @@ CalibrationResult ParseResultText(const std::string& text) {
       rep.cost_before = Field<double>(p, "cost_before");
       rep.cost_after = Field<double>(p, "cost_after");
       rep.solver_iterations = Field<int>(p, "solver_iterations");
-      if (const YAML::Node e = p["estimate"]) rep.estimate = ParseExtrinsic(e);
+      if (const YAML::Node e = p["estimate"]) rep.estimate = ReadExtrinsicValues(e);
       rep.time_offset_s = Field<double>(p, "time_offset_s");
       rep.seconds = Field<double>(p, "seconds");
       rep.iteration_costs = Field<std::vector<double>>(p, "iteration_costs");

@@ -29,6 +29,7 @@ enum class Stream : std::uint64_t {
   kVibration = 4,  ///< vibration frequencies and phases
   kEncoder = 5,    ///< encoder timing jitter (one draw per sample index)
   kFiring = 6,     ///< per-block noise draws (one generator per block of firings)
+  kPeople = 7,     ///< walking people: paths
 };
 
 /// @brief SplitMix64 finaliser: a bijective 64-bit mixer.
@@ -245,8 +246,50 @@ struct RealSceneOptions {
 /// @brief Surfel scene fitted to a real scan (sim_real_scene.cpp); the scan origin is B's origin.
 Scene MakeRealScene(const std::string& path, const RealSceneOptions& options);
 
-/// @brief The scene a config asks for (seeded by config.seed).
+/// @brief The scene a config asks for (seeded by config.seed), with the robot's body if
+/// config.robot_body.
 Scene BuildScene(const SimulationConfig& config);
+
+// ------------------------------------------------------------------------------------------
+// Disturbances: the robot's body, walking people, dust and multipath (sim_disturbances.cpp).
+// ------------------------------------------------------------------------------------------
+
+/// @brief Adds a quadruped's body box and four legs, fixed in B under the motor (see
+/// SimulationConfig::robot_body). Call Scene::Build() afterwards.
+void AddRobotBody(Scene* scene);
+
+/// @brief A person walking a straight line at constant speed: a vertical capped cylinder.
+struct Walker {
+  Eigen::Vector2d start = Eigen::Vector2d::Zero();     ///< [m] axis in B at the first firing
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  ///< [m/s]
+  double floor_z = 0.0;                                ///< [m] feet, on the scene's floor
+};
+
+/// @brief Draws `count` walkers (seeded, Stream::kPeople) whose paths over `duration_s` keep at
+/// least 1.5 m from the sensor and are in its line of sight where the scene allows.
+std::vector<Walker> DrawWalkers(const Scene& scene,
+                                int count,
+                                double duration_s,
+                                std::uint64_t seed);
+
+/// @brief Nearest hit of the ray o + t d with a walker where it is at time s [s after the
+/// first firing], t in [tmin, tmax]; replaces *hit only by a hit nearer than tmax.
+bool CastWalkers(const std::vector<Walker>& walkers,
+                 double s,
+                 const Eigen::Vector3d& o,
+                 const Eigen::Vector3d& d,
+                 double tmin,
+                 double tmax,
+                 Hit* hit);
+
+/// @brief Dust and multipath (SimulationConfig::dust_fraction, multipath_fraction) applied to
+/// one return: drawn from the ray's key, never from the block's generator, so that runs without
+/// them are unchanged. @param surface_m [m] the true range of the surface hit.
+void Disturb(const SimulationConfig& c,
+             std::uint64_t ray_key,
+             double surface_m,
+             double* range,
+             float* intensity);
 
 // ------------------------------------------------------------------------------------------
 // Template implementation.

@@ -995,7 +995,9 @@ Scene MakeCorridorScene(std::uint64_t seed) {
   return s;
 }
 
-Scene BuildScene(const SimulationConfig& config) {
+namespace {
+
+Scene BuildSite(const SimulationConfig& config) {
   switch (config.scene) {
     case SceneKind::kRoom:
       return MakeRoomScene(config.seed);
@@ -1017,6 +1019,17 @@ Scene BuildScene(const SimulationConfig& config) {
     }
   }
   throw Error(ErrorCode::kInvalidConfig, "unknown scene kind");
+}
+
+}  // namespace
+
+Scene BuildScene(const SimulationConfig& config) {
+  Scene s = BuildSite(config);
+  if (config.robot_body) {
+    AddRobotBody(&s);
+    s.Build();
+  }
+  return s;
 }
 
 }  // namespace limo::sim

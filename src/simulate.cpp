@@ -44,6 +44,7 @@ constexpr double kMaxAngleOffsetDeg = 45.0;  ///< sanity bound of max_angle_offs
 constexpr float kMaxIntensity = 255.0f;
 constexpr double kDiffuseShare = 0.75;  ///< share of intensity that follows cos(incidence)
 constexpr float kOutlierIntensity = 5.0f;
+constexpr int kMaxPeople = 100;
 
 // ---------------------------------------------------------------------------------------------
 // Config validation.
@@ -64,6 +65,10 @@ void ValidateSensor(const SimulationConfig& c, internal::Problems* p) {
   p->Check(std::isfinite(c.max_range_m) && c.max_range_m > c.min_range_m,
            "max_range_m must exceed min_range_m");
   p->Check(std::isfinite(c.start_time_s), "start_time_s must be finite");
+  p->Check(NonNegative(c.dust_fraction) && NonNegative(c.multipath_fraction) &&
+               c.dust_fraction + c.multipath_fraction <= 1.0,
+           "dust_fraction and multipath_fraction must be >= 0 with a sum <= 1");
+  p->Check(c.people >= 0 && c.people <= kMaxPeople, "people must be in [0, 100]");
   if (c.scene == SceneKind::kReal) {
     p->Check(!c.real_scan_path.empty(), "scene 'real' needs real_scan_path");
     p->Check(NonNegative(c.real_min_range_m), "real_min_range_m must be >= 0");
@@ -282,6 +287,7 @@ struct Context {
   const MotorTruth& motor;
   const Vibration& vibration;
   const Extrinsic& truth;
+  const std::vector<sim::Walker>& walkers;  ///< people, moving with the firing time
 };
 
 /// @brief Returns of one block of firings, times relative to the first firing.
@@ -330,12 +336,19 @@ void SimulateBlock(const Context& ctx, std::uint64_t b, Block* out) {
     const std::uint64_t key = rng.Next();
     const double noise = rng.Normal(), u_outlier = rng.Uniform(), u_range = rng.Uniform();
     sim::Hit hit;
-    if (!ctx.scene.Cast(origin, dir, c.min_range_m, c.max_range_m, key, &hit)) continue;
+    bool found = ctx.scene.Cast(origin, dir, c.min_range_m, c.max_range_m, key, &hit);
+    if (!ctx.walkers.empty()) {
+      const double tmax = found ? hit.range : c.max_range_m;
+      found = sim::CastWalkers(ctx.walkers, s, origin, dir, c.min_range_m, tmax, &hit) || found;
+    }
+    if (!found) continue;
     double range = hit.range + c.range_noise_m * noise;
     float intensity = Intensity(hit, dir);
     if (u_outlier < c.outlier_fraction) {
       range = c.min_range_m + (c.max_range_m - c.min_range_m) * u_range;
       intensity = kOutlierIntensity;
+    } else if (c.dust_fraction > 0.0 || c.multipath_fraction > 0.0) {
+      sim::Disturb(c, key, hit.range, &range, &intensity);
     }
     out->points.push_back(std::max(range, kMinReportedRangeM) * d_table);
     out->times.push_back(s);
@@ -436,7 +449,15 @@ Simulation Simulate(const SimulationConfig& config) {
   sim.initial.extrinsic = config.nominal;
   sim.initial.motor = sim.truth.motor;
   sim.initial.motor.time_offset_s = 0.0;
-  const Context ctx{config, pattern, scene, motor, vibration, sim.truth.extrinsic};
+  // People walk for about the scan's duration (every firing returning).
+  const std::vector<sim::Walker> walkers =
+      config.people > 0
+          ? sim::DrawWalkers(scene,
+                             config.people,
+                             static_cast<double>(config.num_points) / config.point_rate_hz,
+                             config.seed)
+          : std::vector<sim::Walker>{};
+  const Context ctx{config, pattern, scene, motor, vibration, sim.truth.extrinsic, walkers};
   sim.scan = Assemble(FireUntilEnough(ctx), config.num_points, config.start_time_s);
   const double s_last = sim.scan.times.back() - config.start_time_s;
   sim.encoder = MakeEncoder(config, sim.truth.motor, motor, s_last);

@@ -13,6 +13,7 @@ set(LIMO_TESTS
   test_evaluate
   test_experiments
   test_trust
+  test_robustness
   test_bad_input
   test_fuzz_regressions
 )
@@ -33,6 +34,11 @@ target_link_libraries(test_solve_reduced PRIVATE Ceres::ceres TBB::tbb)
 # The YAML tests parse files with yaml-cpp directly.
 target_link_libraries(test_config PRIVATE yaml-cpp)
 target_link_libraries(test_rig_io PRIVATE yaml-cpp)
+# test_rig_io also runs the built `limo` on a bad rig (exit code and message).
+if(TARGET limo_cli)
+  target_compile_definitions(test_rig_io PRIVATE LIMO_CLI="$<TARGET_FILE:limo_cli>")
+  add_dependencies(test_rig_io limo_cli)
+endif()
 
 # ROS1 bags: the bag layer (test_bag: bags written with the rosbag C++ writer, read back) and the
 # commands on bags (test_bag_cli: runs the built `limo`, and reads a bag written by Debian's
@@ -67,3 +73,14 @@ target_compile_definitions(test_report PRIVATE LIMO_DATA_DIR="${LIMO_DATA_DIR}"
                                                 LIMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 limo_set_warnings(test_report)
 gtest_discover_tests(test_report DISCOVERY_TIMEOUT 60)
+
+# The command-line tool's output files are byte-identical for the same input and seed
+# (limo --reproducible); runs the built `limo`.
+if(TARGET limo_cli)
+  add_executable(test_cli_determinism test_cli_determinism.cpp)
+  target_link_libraries(test_cli_determinism PRIVATE GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_cli_determinism PRIVATE LIMO_CLI="$<TARGET_FILE:limo_cli>")
+  add_dependencies(test_cli_determinism limo_cli)
+  limo_set_warnings(test_cli_determinism)
+  gtest_discover_tests(test_cli_determinism DISCOVERY_TIMEOUT 60)
+endif()

@@ -242,7 +242,9 @@ TEST_F(BagCli, MotorTopicThatDoesNotCoverTheLidarIsAnError) {
   Result r = Sh(std::string("/usr/bin/python3 ") + LIMO_SOURCE_DIR +
                 "/tests/python/write_livox_bag.py " + bag + " " + P("e.csv") + " 0.6");
   ASSERT_EQ(r.code, 0) << r.err;
-  std::ofstream(P("rig.yaml")) << "extrinsic: {pitch_deg: -60}\nmotor: {units: deg, sign: -1}\n";
+  std::ofstream(P("rig.yaml"))
+      << "extrinsic: {roll_deg: 0, pitch_deg: -60, yaw_deg: 0, x_m: 0, y_m: 0, z_m: 0}\n"
+         "motor: {units: deg, sign: -1}\n";
   r = Limo("calibrate --bag " + bag + " --rig " + P("rig.yaml"));
   EXPECT_EQ(r.code, 6) << r.err;
   EXPECT_NE(r.err.find("does not cover the LiDAR's time span"), std::string::npos) << r.err;

@@ -34,6 +34,8 @@ CalibrationConfig EveryFieldChanged() {
   c.preprocess.max_encoder_gap_s = 0.03125;
   c.preprocess.max_motor_speed_rad_s = 7.5;
   c.preprocess.max_plausible_speed_rad_s = 33.0;
+  c.preprocess.crop_boxes = {{CropFrame::kLidar, {-0.1, -0.2, -0.3}, {0.1, 0.2, 0.3}},
+                             {CropFrame::kBase, {-0.5, -0.25, -0.6}, {0.5, 0.25, -0.125}}};
   c.kernels.voxel_size_m = 0.7;
   c.kernels.min_points_per_voxel = 12;
   c.neighbors.max_voxel_points = 99;
@@ -81,6 +83,11 @@ CalibrationConfig EveryFieldChanged() {
   c.observability.min_translation_sensitivity = 0.005;
   c.observability.min_rotation_sensitivity = 0.0025;
   c.observability.min_rotation_deg = 180.0;
+  c.starts.count = 7;
+  c.starts.spread_deg = 4.5;
+  c.starts.spread_m = 0.04;
+  c.starts.agree_deg = 0.02;
+  c.starts.agree_m = 0.003;
   return c;
 }
 

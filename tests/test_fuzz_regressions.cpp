@@ -291,6 +291,11 @@ TEST(FuzzRegressionEncoder, InMemoryParserMatchesTheFileReader) {
 // YAML: rig, config, regions, result
 // ---------------------------------------------------------------------------------------------
 
+/// A complete extrinsic and motor (ParseRig requires them), for tests about other values.
+const std::string kExtrinsic =
+    "extrinsic: {roll_deg: 0, pitch_deg: 0, yaw_deg: 0, x_m: 0, y_m: 0, z_m: 0}\n";
+const std::string kRig = kExtrinsic + "motor: {sign: 1, units: rad}\n";
+
 TEST(FuzzRegressionYaml, DeeplyNestedDocuments) {
   const std::string flow = "extrinsic: " + std::string(20000, '[') + std::string(20000, ']');
   std::string block;
@@ -303,12 +308,19 @@ TEST(FuzzRegressionYaml, DeeplyNestedDocuments) {
 }
 
 TEST(FuzzRegressionYaml, NastyScalars) {
-  EXPECT_EQ(CodeOf([] { ParseRig("extrinsic: {roll_deg: 1e999}"); }), ErrorCode::kParse);
-  EXPECT_EQ(CodeOf([] { ParseRig("extrinsic: {roll_deg: .nan}"); }), ErrorCode::kInvalidInput);
-  EXPECT_EQ(
-      CodeOf([] { ParseRig("extrinsic: {}\nmotor: {counts_per_rev: 99999999999999999999}"); }),
-      ErrorCode::kParse);
-  EXPECT_EQ(CodeOf([] { ParseRig("extrinsic: {}\nmotor: {sign: .inf}"); }),
+  const std::string motor = "motor: {sign: 1, units: rad}\n";
+  const std::string e = "pitch_deg: 0, yaw_deg: 0, x_m: 0, y_m: 0, z_m: 0";
+  EXPECT_EQ(CodeOf([&] { ParseRig("extrinsic: {roll_deg: 1e999, " + e + "}\n" + motor); }),
+            ErrorCode::kParse);
+  EXPECT_EQ(CodeOf([&] { ParseRig("extrinsic: {roll_deg: .nan, " + e + "}\n" + motor); }),
+            ErrorCode::kInvalidInput);
+  EXPECT_EQ(CodeOf([] {
+              ParseRig(kExtrinsic +
+                       "motor: {sign: 1, units: counts, counts_per_rev: "
+                       "99999999999999999999}");
+            }),
+            ErrorCode::kParse);
+  EXPECT_EQ(CodeOf([] { ParseRig(kExtrinsic + "motor: {sign: .inf, units: rad}"); }),
             ErrorCode::kInvalidInput);
   // Self-referencing aliases: read (nothing walks them) or rejected, never a loop.
   for (const char* text : {"extrinsic: &x {roll_deg: 1, self: *x}", "extrinsic: &x [*x]"}) {
@@ -353,13 +365,12 @@ TEST(FuzzRegressionYaml, RegionParserMatchesTheFileReader) {
 // fuzz_result: ReadResult let yaml-cpp's exceptions through (YAML::TypedBadConversion from
 // as<std::string>() on a map), which ended the program (src/rig_io.cpp ReadResult).
 TEST(FuzzRegressionYaml, ResultValueOfTheWrongKind) {
-  for (const char* text :
-       {"extrinsic: {}\ncalibration:\n  uncertainty:\n    verdict:\n      roll_deg: {a: 1}\n",
-        "extrinsic: {}\ncalibration:\n  timings: {read: [1, 2]}\n",
-        "extrinsic: {}\ncalibration:\n  timings: {[1]: 2}\n",
-        "extrinsic: {}\ncalibration:\n  warnings: [{a: b}]\n",
-        "extrinsic: {}\ncalibration:\n  uncertainty: {stddev: {x_m: abc}}\n"}) {
-    EXPECT_EQ(CodeOf([&] { ReadResult(TempFile("result.yaml", text)); }), ErrorCode::kParse)
+  for (const char* text : {"calibration:\n  uncertainty:\n    verdict:\n      roll_deg: {a: 1}\n",
+                           "calibration:\n  timings: {read: [1, 2]}\n",
+                           "calibration:\n  timings: {[1]: 2}\n",
+                           "calibration:\n  warnings: [{a: b}]\n",
+                           "calibration:\n  uncertainty: {stddev: {x_m: abc}}\n"}) {
+    EXPECT_EQ(CodeOf([&] { ReadResult(TempFile("result.yaml", kRig + text)); }), ErrorCode::kParse)
         << text;
   }
 }
@@ -367,7 +378,7 @@ TEST(FuzzRegressionYaml, ResultValueOfTheWrongKind) {
 // A result's normal histogram: 65536 x 65536 bins overflowed int, and counts of 2^31 - 1 asked
 // for 25 GB of normals (src/rig_io.cpp NormalsFromHistogram).
 TEST(FuzzRegressionYaml, ResultHistogramThatLies) {
-  const std::string head = "extrinsic: {}\ncalibration:\n  diagnostics:\n    normals_before: ";
+  const std::string head = kRig + "calibration:\n  diagnostics:\n    normals_before: ";
   for (const char* h : {"{theta_bins: 65536, phi_bins: 65536, counts: []}",
                         "{theta_bins: 2, phi_bins: 1, counts: [2147483647, 2147483647]}",
                         "{theta_bins: -1, phi_bins: -1, counts: [1]}",

@@ -4,10 +4,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <random>
 #include <string>
+#include <vector>
 
+#include "cli_run.hpp"
 #include "limo/calibrate.hpp"
 #include "limo/config.hpp"
 #include "limo/error.hpp"
@@ -35,6 +39,24 @@ motor:
   counts_per_rev: 0   # for units: counts
 )";
 
+/// A complete extrinsic section on one line, for tests about the other sections.
+const std::string kExtrinsicLine =
+    "extrinsic: {roll_deg: 0, pitch_deg: -60, yaw_deg: 0, x_m: 0, y_m: 0, z_m: 0}\n";
+
+/// A complete rig with `motor` as its motor section (flow or block text).
+std::string WithMotor(const std::string& motor) {
+  return kExtrinsicLine + "motor: " + motor + "\n";
+}
+
+/// kExample with its one occurrence of `from` replaced by `to`.
+std::string Example(const std::string& from, const std::string& to) {
+  std::string s = kExample;
+  const std::size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  EXPECT_EQ(s.find(from, at + 1), std::string::npos) << from;
+  return at == std::string::npos ? s : s.replace(at, from.size(), to);
+}
+
 std::string TempPath(const std::string& name) { return testing::TempDir() + "limo_rig_io_" + name; }
 
 std::string ErrorOf(const std::function<void()>& f, ErrorCode code) {
@@ -49,7 +71,11 @@ std::string ErrorOf(const std::function<void()>& f, ErrorCode code) {
 }
 
 std::string ParseError(const std::string& yaml, ErrorCode code) {
-  return ErrorOf([&] { ParseRig(yaml); }, code);
+  return ErrorOf([&] { ParseRig(yaml, "rig.yaml"); }, code);
+}
+
+bool Has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
 }
 
 void ExpectClose(double actual, double expected) {
@@ -82,7 +108,7 @@ Rig AwkwardRig() {
   rig.extrinsic.roll_rad = 0.0123456789012345678;
   rig.extrinsic.pitch_rad = -kPi / 3.0;
   rig.extrinsic.yaw_rad = 3.0;
-  rig.extrinsic.translation = {0.1 + 0.2, -1e-7, 123.456};
+  rig.extrinsic.translation = {0.1 + 0.2, -1e-7, 1.23456};
   rig.motor.sign = -1;
   rig.motor.offset_rad = 0.3;
   rig.motor.time_offset_s = 0.0123;
@@ -112,18 +138,180 @@ TEST(RigYaml, ParsesTheExample) {
   EXPECT_EQ(rig.motor.counts_per_rev, 0);
 }
 
-TEST(RigYaml, MissingKeysKeepDefaultsAndExtraKeysAreIgnored) {
-  const Rig rig = ParseRig("note: hello\nextrinsic:\n  pitch_deg: 90\n  extra: [1, 2]\n");
-  EXPECT_DOUBLE_EQ(rig.extrinsic.pitch_rad, kPi / 2.0);
-  EXPECT_EQ(rig.extrinsic.roll_rad, 0.0);
-  EXPECT_EQ(rig.extrinsic.translation, Eigen::Vector3d::Zero());
-  const MotorModel defaults;
-  EXPECT_EQ(rig.motor.sign, defaults.sign);
-  EXPECT_EQ(rig.motor.units, defaults.units);
-  const Rig deg = ParseRig("extrinsic: {}\nmotor: {units: deg, sign: -1, offset_deg: 180}\n");
-  EXPECT_EQ(deg.motor.units, AngleUnits::kDeg);
-  EXPECT_EQ(deg.motor.sign, -1);
-  EXPECT_DOUBLE_EQ(deg.motor.offset_rad, kPi);
+TEST(RigYaml, OptionalKeysDefaultToZero) {
+  const Rig rig = ParseRig(WithMotor("{units: deg, sign: -1}"));
+  EXPECT_DOUBLE_EQ(rig.extrinsic.pitch_rad, -kPi / 3.0);
+  EXPECT_EQ(rig.motor.units, AngleUnits::kDeg);
+  EXPECT_EQ(rig.motor.sign, -1);
+  EXPECT_EQ(rig.motor.offset_rad, 0.0);
+  EXPECT_EQ(rig.motor.time_offset_s, 0.0);
+  EXPECT_EQ(rig.motor.counts_per_rev, 0);
+  const Rig defaults;
+  EXPECT_EQ(rig.motor_stream.topic, defaults.motor_stream.topic);
+  EXPECT_EQ(rig.motor_stream.stamp, defaults.motor_stream.stamp);
+  EXPECT_EQ(rig.lidar.time_unit, defaults.lidar.time_unit);
+  EXPECT_EQ(rig.lidar.livox_time_base, defaults.lidar.livox_time_base);
+  // Empty stream keys and an empty lidar section are detection too.
+  const Rig empty = ParseRig(WithMotor("{units: rad, sign: 1, topic: , joint: }") + "lidar:\n");
+  EXPECT_TRUE(empty.motor_stream.topic.empty());
+  EXPECT_TRUE(empty.lidar.topic.empty());
+  const Rig offset = ParseRig(WithMotor("{units: deg, sign: 1, offset_deg: 180}"));
+  EXPECT_DOUBLE_EQ(offset.motor.offset_rad, kPi);
+}
+
+TEST(RigYaml, UnknownTopLevelSectionsAreIgnored) {
+  const Rig rig =
+      ParseRig("note: hello\n" + std::string(kExample) +
+               "calibration: {method: limo}\nmatrix: [[1, 0], [0, 1]]\nextra: [1, 2]\n");
+  EXPECT_DOUBLE_EQ(rig.extrinsic.pitch_rad, -kPi / 3.0);
+  EXPECT_EQ(rig.motor.units, AngleUnits::kRad);
+}
+
+TEST(RigYaml, EachMissingExtrinsicKeyIsAnError) {
+  for (const char* key : {"roll_deg", "pitch_deg", "yaw_deg", "x_m", "y_m", "z_m"}) {
+    const std::string line = std::string("  ") + key + ":";
+    const std::size_t at = std::string(kExample).find(line);
+    ASSERT_NE(at, std::string::npos) << key;
+    std::string text = kExample;
+    text.erase(at, text.find('\n', at) + 1 - at);
+    const std::string m = ParseError(text, ErrorCode::kInvalidInput);
+    EXPECT_EQ(m.rfind("rig.yaml: '" + std::string("extrinsic.") + key + "' is missing: write ", 0),
+              0u)
+        << m;
+    EXPECT_TRUE(Has(m, "section 'extrinsic' at line 1")) << m;
+    EXPECT_TRUE(Has(m, std::string(key).back() == 'm' ? "metres" : "degrees")) << m;
+  }
+  // Several at once: each is named.
+  const std::string m = ParseError("extrinsic: {pitch_deg: -60}\nmotor: {sign: 1, units: rad}\n",
+                                   ErrorCode::kInvalidInput);
+  EXPECT_EQ(m.rfind("rig.yaml: 'extrinsic.roll_deg', 'extrinsic.yaw_deg', 'extrinsic.x_m', "
+                    "'extrinsic.y_m' and 'extrinsic.z_m' are missing: write all six, roll_deg, "
+                    "pitch_deg, yaw_deg in degrees and x_m, y_m, z_m in metres",
+                    0),
+            0u)
+      << m;
+  // An empty section lacks all six.
+  EXPECT_TRUE(
+      Has(ParseError("extrinsic:\nmotor: {sign: 1, units: rad}\n", ErrorCode::kInvalidInput),
+          "'extrinsic.y_m' and 'extrinsic.z_m' are missing"));
+}
+
+TEST(RigYaml, MissingMotorKeysAreErrors) {
+  std::string m = ParseError(Example("  units: rad          # rad | deg | counts\n", ""),
+                             ErrorCode::kInvalidInput);
+  EXPECT_EQ(m.rfind("rig.yaml: 'motor.units' is missing: write rad, deg or counts", 0), 0u) << m;
+  EXPECT_TRUE(Has(m, "section 'motor' at line 8")) << m;
+  m = ParseError(Example("  sign: 1 ", "  #sign: 1 "), ErrorCode::kInvalidInput);
+  EXPECT_TRUE(Has(m, "'motor.sign' is missing: write 1 or -1")) << m;
+  m = ParseError(WithMotor("{offset_deg: 0}"), ErrorCode::kInvalidInput);
+  EXPECT_TRUE(Has(m,
+                  "'motor.sign' and 'motor.units' are missing: write sign: 1 or -1 and units: "
+                  "rad, deg or counts (section 'motor' at line 2)"))
+      << m;
+  m = ParseError(WithMotor("{units: counts, sign: 1}"), ErrorCode::kInvalidInput);
+  EXPECT_TRUE(Has(m, "'motor.counts_per_rev' is missing: write the encoder's counts per turn"))
+      << m;
+  m = ParseError(WithMotor("{units: counts, sign: 1, counts_per_rev: 0}"),
+                 ErrorCode::kInvalidInput);
+  EXPECT_TRUE(Has(m, "'motor.counts_per_rev' at line 2 must be > 0")) << m;
+  // The whole section.
+  m = ParseError(kExtrinsicLine, ErrorCode::kInvalidInput);
+  EXPECT_EQ(m.rfind("rig.yaml: 'motor' is missing: write ", 0), 0u) << m;
+  EXPECT_TRUE(Has(m, "rad, deg or counts")) << m;
+  m = ParseError(kExtrinsicLine + "motor:\n", ErrorCode::kInvalidInput);
+  EXPECT_TRUE(Has(m, "'motor.sign' and 'motor.units' are missing")) << m;
+  // Counts per turn are optional for the other units.
+  EXPECT_EQ(ParseRig(WithMotor("{units: rad, sign: 1}")).motor.counts_per_rev, 0);
+  EXPECT_EQ(
+      ParseRig(WithMotor("{units: counts, sign: 1, counts_per_rev: 4096}")).motor.counts_per_rev,
+      4096);
+}
+
+TEST(RigYaml, UnknownKeyIsNamedWithASuggestionAndTheValidKeys) {
+  std::string m = ParseError(Example("  roll_deg:", "  rol_deg:"), ErrorCode::kInvalidInput);
+  EXPECT_EQ(
+      m.rfind("rig.yaml: unknown key 'extrinsic.rol_deg' at line 2; did you mean 'roll_deg'?", 0),
+      0u)
+      << m;
+  EXPECT_TRUE(Has(m, "expected one of: roll_deg, pitch_deg, yaw_deg, x_m, y_m, z_m")) << m;
+  m = ParseError(Example("  units:", "  unit:"), ErrorCode::kInvalidInput);
+  EXPECT_TRUE(Has(m, "unknown key 'motor.unit' at line 12; did you mean 'units'?")) << m;
+  EXPECT_TRUE(Has(m, "sign, offset_deg, time_offset_s, units, counts_per_rev, topic, stamp, joint"))
+      << m;
+  m = ParseError(WithMotor("{units: rad, sign: 1}") + "lidar: {time_units: ns}\n",
+                 ErrorCode::kInvalidInput);
+  EXPECT_TRUE(Has(m, "unknown key 'lidar.time_units' at line 3; did you mean 'time_unit'?")) << m;
+  // Nothing close: the valid keys only.
+  m = ParseError(Example("  z_m: 0.0\n", "  z_m: 0.0\n  translation: [0, 0, 0]\n"),
+                 ErrorCode::kInvalidInput);
+  EXPECT_TRUE(Has(m, "unknown key 'extrinsic.translation' at line 8 (expected one of: roll_deg"))
+      << m;
+  EXPECT_FALSE(Has(m, "did you mean")) << m;
+  m = ParseError(WithMotor("{units: rad, sign: 1, sign: -1}"), ErrorCode::kInvalidInput);
+  EXPECT_TRUE(Has(m, "duplicate key 'motor.sign'")) << m;
+}
+
+TEST(RigYaml, OutOfRangeValuesNameTheBoundAndTheUnit) {
+  struct Case {
+    const char* from;
+    const char* to;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"  roll_deg: 0.0",
+       "  roll_deg: 180.5",
+       "'extrinsic.roll_deg' at line 2 is 180.5, outside [-180, 180] deg: angles are in degrees"},
+      {"  pitch_deg: -60.0",
+       "  pitch_deg: -200",
+       "'extrinsic.pitch_deg' at line 3 is -200, outside [-180, 180] deg"},
+      {"  yaw_deg: 0.0",
+       "  yaw_deg: 361",
+       "'extrinsic.yaw_deg' at line 4 is 361, outside [-360, 360] deg"},
+      {"  x_m: 0.0",
+       "  x_m: 120",
+       "'extrinsic.x_m' at line 5 is 120, outside [-2, 2] m: metres, not millimetres?"},
+      {"  y_m: 0.0", "  y_m: -2.5", "'extrinsic.y_m' at line 6 is -2.5, outside [-2, 2] m"},
+      {"  z_m: 0.0", "  z_m: 35.0", "'extrinsic.z_m' at line 7 is 35.0, outside [-2, 2] m: metres"},
+      {"  offset_deg: 0.0",
+       "  offset_deg: 720",
+       "'motor.offset_deg' at line 10 is 720, outside [-360, 360] deg"},
+      {"  time_offset_s: 0.0",
+       "  time_offset_s: 12.5",
+       "'motor.time_offset_s' at line 11 is 12.5, outside [-1, 1] s: seconds, not milliseconds?"},
+  };
+  for (const Case& c : cases) {
+    const std::string m = ParseError(Example(c.from, c.to), ErrorCode::kInvalidInput);
+    EXPECT_EQ(m.rfind(std::string("rig.yaml: ") + c.expected, 0), 0u) << m;
+  }
+  // The bounds themselves are in range.
+  const Rig edge = ParseRig(
+      "extrinsic: {roll_deg: -180, pitch_deg: 180, yaw_deg: 360, x_m: 2, y_m: -2, z_m: 2}\n"
+      "motor: {sign: 1, units: deg, offset_deg: -360, time_offset_s: 1}\n");
+  EXPECT_DOUBLE_EQ(edge.extrinsic.roll_rad, -kPi);
+  EXPECT_EQ(edge.extrinsic.translation.y(), -2.0);
+  EXPECT_EQ(edge.motor.time_offset_s, 1.0);
+  std::string m =
+      ParseError(Example("  roll_deg: 0.0", "  roll_deg: .nan"), ErrorCode::kInvalidInput);
+  EXPECT_TRUE(Has(m, "'extrinsic.roll_deg' at line 2 must be finite")) << m;
+  m = ParseError(Example("  time_offset_s: 0.0", "  time_offset_s: -.inf"),
+                 ErrorCode::kInvalidInput);
+  EXPECT_TRUE(Has(m, "'motor.time_offset_s' at line 11 must be finite")) << m;
+}
+
+TEST(RigYaml, ErrorsFromAFileNameTheFileTheKeyAndTheLine) {
+  const std::string path = TempPath("bad_line.yaml");
+  std::ofstream(path) << Example("  y_m: 0.0", "  y_m: 150");
+  std::string m = ErrorOf([&] { ReadRig(path); }, ErrorCode::kInvalidInput);
+  EXPECT_EQ(m.rfind(path + ": 'extrinsic.y_m' at line 6 is 150", 0), 0u) << m;
+  std::ofstream(path) << Example("  offset_deg: 0.0", "  offset_deg: zero");
+  m = ErrorOf([&] { ReadRig(path); }, ErrorCode::kParse);
+  EXPECT_EQ(m.rfind(path + ": wrong type for 'motor.offset_deg' at line 10: expected a number", 0),
+            0u)
+      << m;
+  std::ofstream(path) << Example("  units: rad          # rad | deg | counts\n", "");
+  m = ErrorOf([&] { ReadRig(path); }, ErrorCode::kInvalidInput);
+  EXPECT_EQ(m.rfind(path + ": 'motor.units' is missing: write rad, deg or counts", 0), 0u) << m;
+  std::remove(path.c_str());
 }
 
 TEST(RigYaml, WriteReadRoundTrip) {
@@ -247,24 +435,20 @@ TEST(ResultYaml, EmptyResultIsStillValidYaml) {
 }
 
 TEST(RigYaml, RejectsBadValues) {
-  std::string m = ParseError("extrinsic: {}\nmotor:\n  sign: 2\n", ErrorCode::kInvalidInput);
-  EXPECT_NE(m.find("motor.sign"), std::string::npos) << m;
-  m = ParseError("extrinsic: {}\nmotor: {units: radians}\n", ErrorCode::kInvalidInput);
-  EXPECT_NE(m.find("motor.units"), std::string::npos) << m;
-  m = ParseError("extrinsic: {}\nmotor: {units: counts}\n", ErrorCode::kInvalidInput);
-  EXPECT_NE(m.find("counts_per_rev"), std::string::npos) << m;
-  m = ParseError("extrinsic: {}\nmotor: {units: counts, counts_per_rev: 0}\n",
-                 ErrorCode::kInvalidInput);
-  EXPECT_NE(m.find("counts_per_rev"), std::string::npos) << m;
-  m = ParseError("extrinsic:\n  roll_deg: .nan\n", ErrorCode::kInvalidInput);
-  EXPECT_NE(m.find("extrinsic.roll_deg"), std::string::npos) << m;
+  std::string m = ParseError(WithMotor("\n  sign: 2\n  units: rad"), ErrorCode::kInvalidInput);
+  EXPECT_TRUE(Has(m, "'motor.sign' at line 3 must be 1 or -1, got 2")) << m;
+  m = ParseError(WithMotor("{units: radians, sign: 1}"), ErrorCode::kInvalidInput);
+  EXPECT_TRUE(Has(m, "'motor.units' at line 2 must be rad, deg or counts, got 'radians'")) << m;
+  m = ParseError(WithMotor("{units: rad, sign: 1, counts_per_rev: -4}"), ErrorCode::kInvalidInput);
+  EXPECT_TRUE(Has(m, "'motor.counts_per_rev' at line 2 must be >= 0")) << m;
 }
 
 TEST(RigYaml, StreamSettings) {
-  const Rig rig = ParseRig(
-      "extrinsic: {}\nmotor: {topic: /rotorpos, stamp: receive, joint: m}\n"
-      "lidar: {topic: /points, time_field: t, time_unit: ns, time_reference: relative,\n"
-      "        livox_time_base: timebase}\n");
+  const Rig rig =
+      ParseRig(kExtrinsicLine +
+               "motor: {units: rad, sign: 1, topic: /rotorpos, stamp: receive, joint: m}\n" +
+               "lidar: {topic: /points, time_field: t, time_unit: ns, time_reference: relative,\n"
+               "        livox_time_base: timebase}\n");
   EXPECT_EQ(rig.motor_stream.topic, "/rotorpos");
   EXPECT_EQ(rig.motor_stream.stamp, StampSource::kReceive);
   EXPECT_EQ(rig.motor_stream.joint, "m");
@@ -273,43 +457,114 @@ TEST(RigYaml, StreamSettings) {
   EXPECT_EQ(rig.lidar.time_unit, TimeUnit::kNanoseconds);
   EXPECT_EQ(rig.lidar.time_reference, TimeReference::kRelative);
   EXPECT_EQ(rig.lidar.livox_time_base, LivoxTimeBase::kTimebase);
-  const Rig defaults = ParseRig("extrinsic: {}\n");
+  const Rig defaults = ParseRig(kExample);
   EXPECT_EQ(defaults.motor_stream.stamp, StampSource::kAuto);
   EXPECT_EQ(defaults.lidar.livox_time_base, LivoxTimeBase::kHeader);
   EXPECT_TRUE(defaults.lidar.topic.empty());
-  std::string m = ParseError("extrinsic: {}\nmotor: {stamp: bag}\n", ErrorCode::kInvalidInput);
+  const std::string motor = WithMotor("{units: rad, sign: 1}");
+  std::string m =
+      ParseError(WithMotor("{units: rad, sign: 1, stamp: bag}"), ErrorCode::kInvalidInput);
   EXPECT_NE(m.find("motor.stamp"), std::string::npos) << m;
   EXPECT_NE(m.find("auto, header or receive"), std::string::npos) << m;
-  m = ParseError("extrinsic: {}\nlidar: {time_unit: sec}\n", ErrorCode::kInvalidInput);
+  m = ParseError(motor + "lidar: {time_unit: sec}\n", ErrorCode::kInvalidInput);
   EXPECT_NE(m.find("lidar.time_unit"), std::string::npos) << m;
-  m = ParseError("extrinsic: {}\nlidar: {livox_time_base: 1}\n", ErrorCode::kInvalidInput);
+  m = ParseError(motor + "lidar: {livox_time_base: 1}\n", ErrorCode::kInvalidInput);
   EXPECT_NE(m.find("header or timebase"), std::string::npos) << m;
-  m = ParseError("extrinsic: {}\nlidar: [1]\n", ErrorCode::kParse);
-  EXPECT_NE(m.find("lidar"), std::string::npos) << m;
+  m = ParseError(motor + "lidar: [1]\n", ErrorCode::kParse);
+  EXPECT_TRUE(Has(m, "wrong type for 'lidar' at line 3: expected a map")) << m;
+  m = ParseError(motor + "lidar: {topic: [a, b]}\n", ErrorCode::kParse);
+  EXPECT_TRUE(Has(m, "wrong type for 'lidar.topic' at line 3: expected a string, got a list")) << m;
 }
 
 TEST(RigYaml, RejectsWrongTypes) {
-  std::string m = ParseError("extrinsic:\n  roll_deg: 0.0\n  pitch_deg: abc\n", ErrorCode::kParse);
-  EXPECT_NE(m.find("'extrinsic.pitch_deg' at line 3"), std::string::npos) << m;
-  m = ParseError("extrinsic: {}\nmotor: {counts_per_rev: 4096.5}\n", ErrorCode::kParse);
-  EXPECT_NE(m.find("motor.counts_per_rev"), std::string::npos) << m;
-  m = ParseError("extrinsic: {}\nmotor: [1, 2]\n", ErrorCode::kParse);
-  EXPECT_NE(m.find("motor"), std::string::npos) << m;
-  ParseError("extrinsic: {x_m: [1]}\n", ErrorCode::kParse);
+  std::string m = ParseError(Example("  pitch_deg: -60.0", "  pitch_deg: abc"), ErrorCode::kParse);
+  EXPECT_TRUE(
+      Has(m, "wrong type for 'extrinsic.pitch_deg' at line 3: expected a number, got 'abc'"))
+      << m;
+  m = ParseError(Example("  x_m: 0.0", "  x_m: [1]"), ErrorCode::kParse);
+  EXPECT_TRUE(Has(m, "wrong type for 'extrinsic.x_m' at line 5: expected a number, got a list"))
+      << m;
+  m = ParseError(Example("  roll_deg: 0.0", "  roll_deg:"), ErrorCode::kParse);
+  EXPECT_TRUE(Has(m, "'extrinsic.roll_deg' at line 2: expected a number, got nothing")) << m;
+  m = ParseError(Example("  sign: 1 ", "  sign: plus "), ErrorCode::kParse);
+  EXPECT_TRUE(Has(m, "wrong type for 'motor.sign' at line 9")) << m;
+  m = ParseError(Example("  time_offset_s: 0.0", "  time_offset_s: {a: 1}"), ErrorCode::kParse);
+  EXPECT_TRUE(
+      Has(m, "wrong type for 'motor.time_offset_s' at line 11: expected a number, got a map"))
+      << m;
+  m = ParseError(Example("  units: rad", "  units: [rad]"), ErrorCode::kParse);
+  EXPECT_TRUE(Has(m, "wrong type for 'motor.units' at line 12")) << m;
+  m = ParseError(Example("  counts_per_rev: 0", "  counts_per_rev: 4096.5"), ErrorCode::kParse);
+  EXPECT_TRUE(Has(m, "wrong type for 'motor.counts_per_rev' at line 13: expected an integer")) << m;
+  m = ParseError(kExtrinsicLine + "motor: [1, 2]\n", ErrorCode::kParse);
+  EXPECT_TRUE(Has(m, "wrong type for 'motor' at line 2: expected a map, got a list")) << m;
+  m = ParseError("extrinsic: 1\n", ErrorCode::kParse);
+  EXPECT_TRUE(Has(m, "wrong type for 'extrinsic' at line 1")) << m;
   ParseError("extrinsic: {x_m: 1\n", ErrorCode::kParse);
+  ParseError("- extrinsic\n", ErrorCode::kParse);
 }
 
 TEST(RigYaml, MissingExtrinsicAndMissingFile) {
-  std::string m = ParseError("motor: {sign: 1}\n", ErrorCode::kInvalidInput);
-  EXPECT_NE(m.find("no extrinsic section"), std::string::npos) << m;
-  ParseError("", ErrorCode::kInvalidInput);
+  std::string m = ParseError("motor: {sign: 1, units: rad}\n", ErrorCode::kInvalidInput);
+  EXPECT_EQ(m.rfind("rig.yaml: 'extrinsic' is missing: write ", 0), 0u) << m;
+  EXPECT_TRUE(Has(m, "roll_deg")) << m;
+  m = ParseError("", ErrorCode::kInvalidInput);
+  EXPECT_TRUE(Has(m, "'extrinsic' is missing")) << m;
   m = ErrorOf([] { ReadRig("/nonexistent/limo/rig.yaml"); }, ErrorCode::kIo);
   EXPECT_NE(m.find("/nonexistent/limo/rig.yaml"), std::string::npos) << m;
   ErrorOf([] { WriteRig("/nonexistent/limo/rig.yaml", Rig{}); }, ErrorCode::kIo);
   ErrorOf([] { WriteResult("/nonexistent/limo/result.yaml", {}, {}); }, ErrorCode::kIo);
-  m = ErrorOf([] { ParseRig("extrinsic: {x_m: abc}", "rig.yaml"); }, ErrorCode::kParse);
-  EXPECT_EQ(m.rfind("rig.yaml: ", 0), 0u) << m;
 }
+
+// A result whose rig part is incomplete is refused like a rig; its other sections are not rig
+// sections (calibration.initial and the pass estimates carry only some keys).
+TEST(ResultYaml, TheRigPartFollowsTheRigRules) {
+  const std::string path = TempPath("partial_result.yaml");
+  const CalibrationResult result = SampleResult();
+  WriteResult(path, result, MakeVanillaConfig());
+  const CalibrationResult back = ReadResult(path);
+  ExpectSameRig(back.rig, result.rig);
+  ASSERT_EQ(back.passes.size(), 2u);
+  EXPECT_DOUBLE_EQ(back.passes[0].estimate.pitch_rad, result.passes[0].estimate.pitch_rad);
+  EXPECT_DOUBLE_EQ(back.initial.extrinsic.pitch_rad, result.initial.extrinsic.pitch_rad);
+  std::ofstream(path) << "extrinsic: {roll_deg: 1, x_m: 0.5}\nmotor: {sign: 1, units: rad}\n"
+                         "calibration: {converged: true}\n";
+  const std::string m = ErrorOf([&] { ReadResult(path); }, ErrorCode::kInvalidInput);
+  EXPECT_EQ(m.rfind(path + ": 'extrinsic.pitch_deg', 'extrinsic.yaw_deg', 'extrinsic.y_m' and", 0),
+            0u)
+      << m;
+  std::remove(path.c_str());
+}
+
+#ifdef LIMO_CLI
+// The CLI: `limo simulate` writes complete rigs, and `limo calibrate` with a rig that lacks
+// motor.units stops with exit code 6 (invalid input data) and names the key and the file.
+TEST(RigYamlCli, CalibrateWithoutMotorUnitsNamesTheKey) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(testing::TempDir()) / "limo_rig_io_cli";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string limo = LIMO_CLI, out = (dir / "sim").string();
+  test::CliResult r =
+      test::RunShell(limo + " simulate -q --points 20000 --out " + out, dir.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  // Both rigs the simulator writes read back: every required key is written.
+  EXPECT_NO_THROW(ReadRig(out + "/truth.yaml"));
+  EXPECT_NO_THROW(ReadRig(out + "/initial.yaml"));
+  std::string text = test::Slurp(out + "/initial.yaml");
+  const std::size_t at = text.find("  units:");
+  ASSERT_NE(at, std::string::npos) << text;
+  text.erase(at, text.find('\n', at) + 1 - at);
+  const std::string rig = (dir / "rig.yaml").string();
+  std::ofstream(rig) << text;
+  r = test::RunShell(limo + " calibrate --points " + out + "/scan.pcd --encoder " + out +
+                         "/encoder.csv --rig " + rig,
+                     dir.string());
+  EXPECT_EQ(r.code, 6) << r.err;  // README "Exit codes": unusable data (ErrorCode::kInvalidInput)
+  EXPECT_TRUE(Has(r.err, rig + ": 'motor.units' is missing: write rad, deg or counts")) << r.err;
+  fs::remove_all(dir);
+}
+#endif
 
 }  // namespace
 }  // namespace limo

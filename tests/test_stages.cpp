@@ -313,7 +313,7 @@ TEST(Preprocess, DropsPointsOutsideRangeAndEncoderSpan) {
   add({5, 0, 0}, 10.995);  // inside the span but within the time-offset margin
   add({NAN, 0, 0}, 10.5);  // non-finite
   PreprocessStats s;
-  const PreparedScan p = Preprocess(scan, motor, 0.0, 0.01, PreprocessConfig{}, &s);
+  const PreparedScan p = Preprocess(scan, motor, 0.0, 0.01, PreprocessConfig{}, Extrinsic{}, &s);
   ASSERT_EQ(p.size(), 1u);
   EXPECT_EQ(s.range, 2u);
   EXPECT_EQ(s.no_encoder, 2u);

@@ -76,6 +76,16 @@ struct Uncertainty {
   std::vector<double> sensitivity;
 };
 
+/// @brief What the several starts of the first level did (StartsConfig).
+struct StartsReport {
+  int total = 1;                 ///< starts run (the initial guess included)
+  int agreed = 1;                ///< starts whose end agrees with the chosen one (itself included)
+  int chosen = 0;                ///< the start that went on to the next levels (0 = initial guess)
+  std::vector<Extrinsic> begin;  ///< per start: where it began
+  std::vector<Extrinsic> end;    ///< per start: the first level's end
+  std::vector<double> cost;      ///< per start: cost per residual at the end (NaN: failed)
+};
+
 /// @brief Result of Calibrate().
 struct CalibrationResult {
   Rig rig;                 ///< calibrated rig (yaw, z and the motor model kept)
@@ -88,6 +98,8 @@ struct CalibrationResult {
   std::size_t dropped_range = 0;
   std::size_t dropped_no_encoder = 0;  ///< outside the encoder span or in an encoder gap
   std::size_t dropped_speed = 0;
+  /// inside one of PreprocessConfig::crop_boxes
+  std::size_t dropped_crop = 0;
   std::size_t kernels = 0;    ///< final pass
   std::size_t planes = 0;     ///< final pass
   std::size_t selected = 0;   ///< final pass
@@ -95,8 +107,9 @@ struct CalibrationResult {
   double initial_cost = 0.0;  ///< final level's first solve, start (same residual model)
   double final_cost = 0.0;    ///< final level's last solve, end
   int outer_iterations = 0;
-  int solver_iterations = 0;  ///< summed over passes
-  std::vector<PassReport> passes;
+  int solver_iterations = 0;       ///< summed over passes
+  std::vector<PassReport> passes;  ///< the chosen start's passes, every level
+  StartsReport starts;
   std::vector<StageTiming> timings;
   Uncertainty uncertainty;
   /// "ok", "weak" or "degenerate": degenerate when some parameter is unconstrained by the scene

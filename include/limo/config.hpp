@@ -9,6 +9,7 @@
 /// mirrors these structs one to one (section = struct, key = field) and a test checks that it
 /// matches them. Units are given in brackets.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -25,6 +26,23 @@ struct InputConfig {
                                          ///< encoder's time span (the motor stream must cover them)
 };
 
+/// @brief The frame a crop box is given in.
+enum class CropFrame {
+  kBase,   ///< B: parts fixed to the robot (body, legs, a mast), placed with the initial rig
+  kLidar,  ///< L: parts that turn with the LiDAR (its mount, a cable)
+};
+
+/// @brief An axis-aligned box of space whose points are dropped (PreprocessConfig::crop_boxes).
+///
+/// A `base` box is tested at p_B = Rz(theta(t)) (R_motor_lidar p_L + t_motor_lidar) with the
+/// INITIAL rig guess and its time offset: the guess is off by a few degrees and centimetres, so
+/// give the box a margin of a few centimetres. A `lidar` box is tested at p_L itself.
+struct CropBox {
+  CropFrame frame = CropFrame::kBase;
+  std::array<double, 3> min_m = {0.0, 0.0, 0.0};  ///< [m] lower corner (x, y, z) in `frame`
+  std::array<double, 3> max_m = {0.0, 0.0, 0.0};  ///< [m] upper corner, above min_m on every axis
+};
+
 /// @brief Stage 0: which points enter the calibration.
 struct PreprocessConfig {
   double min_range_m = 1.0;        ///< [m] drop closer points (robot body, mount, slip ring)
@@ -34,6 +52,9 @@ struct PreprocessConfig {
   double max_motor_speed_rad_s = 0.0;  ///< [rad/s] drop points where |omega| exceeds this; 0 = off
   double max_plausible_speed_rad_s = 60.0;  ///< [rad/s] a mean encoder speed above this (570
                                             ///< rpm) is an input error (units?)
+  /// Points inside any of these boxes are dropped (closed boxes; empty = none). For a body that
+  /// reaches beyond min_range_m, or a mount the LiDAR sees; see docs/method.md.
+  std::vector<CropBox> crop_boxes;
 };
 
 /// @brief Stage 2 (paper IV-A): voxel kernels.
@@ -160,6 +181,20 @@ struct OuterLoopConfig {
                                  ///< many of its own standard deviations (re-extraction noise)
 };
 
+/// @brief Several starts of the first (coarse) level, for a wide basin of convergence.
+///
+/// The first level runs from the initial guess and from `count - 1` guesses displaced from it by
+/// spread_deg in roll/pitch and spread_m in x/y (evenly spaced directions). Their ends are grouped
+/// by the agreement tolerances; the largest group wins (ties: the lower cost per residual), and its
+/// lowest-cost member goes on to the next levels. The result reports how many starts agreed.
+struct StartsConfig {
+  int count = 3;            ///< starts of the first level, the initial guess included; 1 = off
+  double spread_deg = 5.0;  ///< [deg] roll/pitch displacement of the extra starts
+  double spread_m = 0.05;   ///< [m] x/y displacement of the extra starts
+  double agree_deg = 0.1;   ///< [deg] two ends agree when roll and pitch differ by less than this
+  double agree_m = 0.01;    ///< [m] ... and x and y by less than this (the first level is coarse)
+};
+
 /// @brief Thresholds of the per-parameter observability verdict (see docs/method.md).
 struct ObservabilityConfig {
   double weak_rotation_deg = 0.01;     ///< [deg] 1-sigma of roll/pitch above this: "weak"
@@ -187,17 +222,18 @@ struct CalibrationConfig {
   CorrespondenceConfig correspondences;
   SolverConfig solver;
   OuterLoopConfig outer;
+  StartsConfig starts;
   ObservabilityConfig observability;
   std::uint64_t seed = 1;  ///< seeds every random choice (sub-sampling, pairing, bins)
 };
 
 /// @brief The paper's baseline: every planar primitive, no reweighting, no homogenization,
-/// radius neighbourhoods on 1.0 m voxels, unweighted covariance, star pairs.
+/// radius neighbourhoods on 1.0 m voxels, unweighted covariance, star pairs, one start.
 CalibrationConfig MakeVanillaConfig(CalibrationConfig base = {});
 
 /// @brief The paper's LiMo-Calib alone at one voxel size [m] and planarity threshold (Table I,
 /// Figs. 4-5): one level on every point with adaptive kNN kernels, distance-weighted planes,
-/// planarity weights, normal homogenization and the pair residual of eq. 4.
+/// planarity weights, normal homogenization and the pair residual of eq. 4, one start.
 CalibrationConfig MakePaperConfig(double voxel_size_m,
                                   double min_planarity,
                                   CalibrationConfig base = {});
@@ -212,6 +248,7 @@ const char* ToString(PairStrategy v);
 const char* ToString(ResidualModel v);
 const char* ToString(TimeOffsetMode v);
 const char* ToString(RefineSolver v);
+const char* ToString(CropFrame v);
 /// @brief Parses the names above; throws limo::Error(kInvalidConfig) on an unknown name.
 void FromString(const std::string& s, NeighborhoodMode* v);
 void FromString(const std::string& s, Spectrum* v);
@@ -219,5 +256,6 @@ void FromString(const std::string& s, PairStrategy* v);
 void FromString(const std::string& s, ResidualModel* v);
 void FromString(const std::string& s, TimeOffsetMode* v);
 void FromString(const std::string& s, RefineSolver* v);
+void FromString(const std::string& s, CropFrame* v);
 
 }  // namespace limo

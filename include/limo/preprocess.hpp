@@ -76,17 +76,24 @@ struct PreprocessStats {
   std::size_t range = 0;       ///< outside [min_range_m, max_range_m]
   std::size_t no_encoder = 0;  ///< outside the encoder span (with margin) or in an encoder gap
   std::size_t speed = 0;       ///< |omega| above max_motor_speed_rad_s
+  std::size_t cropped = 0;     ///< inside one of config.crop_boxes
   std::size_t kept = 0;
 };
 
 /// @brief Filters the scan and looks up theta(t + time_offset_s) for every kept point.
+///
+/// A point is dropped for the first reason that applies, in this order (and counted under it):
+/// non-finite, outside [min_range_m, max_range_m], no encoder angle, inside a crop box, too fast.
 /// @param time_margin_s points closer than this to either end of the encoder span are dropped,
 /// so that a later change of the time offset by up to this much never leaves the span.
+/// @param T_motor_lidar the initial rig guess: `base` crop boxes are tested at
+/// p_B = Rz(theta) (R p_L + t) with it and theta(t + time_offset_s); `lidar` boxes at p_L.
 PreparedScan Preprocess(const Scan& scan,
                         const MotorTrajectory& motor,
                         double time_offset_s,
                         double time_margin_s,
                         const PreprocessConfig& config,
+                        const Extrinsic& T_motor_lidar,
                         PreprocessStats* stats);
 
 /// @brief Re-looks-up theta and omega of every prepared point with a new time offset.

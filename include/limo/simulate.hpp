@@ -65,6 +65,23 @@ struct SimulationConfig {
   double max_range_m = 40.0;           ///< [m] no return beyond this
   double start_time_s = 1700000000.0;  ///< [s] absolute time of the first firing
 
+  // Disturbances of a real site, all off by default (docs/method.md, "Outliers, people and the
+  // robot's own body"). Each draws from its own random stream: turning one on leaves every
+  // other draw, and so a run without it, unchanged.
+  /// Share of returns replaced by airborne dust: a return at a range uniform in 0.3..4 m (never
+  /// behind the surface the beam would have hit).
+  double dust_fraction = 0.0;
+  /// Share of returns lengthened by a uniform 0.2..3 m (a second bounce, multipath).
+  double multipath_fraction = 0.0;
+  /// People walking through the scene: vertical cylinders (radius 0.25 m, 1.7 m tall, standing on
+  /// the floor) on straight lines at 1.2 m/s, 2-7 m from the sensor, seen where they are at each
+  /// firing's time (a scan smears them along their paths).
+  int people = 0;
+  /// A quadruped's body fixed in B under the motor: a box x in [-0.45, 0.45], y in [-0.2, 0.2],
+  /// z in [-0.45, -0.15] m and four legs (cylinders of radius 0.045 m at x = +-0.32, y = +-0.25
+  /// down to z = -0.9 m). Its returns lie within about 1 m of the sensor.
+  bool robot_body = false;
+
   // Motor.
   double motor_speed_rad_s = 2.513274;  ///< [rad/s] mean speed (one turn per 2.5 s = 500k pts)
   double speed_ripple = 0.0;         ///< relative amplitude of the sinusoidal speed ripple, [0, 1)

@@ -292,7 +292,8 @@ LevelRun RunLevel(std::size_t li,
                   std::vector<Eigen::Vector3d>* p_base,
                   Diagnostics* diagnostics,
                   Timings* timings,
-                  const LogCallback& log) {
+                  const LogCallback& log,
+                  const std::function<bool(const Extrinsic&)>& done = {}) {
   const CalibrationConfig& config = *lc.config;
   LevelRun run;
   for (int pass = 0; pass < level.max_outer_iterations && !run.converged; ++pass) {
@@ -358,6 +359,8 @@ LevelRun RunLevel(std::size_t li,
                  rep.seconds));
     run.passes.push_back(rep);
     run.last_solve = solve;
+    // A displaced start ends as soon as it agrees with a start that already ended.
+    if (done && done(rep.estimate)) run.converged = true;
   }
   run.state = state;
   run.prepared_offset_s = prepared->time_offset_s;
@@ -365,15 +368,15 @@ LevelRun RunLevel(std::size_t li,
 }
 
 // The initial guess and StartsConfig::count - 1 guesses displaced from it: roll/pitch by
-// spread_deg and x/y by spread_m, in evenly spaced directions (the translation's turned against
-// the rotation's, so that the starts do not probe one combination only).
+// spread_deg and x/y by spread_m, in evenly spaced directions (the translation's a quarter turn
+// from the rotation's, so that the starts do not probe one combination only).
 std::vector<SolveState> StartStates(const SolveState& initial, const StartsConfig& c) {
   std::vector<SolveState> starts{initial};
   const Extrinsic e0 = ExtrinsicOf(initial);
   const int extra = c.count - 1;
   for (int k = 0; k < extra; ++k) {
-    const double a = 2.0 * M_PI * (k + 0.5) / extra;
-    const double b = a + M_PI * (k % 2 ? 0.5 : -0.5);
+    const double a = 2.0 * M_PI * k / extra + 0.25 * M_PI;  // roll and pitch both move
+    const double b = a + 0.5 * M_PI;
     Extrinsic e = e0;
     e.roll_rad += c.spread_deg * M_PI / 180.0 * std::cos(a);
     e.pitch_rad += c.spread_deg * M_PI / 180.0 * std::sin(a);
@@ -394,8 +397,8 @@ bool Agree(const Extrinsic& a, const Extrinsic& b, const StartsConfig& c) {
          std::abs(a.translation.y() - b.translation.y()) < c.agree_m;
 }
 
-// Groups the starts' ends: the start agreeing with the most others wins (ties: the lower cost
-// per residual); chosen = -1 when every start failed.
+// Groups the starts' ends: the start agreeing with the most others wins; in a tie the initial
+// guess, else the lower cost per residual; chosen = -1 when every start failed.
 StartsReport GroupStarts(const std::vector<SolveState>& begins,
                          const std::vector<LevelRun>& runs,
                          const std::vector<bool>& ok,
@@ -417,8 +420,8 @@ StartsReport GroupStarts(const std::vector<SolveState>& begins,
     int agreed = 0;
     for (std::size_t j = 0; j < begins.size(); ++j) agreed += ok[j] && Agree(r.end[i], r.end[j], c);
     const bool better =
-        agreed > r.agreed ||
-        (agreed == r.agreed && r.cost[i] < r.cost[static_cast<std::size_t>(r.chosen)]);
+        agreed > r.agreed || (agreed == r.agreed && r.chosen != 0 &&
+                              r.cost[i] < r.cost[static_cast<std::size_t>(r.chosen)]);
     if (r.chosen < 0 || better) {
       r.chosen = static_cast<int>(i);
       r.agreed = agreed;
@@ -522,6 +525,13 @@ CalibrationResult CalibrateInArena(const Scan& scan,
   Error first_error(ErrorCode::kNotConverged, "");
   for (std::size_t si = 0; si < begins.size(); ++si) {
     if (log && begins.size() > 1) log(Format("start %zu of %zu", si + 1, begins.size()));
+    // A displaced start that reaches the end of an earlier one has agreed: it stops there (its
+    // further passes would only re-draw the re-extraction noise).
+    const auto agrees_with_earlier = [&](const Extrinsic& e) {
+      for (std::size_t j = 0; j < si; ++j)
+        if (ok[j] && Agree(e, ExtrinsicOf(first[j].state), config.starts)) return true;
+      return false;
+    };
     try {
       first[si] = RunLevel(0,
                            levels[0],
@@ -531,7 +541,9 @@ CalibrationResult CalibrateInArena(const Scan& scan,
                            &p_base,
                            si == 0 ? &result.diagnostics : nullptr,
                            &timings,
-                           log);
+                           log,
+                           si == 0 ? std::function<bool(const Extrinsic&)>{}
+                                   : std::function<bool(const Extrinsic&)>(agrees_with_earlier));
       ok[si] = true;
     } catch (const Error& e) {
       if (si == 0) first_error = e;  // a displaced start may fail where the initial guess holds

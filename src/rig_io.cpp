@@ -1135,11 +1135,13 @@ void WriteStarts(Writer* w, const StartsReport& s) {
   } else {
     w->Open("runs", "[roll_deg, pitch_deg, x_m, y_m] where each began and ended");
     for (std::size_t i = 0; i < s.begin.size(); ++i) {
+      // Rounded to 1e-9 (deg, m): for reading, not for feeding back.
       const auto values = [](const Extrinsic& e) {
-        return FlowList(std::vector<double>{RadToDeg(e.roll_rad),
-                                            RadToDeg(e.pitch_rad),
-                                            e.translation.x(),
-                                            e.translation.y()});
+        const auto r = [](double v) { return std::round(v * 1e9) / 1e9 + 0.0; };
+        return FlowList(std::vector<double>{r(RadToDeg(e.roll_rad)),
+                                            r(RadToDeg(e.pitch_rad)),
+                                            r(e.translation.x()),
+                                            r(e.translation.y())});
       };
       w->BeginItem();
       w->Value("begin", values(s.begin[i]));

@@ -132,6 +132,10 @@ TEST(ResultFile, ReadsBackWhatTheReportNeeds) {
   EXPECT_EQ(b.converged, r.converged);
   EXPECT_EQ(b.used_points, r.used_points);
   EXPECT_EQ(b.warnings, r.warnings);
+  EXPECT_EQ(b.starts.total, r.starts.total);
+  EXPECT_EQ(b.starts.agreed, r.starts.agreed);
+  EXPECT_EQ(b.starts.chosen, r.starts.chosen);
+  EXPECT_EQ(b.dropped_crop, r.dropped_crop);
   // the normals come back at their bins' centres: the same histogram
   EXPECT_EQ(HistogramOfNormals(b.diagnostics.normals_before, 10.0).counts,
             HistogramOfNormals(r.diagnostics.normals_before, 10.0).counts);

@@ -123,6 +123,60 @@ TEST(Basin, TenDegreesAndTenCentimetresOffConverge) {
   }
 }
 
+// Several starts: from a good guess every start agrees, and the extra starts change nothing
+// (the initial guess goes on exactly as it would alone).
+TEST(Starts, AllAgreeFromAGoodGuessAndChangeNothing) {
+  const Simulation s = Sim(SceneKind::kRoom);
+  CalibrationConfig one;
+  one.starts.count = 1;
+  const CalibrationResult a = Calibrate(s.scan, s.encoder, s.initial, one);
+  const CalibrationResult b = Calibrate(s.scan, s.encoder, s.initial, CalibrationConfig{});
+  EXPECT_EQ(a.starts.total, 1);
+  ASSERT_EQ(b.starts.total, 3);
+  EXPECT_EQ(b.starts.agreed, 3);
+  ASSERT_EQ(b.starts.end.size(), 3u);
+  ASSERT_EQ(b.starts.begin.size(), 3u);
+  // the extra starts really began elsewhere: spread_deg in roll/pitch, spread_m in x/y
+  for (int i = 1; i < 3; ++i) {
+    const Extrinsic& e = b.starts.begin[i];
+    const Extrinsic& e0 = s.initial.extrinsic;
+    EXPECT_NEAR(std::hypot(e.roll_rad - e0.roll_rad, e.pitch_rad - e0.pitch_rad), 5.0 * kDeg, 1e-9);
+    EXPECT_NEAR((e.translation - e0.translation).head<2>().norm(), 0.05, 1e-12);
+  }
+  if (b.starts.chosen == 0) {
+    EXPECT_EQ(a.rig.extrinsic.roll_rad, b.rig.extrinsic.roll_rad);
+    EXPECT_EQ(a.rig.extrinsic.pitch_rad, b.rig.extrinsic.pitch_rad);
+    EXPECT_EQ(a.rig.extrinsic.translation, b.rig.extrinsic.translation);
+    EXPECT_EQ(a.final_cost, b.final_cost);
+  } else {
+    EXPECT_NEAR(a.rig.extrinsic.roll_rad, b.rig.extrinsic.roll_rad, 0.005 * kDeg);
+    EXPECT_NEAR(a.rig.extrinsic.pitch_rad, b.rig.extrinsic.pitch_rad, 0.005 * kDeg);
+    EXPECT_NEAR(a.rig.extrinsic.translation.x(), b.rig.extrinsic.translation.x(), 5e-4);
+    EXPECT_NEAR(a.rig.extrinsic.translation.y(), b.rig.extrinsic.translation.y(), 5e-4);
+  }
+  for (const std::string& w : b.warnings) EXPECT_EQ(w.find("starts"), std::string::npos) << w;
+}
+
+// A guess far outside the displaced starts' reach: they do not agree, and the result says so
+// (and still converges: the chosen start is refined).
+TEST(Starts, AFarGuessIsReportedAsDisagreement) {
+  const Simulation s = Sim(SceneKind::kRoom);
+  Rig start = s.truth;
+  start.extrinsic.roll_rad += 20.0 * kDeg;
+  start.extrinsic.translation.x() += 0.15;
+  const CalibrationResult r = Calibrate(s.scan, s.encoder, start, CalibrationConfig{});
+  EXPECT_EQ(r.starts.total, 3);
+  EXPECT_LT(r.starts.agreed, 3);
+  bool warned = false;
+  for (const std::string& w : r.warnings) warned |= w.find("starts of the first level") != w.npos;
+  EXPECT_TRUE(warned);
+  EXPECT_NEAR(r.rig.extrinsic.roll_rad, s.truth.extrinsic.roll_rad, 0.01 * kDeg);
+  EXPECT_NEAR(r.rig.extrinsic.translation.x(), s.truth.extrinsic.translation.x(), 1e-3);
+  // Fed back in, the result is a good guess: every start agrees.
+  const CalibrationResult again = Calibrate(s.scan, s.encoder, r.rig, CalibrationConfig{});
+  EXPECT_EQ(again.starts.agreed, 3);
+}
+
 TEST(Determinism, SameInputSameSeedSameResultBitForBit) {
   const Simulation s = Sim(SceneKind::kPipes);
   CalibrationConfig c;

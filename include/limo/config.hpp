@@ -185,8 +185,10 @@ struct OuterLoopConfig {
 ///
 /// The first level runs from the initial guess and from `count - 1` guesses displaced from it by
 /// spread_deg in roll/pitch and spread_m in x/y (evenly spaced directions). Their ends are grouped
-/// by the agreement tolerances; the largest group wins (ties: the lower cost per residual), and its
-/// lowest-cost member goes on to the next levels. The result reports how many starts agreed.
+/// by the agreement tolerances (a displaced start stops as soon as it agrees with an earlier one);
+/// the largest group wins and goes on to the next levels from the initial guess when it belongs
+/// to the group, else from the group's lowest cost per residual. The result reports how many
+/// starts agreed.
 struct StartsConfig {
   int count = 3;            ///< starts of the first level, the initial guess included; 1 = off
   double spread_deg = 5.0;  ///< [deg] roll/pitch displacement of the extra starts

@@ -11,6 +11,34 @@ one=$(mktemp --suffix=.yaml)
 trap 'rm -f "$one"' EXIT
 printf 'starts:\n  count: 1\n' > "$one"
 out=docs/basin.md
+# The extra starts' cost: fresh `limo calibrate` processes on the 500k-point room scene (seed 1),
+# one start and three alternately, 7 runs each, calibration time (runtime_s) of each.
+cost_of_starts() {
+  local tmp
+  tmp=$(mktemp -d)
+  build/bin/limo simulate --scene room --seed 1 -q --out "$tmp/sim"
+  printf 'starts:\n  count: 3\n' > "$tmp/three.yaml"
+  for _ in 1 2 3 4 5 6 7; do
+    for c in "$one" "$tmp/three.yaml"; do
+      build/bin/limo calibrate --points "$tmp/sim/scan.pcd" --encoder "$tmp/sim/encoder.csv" \
+        --rig "$tmp/sim/initial.yaml" --config "$c" -q -o "$tmp/r.yaml"
+      echo "$([ "$c" = "$one" ] && echo 1 || echo 3) $(awk '/runtime_s:/ {print $2; exit}' "$tmp/r.yaml")"
+    done
+  done | python3 -c '
+import statistics, sys
+runs = {"1": [], "3": []}
+for line in sys.stdin:
+    count, seconds = line.split()
+    runs[count].append(float(seconds) * 1e3)
+m1, m3 = statistics.median(runs["1"]), statistics.median(runs["3"])
+print("| starts | median [ms] | runs [ms] |\n|---:|---:|---|")
+for c in ("1", "3"):
+    print("| %s | %.0f | %s |" % (c, statistics.median(runs[c]), ", ".join("%.0f" % v for v in runs[c])))
+print("\nThree starts cost %.0f ms (%+.0f %%) more than one when every start agrees." % (m3 - m1, 100 * (m3 / m1 - 1)))
+'
+  rm -rf "$tmp"
+}
+if [ "${ONLY_COST:-0}" = 1 ]; then cost_of_starts; exit 0; fi
 {
   echo "# Basin of convergence"
   echo
@@ -32,6 +60,13 @@ out=docs/basin.md
   echo
   echo "## One start (\`starts: {count: 1}\`)"
   build/bin/limo_basin --directions "$DIRECTIONS" --config "$one" 2>/dev/null
+  echo
+  echo "## What the extra starts cost"
+  echo
+  echo "Fresh \`limo calibrate\` processes on the 500k-point room scene (seed 1), one start and three"
+  echo "alternately, 7 runs each; \`calibration.runtime_s\` (Calibrate() alone, no file loading)."
+  echo
+  cost_of_starts
 } > "$out.tmp"
 mv "$out.tmp" "$out"
 cat "$out"

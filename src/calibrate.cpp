@@ -8,6 +8,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdarg>
@@ -390,11 +391,19 @@ std::vector<SolveState> StartStates(const SolveState& initial, const StartsConfi
   return starts;
 }
 
-bool Agree(const Extrinsic& a, const Extrinsic& b, const StartsConfig& c) {
+// Two ends agree when roll, pitch, x and y (those `compared`) are within the tolerances.
+bool Agree(const Extrinsic& a,
+           const Extrinsic& b,
+           const StartsConfig& c,
+           const std::array<bool, 4>& compared = {true, true, true, true}) {
   const double deg = c.agree_deg * M_PI / 180.0;
-  return std::abs(a.roll_rad - b.roll_rad) < deg && std::abs(a.pitch_rad - b.pitch_rad) < deg &&
-         std::abs(a.translation.x() - b.translation.x()) < c.agree_m &&
-         std::abs(a.translation.y() - b.translation.y()) < c.agree_m;
+  const double d[4] = {std::abs(a.roll_rad - b.roll_rad),
+                       std::abs(a.pitch_rad - b.pitch_rad),
+                       std::abs(a.translation.x() - b.translation.x()),
+                       std::abs(a.translation.y() - b.translation.y())};
+  for (int i = 0; i < 4; ++i)
+    if (compared[i] && !(d[i] < (i < 2 ? deg : c.agree_m))) return false;
+  return true;
 }
 
 // Groups the starts' ends: the start agreeing with the most others wins; in a tie the initial
@@ -637,12 +646,26 @@ CalibrationResult CalibrateInArena(const Scan& scan,
                                 result.uncertainty.verdict[i] + " (1-sigma " +
                                 Format("%.3g", result.uncertainty.stddev[i]) + ")");
   }
-  const StartsReport& st = result.starts;
+  // A parameter the scene does not constrain stays wherever each start put it: the starts'
+  // agreement is judged on the others.
+  StartsReport& st = result.starts;
+  std::array<bool, 4> constrained = {true, true, true, true};
+  for (std::size_t i = 0; i < 4 && i < result.uncertainty.verdict.size(); ++i)
+    constrained[i] = result.uncertainty.verdict[i] != "unconstrained";
+  if (st.total > 1 && st.agreed < st.total) {
+    const Extrinsic& chosen_end = st.end[static_cast<std::size_t>(st.chosen)];
+    int agreed = 0;
+    for (std::size_t i = 0; i < st.end.size(); ++i)
+      agreed +=
+          std::isfinite(st.cost[i]) && Agree(st.end[i], chosen_end, config.starts, constrained);
+    st.agreed = std::max(st.agreed, agreed);
+  }
   if (st.total > 1 && st.agreed < st.total) {
     result.warnings.push_back(Format(
         "%d of %d starts of the first level agreed (within %.3g deg and %.3g mm; the others began "
         "%.3g deg and %.3g mm from the initial guess): either the initial guess is far off and "
-        "they did not get there within the first level's passes, or the cost has several minima; "
+        "they did not get there within the first level's passes, or the scene constrains the "
+        "answer weakly (a flat cost, or several minima); "
         "the largest agreeing group was taken (calibration.starts). Run again from the result "
         "to confirm",
         st.agreed,
@@ -653,7 +676,7 @@ CalibrationResult CalibrateInArena(const Scan& scan,
         config.starts.spread_m * 1e3));
   }
   if (st.chosen > 0 &&
-      !Agree(st.end[0], st.end[static_cast<std::size_t>(st.chosen)], config.starts)) {
+      !Agree(st.end[0], st.end[static_cast<std::size_t>(st.chosen)], config.starts, constrained)) {
     result.warnings.push_back(Format(
         "the initial guess did not lead to the chosen solution, a displaced start did: the "
         "initial rig is probably far off (roll %+.2f, pitch %+.2f deg, x %+.1f, y %+.1f mm from "

@@ -10,6 +10,9 @@ option(LIMO_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (Clang only, scr
 set(LIMO_WITH_ROSBAG AUTO CACHE STRING
     "Build the ROS1 bag reader/writer (limo::bag, the bag commands): ON, OFF or AUTO (if found)")
 set_property(CACHE LIMO_WITH_ROSBAG PROPERTY STRINGS ON OFF AUTO)
+set(LIMO_WITH_ROS AUTO CACHE STRING
+    "Build the ROS1 nodes in ros/ (limo_calibrate_node, limo_assemble_node): ON, OFF or AUTO")
+set_property(CACHE LIMO_WITH_ROS PROPERTY STRINGS ON OFF AUTO)
 set(LIMO_SANITIZE "" CACHE STRING
     "Sanitizers for every target of the project, e.g. address,undefined (empty: none)")
 if(LIMO_SANITIZE)
@@ -63,6 +66,22 @@ if(LIMO_BUILD_TESTS)
   enable_testing()
   limo_require(GTest "" libgtest-dev)
   add_subdirectory(tests)
+endif()
+# ROS1 nodes (roscpp, tf2_ros, topic_tools, ...; ros/): a layer above the bag layer, whose
+# decoders they feed with the bytes of live messages. After the tests: ros/ adds its own.
+if(NOT LIMO_WITH_ROS STREQUAL "OFF")
+  find_package(Ros1Node QUIET)
+  if(Ros1Node_FOUND AND LIMO_HAVE_ROSBAG)
+    add_subdirectory(ros)
+  elseif(LIMO_WITH_ROS STREQUAL "ON")
+    message(FATAL_ERROR "LIMO_WITH_ROS=ON needs the bag layer (LIMO_WITH_ROSBAG) and: apt-get "
+                        "install libroscpp-dev libtf2-ros-dev libtopic-tools-dev libstd-srvs-dev "
+                        "libdiagnostic-msgs-dev libgeometry-msgs-dev (or run "
+                        "scripts/install_deps.sh)")
+  else()
+    message(STATUS "limo: ROS1 nodes off (libroscpp-dev, libtf2-ros-dev, libtopic-tools-dev, "
+                   "... or the bag layer not found)")
+  endif()
 endif()
 if(LIMO_BUILD_FUZZERS)
   add_subdirectory(fuzz)

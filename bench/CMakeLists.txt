@@ -38,3 +38,12 @@ add_executable(limo_basin basin.cpp)
 target_link_libraries(limo_basin PRIVATE limo::limo CLI11::CLI11)
 set_target_properties(limo_basin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 limo_set_warnings(limo_basin)
+
+# The ROS nodes' per-frame work, without a ROS master (README, "Running on the robot").
+if(TARGET limo_ros_core)
+  add_executable(limo_bench_ros_live bench_ros_live.cpp)
+  target_link_libraries(limo_bench_ros_live PRIVATE limo_ros_core benchmark::benchmark)
+  set_target_properties(limo_bench_ros_live PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                                                       ${PROJECT_BINARY_DIR}/bin)
+  limo_set_warnings(limo_bench_ros_live)
+endif()

@@ -25,7 +25,7 @@ command -v clang++ >/dev/null || {
   exit 2
 }
 CC=clang CXX=clang++ cmake -S . -B "$build_dir" -DLIMO_BUILD_FUZZERS=ON -DLIMO_BUILD_TESTS=OFF \
-  -DLIMO_BUILD_APPS=OFF -DLIMO_BUILD_BENCHMARKS=OFF -DLIMO_WITH_ROSBAG=OFF \
+  -DLIMO_BUILD_APPS=OFF -DLIMO_BUILD_BENCHMARKS=OFF -DLIMO_WITH_ROSBAG=OFF -DLIMO_WITH_ROS=OFF \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$build_dir" --target limo_fuzzers -j"$(nproc)"
 echo "fuzz.sh: build done after $((SECONDS - start)) s"

@@ -12,6 +12,8 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libgtest-dev libgmock-dev libbenchmark-dev clang-format \
   librosbag-storage-dev libsensor-msgs-dev libstd-msgs-dev \
   python3-rosbag python3-genpy python3-std-msgs \
+  libroscpp-dev libtf2-ros-dev libtopic-tools-dev libstd-srvs-dev libdiagnostic-msgs-dev \
+  libgeometry-msgs-dev ros-core python3-std-srvs \
   zlib1g-dev chromium \
   clang libclang-rt-14-dev >/dev/null
 echo "limo-calib dependencies installed"

@@ -16,11 +16,13 @@ root="$PWD"
 build_dir="${BUILD_DIR:-build-asan}"
 start=$SECONDS
 
+# The ROS1 nodes (ros/) are left out: roscpp's own allocations at exit would be LeakSanitizer
+# reports in third-party code; the nodes are thin wrappers over the library tested here.
 # GCC's -fsanitize=undefined leaves out float-cast-overflow (a double out of range of the integer
 # it is cast to, or NaN cast to an integer): it is undefined behaviour all the same, so it is added.
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DLIMO_SANITIZE="${LIMO_SANITIZE:-address,undefined,float-cast-overflow}" \
-  -DLIMO_BUILD_TESTS=ON -DLIMO_BUILD_BENCHMARKS=OFF -DLIMO_WERROR=ON >/dev/null
+  -DLIMO_BUILD_TESTS=ON -DLIMO_BUILD_BENCHMARKS=OFF -DLIMO_WERROR=ON -DLIMO_WITH_ROS=OFF >/dev/null
 cmake --build "$build_dir" -j"$(nproc)"
 echo "test_sanitizers: build done after $((SECONDS - start)) s"
 

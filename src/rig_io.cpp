@@ -25,6 +25,7 @@
 #include <utility>
 #include <vector>
 
+#include "io_internal.hpp"
 #include "limo/calibrate.hpp"
 #include "limo/error.hpp"
 
@@ -531,13 +532,10 @@ std::string ReadText(const std::string& path) {
   return text;
 }
 
+/// Written to a temporary file beside `path` and renamed over it: a failed write leaves neither a
+/// half-written file nor a damaged previous one.
 void WriteText(const std::string& path, const std::string& text) {
-  errno = 0;
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw Error(ErrorCode::kIo, "cannot open '" + path + "' for writing" + Reason());
-  out << text;
-  out.close();
-  if (!out) throw Error(ErrorCode::kIo, "error while writing '" + path + "'");
+  io_detail::WriteFileAtomic(path, text);
 }
 
 /// Prefixes every message with the file (or source) it is about.

@@ -6,6 +6,7 @@ add_library(limo_bag
   bag_reader.cpp
   bag_inspect.cpp
   bag_write.cpp
+  assemble_frame.cpp
 )
 add_library(limo::bag ALIAS limo_bag)
 set_target_properties(limo_bag PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)

@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <numeric>
 
+#include "bag/assemble_frame.hpp"
 #include "bag/bag_internal.hpp"
 #include "bag/messages.hpp"
 #include "bag/raw_message.hpp"
@@ -84,74 +85,9 @@ class PendingBag {
 
 ros::Time Stamp(double s) { return ros::Time(s); }
 
-sensor_msgs::PointField Field(const char* name, std::uint32_t offset, std::uint8_t type) {
-  sensor_msgs::PointField f;
-  f.name = name;
-  f.offset = offset;
-  f.datatype = type;
-  f.count = 1;
-  return f;
-}
-
 template <class T>
 void Put(std::uint8_t* p, T v) {
   std::memcpy(p, &v, sizeof(T));
-}
-
-/// A dense, little-endian, unorganised PointCloud2 of `width` points of `step` bytes, its data
-/// allocated (zero) for the caller to fill.
-sensor_msgs::PointCloud2 EmptyCloud(std::uint32_t seq,
-                                    double stamp_s,
-                                    const std::string& frame_id,
-                                    std::size_t width,
-                                    std::vector<sensor_msgs::PointField> fields,
-                                    std::uint32_t step) {
-  sensor_msgs::PointCloud2 c;
-  c.header.seq = seq;
-  c.header.stamp = Stamp(stamp_s);
-  c.header.frame_id = frame_id;
-  c.height = 1;
-  c.width = static_cast<std::uint32_t>(width);
-  c.fields = std::move(fields);
-  c.is_bigendian = false;
-  c.point_step = step;
-  c.row_step = step * c.width;
-  c.is_dense = true;
-  c.data.resize(static_cast<std::size_t>(c.row_step));
-  return c;
-}
-
-/// The assembled frame as FAST-LIO's Velodyne input reads it: x y z intensity time ring.
-sensor_msgs::PointCloud2 MakeBaseCloud(const std::vector<Eigen::Vector3f>& p,
-                                       const std::vector<float>& intensity,
-                                       const std::vector<float>& time,
-                                       const std::vector<std::uint16_t>& ring,
-                                       double stamp_s,
-                                       std::uint32_t seq,
-                                       const std::string& frame_id) {
-  constexpr std::uint32_t kStep = 22;
-  using PF = sensor_msgs::PointField;
-  sensor_msgs::PointCloud2 c = EmptyCloud(seq,
-                                          stamp_s,
-                                          frame_id,
-                                          p.size(),
-                                          {Field("x", 0, PF::FLOAT32),
-                                           Field("y", 4, PF::FLOAT32),
-                                           Field("z", 8, PF::FLOAT32),
-                                           Field("intensity", 12, PF::FLOAT32),
-                                           Field("time", 16, PF::FLOAT32),
-                                           Field("ring", 20, PF::UINT16)},
-                                          kStep);
-  std::uint8_t* d = c.data.data();
-  for (std::size_t i = 0; i < p.size(); ++i, d += kStep) {
-    Put(d, p[i].x());
-    Put(d + 4, p[i].y());
-    Put(d + 8, p[i].z());
-    Put(d + 12, intensity[i]);
-    Put(d + 16, time[i]);
-    Put(d + 20, ring[i]);
-  }
-  return c;
 }
 
 }  // namespace
@@ -181,10 +117,7 @@ AssembleBagReport WriteAssembledBag(const std::string& input,
   bag::LidarDecodeState state;
   LidarFrame frame;
   std::vector<std::uint8_t> buffer;
-  std::vector<Eigen::Vector3f> pts;
-  std::vector<float> rel_time;
-  std::vector<std::uint16_t> ring, ring_in;
-  std::vector<std::uint32_t> kept;
+  bag::FrameAssemblyScratch scratch;
   try {
     in.open(input, rosbag::bagmode::Read);
     rosbag::View view(in);
@@ -210,47 +143,20 @@ AssembleBagReport WriteAssembledBag(const std::string& input,
         bag::DecodePointCloud2(buffer.data(), buffer.size(), rig.lidar, &state, &frame);
       }
       // range limits, then eq. 1 with the motor angle interpolated per point
-      Scan in_range;
-      for (std::size_t i = 0; i < frame.scan.size(); ++i) {
-        const double r = frame.scan.points[i].norm();
-        if ((options.min_range_m > 0.0 && r < options.min_range_m) ||
-            (options.max_range_m > 0.0 && r > options.max_range_m)) {
-          ++report.dropped_range;
-          continue;
-        }
-        in_range.points.push_back(frame.scan.points[i]);
-        in_range.times.push_back(frame.scan.times[i]);
-        in_range.intensity.push_back(frame.scan.intensity[i]);
-        ring_in.push_back(frame.ring[i]);
+      sensor_msgs::PointCloud2 cloud;
+      if (!bag::AssembleFrame(frame,
+                              motor,
+                              rig,
+                              options,
+                              static_cast<std::uint32_t>(report.frames),
+                              &cloud,
+                              &report,
+                              &scratch)) {
+        continue;
       }
-      std::size_t lost = 0;
-      const Scan base = AssembleScan(in_range, motor, rig, options.max_encoder_gap_s, &lost, &kept);
-      report.dropped_no_motor += lost;
-      pts.clear();
-      ring.clear();
-      rel_time.clear();
-      for (std::size_t k = 0; k < base.size(); ++k) {
-        pts.push_back(base.points[k].cast<float>());
-        ring.push_back(ring_in[kept[k]]);
-      }
-      const std::vector<double>& abs_time = base.times;
-      const std::vector<float>& intensity = base.intensity;
-      ring_in.clear();
-      if (pts.empty()) continue;
-      const double first = *std::min_element(abs_time.begin(), abs_time.end());
-      const double stamp = Stamp(first).toSec();
-      for (double t : abs_time) rel_time.push_back(static_cast<float>(t - stamp));
-      out.bag().write(options.topic,
-                      m.getTime(),
-                      MakeBaseCloud(pts,
-                                    intensity,
-                                    rel_time,
-                                    ring,
-                                    first,
-                                    static_cast<std::uint32_t>(report.frames),
-                                    options.frame_id));
+      out.bag().write(options.topic, m.getTime(), cloud);
       ++report.frames;
-      report.points += pts.size();
+      report.points += cloud.width;
     }
   } catch (const Error& e) {
     throw Error(e.code(), "bag " + input + ": " + e.what());
@@ -309,18 +215,18 @@ void WriteLidarFrame(rosbag::Bag* bag,
   // timestamp (float64 absolute ns), packed in 26 bytes.
   constexpr std::uint32_t kStep = 26;
   using PF = sensor_msgs::PointField;
-  sensor_msgs::PointCloud2 c = EmptyCloud(seq,
-                                          t0,
-                                          "livox_frame",
-                                          end - begin,
-                                          {Field("x", 0, PF::FLOAT32),
-                                           Field("y", 4, PF::FLOAT32),
-                                           Field("z", 8, PF::FLOAT32),
-                                           Field("intensity", 12, PF::FLOAT32),
-                                           Field("tag", 16, PF::UINT8),
-                                           Field("line", 17, PF::UINT8),
-                                           Field("timestamp", 18, PF::FLOAT64)},
-                                          kStep);
+  sensor_msgs::PointCloud2 c = bag::EmptyCloud(seq,
+                                               t0,
+                                               "livox_frame",
+                                               end - begin,
+                                               {bag::CloudField("x", 0, PF::FLOAT32),
+                                                bag::CloudField("y", 4, PF::FLOAT32),
+                                                bag::CloudField("z", 8, PF::FLOAT32),
+                                                bag::CloudField("intensity", 12, PF::FLOAT32),
+                                                bag::CloudField("tag", 16, PF::UINT8),
+                                                bag::CloudField("line", 17, PF::UINT8),
+                                                bag::CloudField("timestamp", 18, PF::FLOAT64)},
+                                               kStep);
   std::uint8_t* d = c.data.data();
   for (std::size_t i = begin; i < end; ++i, d += kStep) {
     Put(d, static_cast<float>(scan.points[i].x()));

@@ -48,7 +48,8 @@ target_link_libraries(limo_fuzz_io PUBLIC limo_fuzz_base PRIVATE liblzf::liblzf)
 # Rig, config and result YAML (config.cpp: Validate; homogenize.cpp: the result's histograms).
 limo_fuzz_library(limo_fuzz_yaml ${LIMO_SRC}/rig_io.cpp ${LIMO_SRC}/config.cpp
                   ${LIMO_SRC}/homogenize.cpp)
-target_link_libraries(limo_fuzz_yaml PUBLIC limo_fuzz_base PRIVATE yaml-cpp)
+# (limo_fuzz_io: the rig and result writers write through io_fields.cpp's WriteFileAtomic.)
+target_link_libraries(limo_fuzz_yaml PUBLIC limo_fuzz_io limo_fuzz_base PRIVATE yaml-cpp)
 # Region YAML: evaluate.cpp also holds the region finder, which needs these stages.
 limo_fuzz_library(limo_fuzz_regions ${LIMO_SRC}/evaluate.cpp ${LIMO_SRC}/assemble.cpp
                   ${LIMO_SRC}/kernels.cpp ${LIMO_SRC}/motor.cpp)

@@ -22,6 +22,16 @@ if(LIMO_SANITIZE)
                       -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${LIMO_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
 endif()
+if(LIMO_BUILD_FUZZERS)
+  # The fuzzers link the very layer targets the tests link, built with libFuzzer's coverage
+  # instrumentation (and the sanitizers of LIMO_SANITIZE); see fuzz/CMakeLists.txt.
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "LIMO_BUILD_FUZZERS=ON needs Clang with libFuzzer (Debian: clang-14 and "
+                        "libclang-rt-14-dev); configure with CC=clang CXX=clang++ (got "
+                        "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER}), or run scripts/fuzz.sh")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -38,19 +48,23 @@ limo_require(yaml-cpp "" libyaml-cpp-dev)
 limo_require(liblzf "" liblzf-dev)
 
 set(LIMO_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+# Programs find the data at run time in <an ancestor of their directory>/share/limo_calib/data
+# (limo::FindDataFile): in the build tree that is a link to the source's data/.
+file(MAKE_DIRECTORY "${PROJECT_BINARY_DIR}/share/limo_calib")
+file(CREATE_LINK "${LIMO_DATA_DIR}" "${PROJECT_BINARY_DIR}/share/limo_calib/data" SYMBOLIC)
 
 add_subdirectory(src)
-# The HTML report (zlib for the PNG cloud views): a layer above the core.
+# The HTML report (zlib for the PNG cloud views): a layer above the evaluation.
 limo_require(ZLIB "" zlib1g-dev)
 add_subdirectory(src/report)
 # ROS1 bags (librosbag-storage-dev, libsensor-msgs-dev, libstd-msgs-dev): an optional layer
-# above the core, which never includes ROS headers.
+# above the pipeline; no layer below it includes a ROS header. Its message decoders need no ROS
+# library and are always built.
 set(LIMO_HAVE_ROSBAG OFF)
 if(NOT LIMO_WITH_ROSBAG STREQUAL "OFF")
   find_package(RosbagStorage QUIET)
   if(RosbagStorage_FOUND)
     set(LIMO_HAVE_ROSBAG ON)
-    add_subdirectory(src/bag)
   elseif(LIMO_WITH_ROSBAG STREQUAL "ON")
     message(FATAL_ERROR "LIMO_WITH_ROSBAG=ON needs: apt-get install librosbag-storage-dev "
                         "libsensor-msgs-dev libstd-msgs-dev (or run scripts/install_deps.sh)")
@@ -58,6 +72,7 @@ if(NOT LIMO_WITH_ROSBAG STREQUAL "OFF")
     message(STATUS "limo: ROS1 bag support off (librosbag-storage-dev not found)")
   endif()
 endif()
+add_subdirectory(src/bag)
 if(LIMO_BUILD_APPS)
   limo_require(CLI11 "" libcli11-dev)
   add_subdirectory(apps)

@@ -9,13 +9,14 @@
 
 #include "commands.hpp"
 #include "input.hpp"
-#include "limo/assemble.hpp"
-#include "limo/error.hpp"
-#include "limo/io.hpp"
-#include "limo/motor.hpp"
-#include "limo/rig_io.hpp"
+#include "limo/core/error.hpp"
+#include "limo/io/encoder_csv.hpp"
+#include "limo/io/point_cloud.hpp"
+#include "limo/io/rig_yaml.hpp"
+#include "limo/pipeline/assemble.hpp"
+#include "limo/pipeline/motor.hpp"
 #ifdef LIMO_HAVE_ROSBAG
-#include "limo/bag.hpp"
+#include "limo/bag/bag.hpp"
 #endif
 
 namespace limo::cli {

@@ -11,12 +11,14 @@
 #include <iostream>
 
 #include "input.hpp"
-#include "limo/assemble.hpp"
+#include "limo/pipeline/assemble.hpp"
 #ifdef LIMO_HAVE_ROSBAG
-#include "limo/bag.hpp"
+#include "limo/bag/bag.hpp"
 #endif
-#include "limo/motor.hpp"
-#include "limo/rig_io.hpp"
+#include "limo/io/config_yaml.hpp"
+#include "limo/io/result_yaml.hpp"
+#include "limo/io/rig_yaml.hpp"
+#include "limo/pipeline/motor.hpp"
 
 namespace limo::cli {
 

@@ -9,11 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "limo/calibrate.hpp"
-#include "limo/error.hpp"
-#include "limo/experiments.hpp"
-#include "limo/io.hpp"
-#include "limo/simulate.hpp"
+#include "limo/core/error.hpp"
+#include "limo/eval/experiments.hpp"
+#include "limo/io/encoder_csv.hpp"
+#include "limo/io/point_cloud.hpp"
+#include "limo/pipeline/calibrate.hpp"
+#include "limo/sim/simulate.hpp"
 
 namespace limo::cli {
 

@@ -13,13 +13,15 @@
 
 #include "commands.hpp"
 #include "input.hpp"
-#include "limo/assemble.hpp"
-#include "limo/error.hpp"
-#include "limo/evaluate.hpp"
-#include "limo/experiments.hpp"
-#include "limo/motor.hpp"
-#include "limo/report.hpp"
-#include "limo/rig_io.hpp"
+#include "limo/core/error.hpp"
+#include "limo/eval/evaluate.hpp"
+#include "limo/eval/experiments.hpp"
+#include "limo/io/config_yaml.hpp"
+#include "limo/io/result_yaml.hpp"
+#include "limo/io/rig_yaml.hpp"
+#include "limo/pipeline/assemble.hpp"
+#include "limo/pipeline/motor.hpp"
+#include "limo/report/report.hpp"
 
 namespace limo::cli {
 namespace {

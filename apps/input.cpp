@@ -9,11 +9,12 @@
 #include <iostream>
 #include <sstream>
 
-#include "limo/error.hpp"
-#include "limo/io.hpp"
-#include "limo/preprocess.hpp"
+#include "limo/core/error.hpp"
+#include "limo/io/encoder_csv.hpp"
+#include "limo/io/point_cloud.hpp"
+#include "limo/pipeline/preprocess.hpp"
 #ifdef LIMO_HAVE_ROSBAG
-#include "limo/bag.hpp"
+#include "limo/bag/bag.hpp"
 #endif
 
 namespace limo::cli {

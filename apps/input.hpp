@@ -9,8 +9,8 @@
 #include <string>
 
 #include "commands.hpp"
-#include "limo/config.hpp"
-#include "limo/types.hpp"
+#include "limo/core/config.hpp"
+#include "limo/core/types.hpp"
 
 namespace limo::cli {
 

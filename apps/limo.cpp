@@ -17,7 +17,7 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "limo/error.hpp"
+#include "limo/core/error.hpp"
 
 int main(int argc, char** argv) {
   // glibc backs the heap with transparent huge pages only when told at start-up. A 500k-point

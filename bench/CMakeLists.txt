@@ -1,20 +1,20 @@
 # SPDX-License-Identifier: Apache-2.0
 # Accuracy (ground truth) and speed (Google Benchmark) programs; not installed.
 add_executable(limo_accuracy accuracy.cpp)
-target_link_libraries(limo_accuracy PRIVATE limo::limo CLI11::CLI11)
+target_link_libraries(limo_accuracy PRIVATE limo::limo limo::sim CLI11::CLI11)
 target_compile_definitions(limo_accuracy PRIVATE LIMO_DATA_DIR="${LIMO_DATA_DIR}")
 set_target_properties(limo_accuracy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 limo_set_warnings(limo_accuracy)
 
 add_executable(limo_bench_speed bench_speed.cpp)
-target_link_libraries(limo_bench_speed PRIVATE limo::limo benchmark::benchmark)
+target_link_libraries(limo_bench_speed PRIVATE limo::limo limo::sim benchmark::benchmark)
 target_compile_definitions(limo_bench_speed PRIVATE LIMO_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 set_target_properties(limo_bench_speed PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 limo_set_warnings(limo_bench_speed)
 
 # Neighbour search: limo's exact voxel-grid kNN against a nanoflann kd-tree (docs/method.md).
 add_executable(limo_bench_knn bench_knn.cpp)
-target_link_libraries(limo_bench_knn PRIVATE limo::limo benchmark::benchmark nanoflann::nanoflann
+target_link_libraries(limo_bench_knn PRIVATE limo::limo limo::sim benchmark::benchmark nanoflann::nanoflann
                                               TBB::tbb)
 set_target_properties(limo_bench_knn PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 limo_set_warnings(limo_bench_knn)
@@ -22,27 +22,28 @@ limo_set_warnings(limo_bench_knn)
 # Bag reading speed (docs/bag_speed.md).
 if(LIMO_HAVE_ROSBAG)
   add_executable(limo_bench_bag bench_bag.cpp)
-  target_link_libraries(limo_bench_bag PRIVATE limo::limo limo::bag benchmark::benchmark)
+  target_link_libraries(limo_bench_bag PRIVATE limo::limo limo::sim limo::bag benchmark::benchmark)
   set_target_properties(limo_bench_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   limo_set_warnings(limo_bench_bag)
 endif()
 
 # docs/RESULTS.md: the paper's Table I on the three simulated site kinds (scripts/results.sh).
 add_executable(limo_results results.cpp)
-target_link_libraries(limo_results PRIVATE limo::limo limo::report CLI11::CLI11)
+target_link_libraries(limo_results PRIVATE limo::limo limo::sim limo::report CLI11::CLI11)
 set_target_properties(limo_results PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 limo_set_warnings(limo_results)
 
 # docs/basin.md: success rate over a grid of initial errors (scripts/bench_basin.sh).
 add_executable(limo_basin basin.cpp)
-target_link_libraries(limo_basin PRIVATE limo::limo CLI11::CLI11)
+target_link_libraries(limo_basin PRIVATE limo::limo limo::sim CLI11::CLI11)
 set_target_properties(limo_basin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 limo_set_warnings(limo_basin)
 
 # The ROS nodes' per-frame work, without a ROS master (README, "Running on the robot").
 if(TARGET limo_ros_core)
   add_executable(limo_bench_ros_live bench_ros_live.cpp)
-  target_link_libraries(limo_bench_ros_live PRIVATE limo_ros_core benchmark::benchmark)
+  target_link_libraries(limo_bench_ros_live PRIVATE limo_ros_core limo::sim
+                                                    RosbagStorage::RosbagStorage benchmark::benchmark)
   set_target_properties(limo_bench_ros_live PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                                                        ${PROJECT_BINARY_DIR}/bin)
   limo_set_warnings(limo_bench_ros_live)

@@ -14,10 +14,11 @@
 #include <string>
 #include <vector>
 
-#include "limo/calibrate.hpp"
-#include "limo/error.hpp"
-#include "limo/rig_io.hpp"
-#include "limo/simulate.hpp"
+#include "limo/core/error.hpp"
+#include "limo/io/config_yaml.hpp"
+#include "limo/io/rig_yaml.hpp"
+#include "limo/pipeline/calibrate.hpp"
+#include "limo/sim/simulate.hpp"
 
 namespace {
 

@@ -22,11 +22,12 @@
 #include <string>
 
 #include "bench_temp_dir.hpp"
-#include "limo/bag.hpp"
-#include "limo/calibrate.hpp"
-#include "limo/error.hpp"
-#include "limo/io.hpp"
-#include "limo/simulate.hpp"
+#include "limo/bag/bag.hpp"
+#include "limo/core/error.hpp"
+#include "limo/io/encoder_csv.hpp"
+#include "limo/io/point_cloud.hpp"
+#include "limo/pipeline/calibrate.hpp"
+#include "limo/sim/simulate.hpp"
 
 namespace {
 

@@ -14,11 +14,11 @@
 
 #include <nanoflann.hpp>
 
-#include "limo/assemble.hpp"
-#include "limo/kernels.hpp"
-#include "limo/neighbors.hpp"
-#include "limo/preprocess.hpp"
-#include "limo/simulate.hpp"
+#include "limo/pipeline/assemble.hpp"
+#include "limo/pipeline/kernels.hpp"
+#include "limo/pipeline/neighbors.hpp"
+#include "limo/pipeline/preprocess.hpp"
+#include "limo/sim/simulate.hpp"
 
 namespace {
 

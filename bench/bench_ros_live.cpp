@@ -27,8 +27,8 @@
 
 #include "bench_temp_dir.hpp"
 #include "calibration_window.hpp"
-#include "limo/bag.hpp"
-#include "limo/simulate.hpp"
+#include "limo/bag/bag.hpp"
+#include "limo/sim/simulate.hpp"
 #include "live_assembler.hpp"
 #include "ros_streams.hpp"
 

@@ -39,12 +39,13 @@
 #include <vector>
 
 #include "bench_temp_dir.hpp"
-#include "limo/calibrate.hpp"
-#include "limo/config.hpp"
-#include "limo/error.hpp"
-#include "limo/io.hpp"
-#include "limo/rig_io.hpp"
-#include "limo/simulate.hpp"
+#include "limo/core/config.hpp"
+#include "limo/core/error.hpp"
+#include "limo/io/encoder_csv.hpp"
+#include "limo/io/point_cloud.hpp"
+#include "limo/io/rig_yaml.hpp"
+#include "limo/pipeline/calibrate.hpp"
+#include "limo/sim/simulate.hpp"
 
 namespace {
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <system_error>
 
-#include "limo/error.hpp"
+#include "limo/core/error.hpp"
 
 namespace limo::bench {
 

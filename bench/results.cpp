@@ -21,14 +21,14 @@
 #include <thread>
 #include <vector>
 
-#include "limo/assemble.hpp"
-#include "limo/calibrate.hpp"
-#include "limo/config.hpp"
-#include "limo/error.hpp"
-#include "limo/evaluate.hpp"
-#include "limo/motor.hpp"
-#include "limo/report.hpp"
-#include "limo/simulate.hpp"
+#include "limo/core/config.hpp"
+#include "limo/core/error.hpp"
+#include "limo/eval/evaluate.hpp"
+#include "limo/pipeline/assemble.hpp"
+#include "limo/pipeline/calibrate.hpp"
+#include "limo/pipeline/motor.hpp"
+#include "limo/report/report.hpp"
+#include "limo/sim/simulate.hpp"
 
 namespace {
 

@@ -13,9 +13,9 @@
 #include <cstdint>
 #include <string>
 
-#include "bag/messages.hpp"
 #include "fuzz_util.hpp"
-#include "limo/error.hpp"
+#include "limo/bag/messages.hpp"
+#include "limo/core/error.hpp"
 
 namespace {
 

@@ -8,8 +8,8 @@
 #include <cstdint>
 
 #include "fuzz_util.hpp"
-#include "io_internal.hpp"
-#include "limo/error.hpp"
+#include "io/internal.hpp"
+#include "limo/core/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 1) return 0;

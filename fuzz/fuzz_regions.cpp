@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "evaluate_internal.hpp"
+#include "eval/internal.hpp"
 #include "fuzz_util.hpp"
-#include "limo/error.hpp"
+#include "limo/core/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

@@ -13,9 +13,10 @@
 #include <string>
 
 #include "fuzz_util.hpp"
-#include "limo/calibrate.hpp"
-#include "limo/error.hpp"
-#include "limo/rig_io.hpp"
+#include "limo/core/error.hpp"
+#include "limo/io/result_yaml.hpp"
+#include "limo/io/rig_yaml.hpp"
+#include "limo/pipeline/calibrate.hpp"
 
 namespace {
 

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "fuzz_util.hpp"
-#include "limo/error.hpp"
-#include "limo/rig_io.hpp"
+#include "limo/core/error.hpp"
+#include "limo/io/rig_yaml.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

@@ -12,9 +12,9 @@
 #include <string>
 #include <string_view>
 
-#include "limo/error.hpp"
-#include "limo/io.hpp"
-#include "limo/types.hpp"
+#include "limo/core/error.hpp"
+#include "limo/core/types.hpp"
+#include "limo/io/point_cloud.hpp"
 
 namespace limo::fuzz {
 

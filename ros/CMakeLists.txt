@@ -11,10 +11,8 @@ add_library(limo_ros_core STATIC
   src/live_assembler.cpp
   src/ros_streams.cpp
 )
-target_include_directories(limo_ros_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src
-                                                ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(limo_ros_core PUBLIC limo::limo limo::bag RosbagStorage::RosbagStorage
-                                           Ros1Node::Ros1Node)
+target_include_directories(limo_ros_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(limo_ros_core PUBLIC limo::limo limo::bag Ros1Node::Ros1Node)
 limo_set_warnings(limo_ros_core)
 
 foreach(node limo_calibrate_node limo_assemble_node)
@@ -35,7 +33,8 @@ if(LIMO_BUILD_TESTS)
   # The nodes' logic without a ROS master: the input window, and live assembly against
   # WriteAssembledBag on the same simulated stream.
   add_executable(test_ros_live test/test_live.cpp)
-  target_link_libraries(test_ros_live PRIVATE limo_ros_core GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_ros_live PRIVATE limo_ros_core limo::sim RosbagStorage::RosbagStorage
+                                              GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_ros_live PRIVATE LIMO_DATA_DIR="${LIMO_DATA_DIR}")
   limo_set_warnings(test_ros_live)
   gtest_discover_tests(test_ros_live DISCOVERY_TIMEOUT 60)

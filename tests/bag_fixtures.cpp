@@ -20,8 +20,8 @@
 #include <random>
 #include <stdexcept>
 
-#include "bag/messages.hpp"
 #include "bag/raw_message.hpp"
+#include "limo/bag/messages.hpp"
 
 namespace limo::test {
 namespace {

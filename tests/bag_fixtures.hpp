@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "limo/error.hpp"
-#include "limo/types.hpp"
+#include "limo/core/error.hpp"
+#include "limo/core/types.hpp"
 
 namespace limo::test {
 

@@ -8,11 +8,11 @@
 #include <functional>
 #include <string>
 
-#include "limo/calibrate.hpp"
-#include "limo/error.hpp"
-#include "limo/io.hpp"
-#include "limo/rig_io.hpp"
-#include "limo/simulate.hpp"
+#include "limo/core/error.hpp"
+#include "limo/io/point_cloud.hpp"
+#include "limo/io/rig_yaml.hpp"
+#include "limo/pipeline/calibrate.hpp"
+#include "limo/sim/simulate.hpp"
 
 namespace limo {
 namespace {

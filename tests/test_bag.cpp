@@ -23,15 +23,16 @@
 #include <string>
 #include <vector>
 
-#include "bag/messages.hpp"
 #include "bag_fixtures.hpp"
-#include "limo/assemble.hpp"
-#include "limo/bag.hpp"
-#include "limo/calibrate.hpp"
-#include "limo/error.hpp"
-#include "limo/io.hpp"
-#include "limo/motor.hpp"
-#include "limo/simulate.hpp"
+#include "limo/bag/bag.hpp"
+#include "limo/bag/messages.hpp"
+#include "limo/core/error.hpp"
+#include "limo/io/encoder_csv.hpp"
+#include "limo/io/point_cloud.hpp"
+#include "limo/pipeline/assemble.hpp"
+#include "limo/pipeline/calibrate.hpp"
+#include "limo/pipeline/motor.hpp"
+#include "limo/sim/simulate.hpp"
 
 namespace limo {
 namespace {

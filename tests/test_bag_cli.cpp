@@ -18,8 +18,9 @@
 #include <vector>
 
 #include "cli_run.hpp"
-#include "limo/io.hpp"
-#include "limo/rig_io.hpp"
+#include "limo/io/encoder_csv.hpp"
+#include "limo/io/point_cloud.hpp"
+#include "limo/io/rig_yaml.hpp"
 
 namespace fs = std::filesystem;
 

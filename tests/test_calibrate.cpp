@@ -5,9 +5,9 @@
 
 #include <cmath>
 
-#include "limo/calibrate.hpp"
-#include "limo/error.hpp"
-#include "limo/simulate.hpp"
+#include "limo/core/error.hpp"
+#include "limo/pipeline/calibrate.hpp"
+#include "limo/sim/simulate.hpp"
 
 namespace limo {
 namespace {

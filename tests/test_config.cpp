@@ -10,9 +10,10 @@
 #include <utility>
 #include <vector>
 
-#include "limo/config.hpp"
-#include "limo/error.hpp"
-#include "limo/rig_io.hpp"
+#include "limo/core/config.hpp"
+#include "limo/core/error.hpp"
+#include "limo/io/config_yaml.hpp"
+#include "limo/io/rig_yaml.hpp"
 
 namespace limo {
 namespace {

@@ -14,7 +14,7 @@
 #include <string>
 
 #include "cli_run.hpp"
-#include "limo/rig_io.hpp"
+#include "limo/io/rig_yaml.hpp"
 
 namespace fs = std::filesystem;
 

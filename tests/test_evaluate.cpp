@@ -19,12 +19,12 @@
 #include <string>
 #include <vector>
 
-#include "limo/assemble.hpp"
-#include "limo/error.hpp"
-#include "limo/evaluate.hpp"
-#include "limo/motor.hpp"
-#include "limo/simulate.hpp"
-#include "limo/types.hpp"
+#include "limo/core/error.hpp"
+#include "limo/core/types.hpp"
+#include "limo/eval/evaluate.hpp"
+#include "limo/pipeline/assemble.hpp"
+#include "limo/pipeline/motor.hpp"
+#include "limo/sim/simulate.hpp"
 
 namespace limo {
 namespace {

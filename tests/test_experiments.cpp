@@ -8,15 +8,16 @@
 #include <fstream>
 #include <string>
 
-#include "limo/assemble.hpp"
-#include "limo/calibrate.hpp"
-#include "limo/config.hpp"
-#include "limo/error.hpp"
-#include "limo/evaluate.hpp"
-#include "limo/experiments.hpp"
-#include "limo/motor.hpp"
-#include "limo/rig_io.hpp"
-#include "limo/simulate.hpp"
+#include "limo/core/config.hpp"
+#include "limo/core/error.hpp"
+#include "limo/eval/evaluate.hpp"
+#include "limo/eval/experiments.hpp"
+#include "limo/io/result_yaml.hpp"
+#include "limo/io/rig_yaml.hpp"
+#include "limo/pipeline/assemble.hpp"
+#include "limo/pipeline/calibrate.hpp"
+#include "limo/pipeline/motor.hpp"
+#include "limo/sim/simulate.hpp"
 
 namespace limo {
 namespace {

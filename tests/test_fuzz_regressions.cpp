@@ -19,18 +19,17 @@
 #include <string>
 #include <vector>
 
-#include "evaluate_internal.hpp"
-#include "io_internal.hpp"
-#include "limo/calibrate.hpp"
-#include "limo/error.hpp"
-#include "limo/evaluate.hpp"
-#include "limo/io.hpp"
-#include "limo/rig_io.hpp"
-
-// The ROS message decoders work on bytes and include no ROS header (src/bag/messages.hpp); the
-// tests of LIMO_TESTS link limo only, so the decoders are compiled into this test, as the
-// fuzzer does (fuzz/CMakeLists.txt). Nothing here links limo::bag.
-#include "bag/messages.cpp"  // NOLINT(bugprone-suspicious-include)
+#include "eval/internal.hpp"
+#include "io/internal.hpp"
+#include "limo/bag/messages.hpp"
+#include "limo/core/error.hpp"
+#include "limo/eval/evaluate.hpp"
+#include "limo/io/config_yaml.hpp"
+#include "limo/io/encoder_csv.hpp"
+#include "limo/io/point_cloud.hpp"
+#include "limo/io/result_yaml.hpp"
+#include "limo/io/rig_yaml.hpp"
+#include "limo/pipeline/calibrate.hpp"
 
 namespace limo {
 namespace {

@@ -18,8 +18,9 @@
 #include <string>
 #include <vector>
 
-#include "limo/error.hpp"
-#include "limo/io.hpp"
+#include "limo/core/error.hpp"
+#include "limo/io/encoder_csv.hpp"
+#include "limo/io/point_cloud.hpp"
 
 namespace limo {
 namespace {

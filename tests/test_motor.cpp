@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "limo/error.hpp"
-#include "limo/motor.hpp"
+#include "limo/core/error.hpp"
+#include "limo/pipeline/motor.hpp"
 
 namespace limo {
 namespace {

@@ -24,12 +24,12 @@
 #include <string>
 #include <vector>
 
-#include "limo/assemble.hpp"
-#include "limo/calibrate.hpp"
-#include "limo/error.hpp"
-#include "limo/motor.hpp"
-#include "limo/report.hpp"
-#include "limo/simulate.hpp"
+#include "limo/core/error.hpp"
+#include "limo/pipeline/assemble.hpp"
+#include "limo/pipeline/calibrate.hpp"
+#include "limo/pipeline/motor.hpp"
+#include "limo/report/report.hpp"
+#include "limo/sim/simulate.hpp"
 #include "report/png.hpp"
 #include "report/svg.hpp"
 

@@ -7,7 +7,7 @@
 
 #include <random>
 
-#include "residuals.hpp"
+#include "pipeline/residuals.hpp"
 
 namespace limo::internal {
 namespace {

@@ -12,11 +12,13 @@
 #include <vector>
 
 #include "cli_run.hpp"
-#include "limo/calibrate.hpp"
-#include "limo/config.hpp"
-#include "limo/error.hpp"
-#include "limo/rig_io.hpp"
-#include "limo/types.hpp"
+#include "limo/core/config.hpp"
+#include "limo/core/error.hpp"
+#include "limo/core/types.hpp"
+#include "limo/io/config_yaml.hpp"
+#include "limo/io/result_yaml.hpp"
+#include "limo/io/rig_yaml.hpp"
+#include "limo/pipeline/calibrate.hpp"
 
 namespace limo {
 namespace {

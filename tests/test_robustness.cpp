@@ -10,13 +10,14 @@
 #include <unordered_map>
 #include <vector>
 
-#include "limo/calibrate.hpp"
-#include "limo/config.hpp"
-#include "limo/error.hpp"
-#include "limo/motor.hpp"
-#include "limo/preprocess.hpp"
-#include "limo/rig_io.hpp"
-#include "limo/simulate.hpp"
+#include "limo/core/config.hpp"
+#include "limo/core/error.hpp"
+#include "limo/io/config_yaml.hpp"
+#include "limo/io/rig_yaml.hpp"
+#include "limo/pipeline/calibrate.hpp"
+#include "limo/pipeline/motor.hpp"
+#include "limo/pipeline/preprocess.hpp"
+#include "limo/sim/simulate.hpp"
 
 namespace limo {
 namespace {

@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "limo/error.hpp"
-#include "limo/simulate.hpp"
-#include "sim_internal.hpp"
+#include "limo/core/error.hpp"
+#include "limo/sim/simulate.hpp"
+#include "sim/internal.hpp"
 
 namespace limo {
 namespace {

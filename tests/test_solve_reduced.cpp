@@ -9,9 +9,9 @@
 #include <cmath>
 #include <random>
 
-#include "limo/solve.hpp"
-#include "limo/types.hpp"
-#include "residuals.hpp"
+#include "limo/core/types.hpp"
+#include "limo/pipeline/solve.hpp"
+#include "pipeline/residuals.hpp"
 
 namespace limo {
 namespace {

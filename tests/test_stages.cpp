@@ -7,14 +7,14 @@
 #include <random>
 #include <set>
 
-#include "limo/assemble.hpp"
-#include "limo/correspondences.hpp"
-#include "limo/error.hpp"
-#include "limo/homogenize.hpp"
-#include "limo/kernels.hpp"
-#include "limo/neighbors.hpp"
-#include "limo/plane_fit.hpp"
-#include "limo/preprocess.hpp"
+#include "limo/core/error.hpp"
+#include "limo/pipeline/assemble.hpp"
+#include "limo/pipeline/correspondences.hpp"
+#include "limo/pipeline/homogenize.hpp"
+#include "limo/pipeline/kernels.hpp"
+#include "limo/pipeline/neighbors.hpp"
+#include "limo/pipeline/plane_fit.hpp"
+#include "limo/pipeline/preprocess.hpp"
 
 namespace limo {
 namespace {

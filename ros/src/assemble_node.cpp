@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "limo/error.hpp"
-#include "limo/rig_io.hpp"
+#include "limo/core/error.hpp"
+#include "limo/io/rig_yaml.hpp"
 #include "live_assembler.hpp"
 #include "ros_streams.hpp"
 

@@ -28,9 +28,11 @@
 #include <vector>
 
 #include "calibration_window.hpp"
-#include "limo/calibrate.hpp"
-#include "limo/error.hpp"
-#include "limo/rig_io.hpp"
+#include "limo/core/error.hpp"
+#include "limo/io/config_yaml.hpp"
+#include "limo/io/result_yaml.hpp"
+#include "limo/io/rig_yaml.hpp"
+#include "limo/pipeline/calibrate.hpp"
 #include "ros_streams.hpp"
 
 namespace limo::ros_nodes {

@@ -10,8 +10,8 @@
 #include <cstddef>
 #include <deque>
 
-#include "limo/bag.hpp"
-#include "limo/types.hpp"
+#include "limo/bag/bag.hpp"
+#include "limo/core/types.hpp"
 
 namespace limo::ros_nodes {
 

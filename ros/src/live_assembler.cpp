@@ -8,7 +8,7 @@
 #include <limits>
 #include <vector>
 
-#include "limo/motor.hpp"
+#include "limo/pipeline/motor.hpp"
 
 namespace limo::ros_nodes {
 namespace {

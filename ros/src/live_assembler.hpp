@@ -14,9 +14,9 @@
 #include <functional>
 #include <string>
 
-#include "bag/assemble_frame.hpp"
-#include "limo/bag.hpp"
-#include "limo/types.hpp"
+#include "limo/bag/assemble_frame.hpp"
+#include "limo/bag/bag.hpp"
+#include "limo/core/types.hpp"
 
 namespace limo::ros_nodes {
 

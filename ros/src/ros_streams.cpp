@@ -4,8 +4,9 @@
 
 #include <ros/serialization.h>
 
-#include "bag/bag_internal.hpp"
-#include "limo/error.hpp"
+#include "limo/bag/bag.hpp"
+#include "limo/bag/messages.hpp"
+#include "limo/core/error.hpp"
 
 namespace limo::ros_nodes {
 namespace {

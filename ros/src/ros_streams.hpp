@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "bag/messages.hpp"
-#include "limo/bag.hpp"
-#include "limo/types.hpp"
+#include "limo/bag/bag.hpp"
+#include "limo/bag/messages.hpp"
+#include "limo/core/types.hpp"
 
 namespace limo::ros_nodes {
 

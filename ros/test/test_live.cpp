@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "calibration_window.hpp"
-#include "limo/bag.hpp"
-#include "limo/simulate.hpp"
+#include "limo/bag/bag.hpp"
+#include "limo/sim/simulate.hpp"
 #include "live_assembler.hpp"
 #include "ros_streams.hpp"
 

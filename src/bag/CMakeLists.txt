@@ -1,15 +1,15 @@
 # SPDX-License-Identifier: Apache-2.0
-# limo::bag: ROS1 bags through Debian's rosbag_storage, no ROS master. The message decoders
-# (messages.cpp) work on bytes and include no ROS header, so they are fuzzed on their own.
-add_library(limo_bag
-  messages.cpp
-  bag_reader.cpp
-  bag_inspect.cpp
-  bag_write.cpp
-  assemble_frame.cpp
-)
-add_library(limo::bag ALIAS limo_bag)
-set_target_properties(limo_bag PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
-target_include_directories(limo_bag PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(limo_bag PUBLIC limo::limo PRIVATE RosbagStorage::RosbagStorage TBB::tbb)
-limo_set_warnings(limo_bag)
+# The bag layer in two targets:
+# - limo::bag_messages (always built): the ROS1 message decoders and encoders on bytes
+#   (messages.cpp); no ROS library, so they are fuzzed on their own and shared with the ROS nodes.
+# - limo::bag (needs Debian's rosbag_storage, no ROS master): reading, inspecting and writing
+#   bags, and the assembled PointCloud2 frames.
+limo_add_layer(bag_messages
+  SOURCES messages.cpp
+  PUBLIC limo::core)
+if(LIMO_HAVE_ROSBAG)
+  limo_add_layer(bag
+    SOURCES bag_reader.cpp bag_inspect.cpp bag_write.cpp assemble_frame.cpp
+    PUBLIC limo::bag_messages limo::pipeline
+    PRIVATE RosbagStorage::RosbagStorage TBB::tbb)
+endif()

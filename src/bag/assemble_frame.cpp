@@ -3,12 +3,12 @@
 //
 // The base-frame PointCloud2 of one LiDAR frame, shared by `limo assemble --out-bag` and the ROS
 // node limo_assemble_node.
-#include "bag/assemble_frame.hpp"
+#include "limo/bag/assemble_frame.hpp"
 
 #include <algorithm>
 #include <cstring>
 
-#include "limo/assemble.hpp"
+#include "limo/pipeline/assemble.hpp"
 
 namespace limo::bag {
 namespace {

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "limo/bag.hpp"
-#include "limo/error.hpp"
-#include "limo/motor.hpp"
+#include "limo/bag/bag.hpp"
+#include "limo/core/error.hpp"
+#include "limo/pipeline/motor.hpp"
 
 namespace limo {
 namespace {

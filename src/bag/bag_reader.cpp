@@ -22,10 +22,10 @@
 #include <numeric>
 #include <set>
 
-#include "bag/bag_internal.hpp"
-#include "bag/messages.hpp"
-#include "limo/bag.hpp"
-#include "limo/error.hpp"
+#include "bag/internal.hpp"
+#include "limo/bag/bag.hpp"
+#include "limo/bag/messages.hpp"
+#include "limo/core/error.hpp"
 
 namespace limo {
 

@@ -20,13 +20,13 @@
 #include <filesystem>
 #include <numeric>
 
-#include "bag/assemble_frame.hpp"
-#include "bag/bag_internal.hpp"
-#include "bag/messages.hpp"
+#include "bag/internal.hpp"
 #include "bag/raw_message.hpp"
-#include "limo/assemble.hpp"
-#include "limo/error.hpp"
-#include "limo/motor.hpp"
+#include "limo/bag/assemble_frame.hpp"
+#include "limo/bag/messages.hpp"
+#include "limo/core/error.hpp"
+#include "limo/pipeline/assemble.hpp"
+#include "limo/pipeline/motor.hpp"
 
 namespace limo {
 namespace {

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Copyright (c) 2026 the limo-calib authors
-#include "bag/messages.hpp"
+#include "limo/bag/messages.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -9,7 +9,7 @@
 #include <cstring>
 #include <sstream>
 
-#include "limo/error.hpp"
+#include "limo/core/error.hpp"
 
 namespace limo::bag {
 

@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <limits>
 
-#include "limo/error.hpp"
+#include "limo/core/error.hpp"
 
 namespace limo::report {
 namespace {

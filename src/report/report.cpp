@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Copyright (c) 2026 the limo-calib authors
-#include "limo/report.hpp"
+#include "limo/report/report.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,8 +10,8 @@
 #include <string>
 #include <thread>
 
-#include "io_internal.hpp"
-#include "limo/error.hpp"
+#include "limo/core/error.hpp"
+#include "limo/io/files.hpp"
 #include "report/png.hpp"
 #include "report/svg.hpp"
 
@@ -1172,7 +1172,7 @@ std::string RenderReport(const ReportInput& input) {
 }
 
 void WriteReport(const std::string& path, const ReportInput& input) {
-  io_detail::WriteFileAtomic(path, RenderReport(input));
+  WriteFileAtomic(path, RenderReport(input));
 }
 
 std::string DescribeMachine() {

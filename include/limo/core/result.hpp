@@ -1,0 +1,128 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+#pragma once
+
+/// @file
+/// @brief What a calibration returns: the calibrated rig, its uncertainty and verdict, and what
+/// every pass did. Plain data shared by the pipeline (which fills it), the result YAML (which
+/// writes and reads it) and the report (which shows it).
+
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "limo/core/types.hpp"
+
+namespace limo {
+
+/// @brief Wall time of one pipeline stage, summed over the outer passes.
+struct StageTiming {
+  std::string name;
+  double seconds = 0.0;
+};
+
+/// @brief What one outer pass (re-assemble, re-extract, solve) did.
+struct PassReport {
+  int level = 0;                  ///< index into OuterLoopConfig::levels
+  double voxel_size_m = 0.0;      ///< [m]
+  std::size_t points = 0;         ///< |P|: points the neighbourhoods were drawn from
+  int k = 0;                      ///< neighbourhood size of eq. 6 (kNN mode)
+  std::size_t kernels = 0;        ///< voxel kernels
+  std::size_t planes = 0;         ///< primitives passing the planarity filters
+  std::size_t selected = 0;       ///< primitives kept by normal homogenization
+  std::size_t occupied_bins = 0;  ///< non-empty normal bins
+  std::size_t residuals = 0;      ///< correspondences (pairs, or points for point-to-plane)
+  double cost_before = 0.0;       ///< Ceres cost at the start of the solve
+  double cost_after = 0.0;        ///< Ceres cost at the end of the solve
+  int solver_iterations = 0;
+  Extrinsic estimate;          ///< after the pass
+  double time_offset_s = 0.0;  ///< after the pass
+  double seconds = 0.0;
+  std::vector<double> iteration_costs;  ///< solver cost at the start and after each iteration
+};
+
+/// @brief Counts of unit normals over (theta, phi) bins (paper Figs. 3 and 8): theta =
+/// acos(|n_z|) in [0, 90] deg and phi = atan2(n_y, n_x) in [-180, 180) deg after turning n to
+/// n_z >= 0, so that n and -n fall in one bin (as homogenization bins them).
+struct NormalHistogram {
+  double bin_deg = 10.0;
+  int theta_bins = 0;       ///< 90 / bin_deg
+  int phi_bins = 0;         ///< 360 / bin_deg
+  std::vector<int> counts;  ///< theta-major: counts[t * phi_bins + p]
+  std::size_t total = 0;
+};
+NormalHistogram HistogramOfNormals(const std::vector<Eigen::Vector3f>& normals, double bin_deg);
+
+/// @brief What the report shows of the pipeline's inside.
+struct Diagnostics {
+  /// Normals of the first pass of the first level (the paper's method): every planar primitive
+  /// before homogenization (Fig. 8 top) and the ones it kept (Fig. 8 bottom).
+  std::vector<Eigen::Vector3f> normals_before;
+  std::vector<Eigen::Vector3f> normals_after;
+  std::size_t kernels = 0;  ///< kernels of that pass
+};
+
+/// @brief Uncertainty and observability of the estimated parameters.
+struct Uncertainty {
+  std::vector<std::string> names;               ///< roll_deg, pitch_deg, x_m, y_m[, time_offset_s]
+  std::vector<double> stddev;                   ///< 1-sigma in the units of the name
+  Eigen::MatrixXd covariance;                   ///< in radians, metres, seconds, order of `names`
+  std::vector<double> information_eigenvalues;  ///< of the normalised information matrix
+  double condition_number = 0.0;                ///< of the normalised information matrix
+  std::vector<std::string> verdict;             ///< per parameter: "ok", "weak" or "unconstrained"
+  /// Per parameter: the mean squared sensitivity of a residual to it, information / residuals
+  /// (1/rad^2, 1/m^2, 1/s^2). A translation is geometrically unconstrained when this is near 0
+  /// (every plane faces up or down), however small its 1-sigma looks.
+  std::vector<double> sensitivity;
+};
+
+/// @brief What the several starts of the first level did (StartsConfig).
+struct StartsReport {
+  int total = 1;                 ///< starts run (the initial guess included)
+  int agreed = 1;                ///< starts whose end agrees with the chosen one (itself included)
+  int chosen = 0;                ///< the start that went on to the next levels (0 = initial guess)
+  std::vector<Extrinsic> begin;  ///< per start: where it began
+  std::vector<Extrinsic> end;    ///< per start: the first level's end
+  std::vector<double> cost;      ///< per start: cost per residual at the end (NaN: failed)
+};
+
+/// @brief Result of Calibrate().
+struct CalibrationResult {
+  Rig rig;                 ///< calibrated rig (yaw, z and the motor model kept)
+  Rig initial;             ///< the rig the run started from
+  bool converged = false;  ///< the outer loop met its tolerances
+  bool time_offset_estimated = false;
+  std::string time_offset_note;  ///< why dt was or was not estimated
+  std::size_t input_points = 0;  ///< points in the scan
+  std::size_t used_points = 0;   ///< points left after preprocessing
+  std::size_t dropped_range = 0;
+  std::size_t dropped_no_encoder = 0;  ///< outside the encoder span or in an encoder gap
+  std::size_t dropped_speed = 0;
+  /// inside one of PreprocessConfig::crop_boxes
+  std::size_t dropped_crop = 0;
+  std::size_t kernels = 0;    ///< final pass
+  std::size_t planes = 0;     ///< final pass
+  std::size_t selected = 0;   ///< final pass
+  std::size_t residuals = 0;  ///< final pass
+  double initial_cost = 0.0;  ///< final level's first solve, start (same residual model)
+  double final_cost = 0.0;    ///< final level's last solve, end
+  int outer_iterations = 0;
+  int solver_iterations = 0;       ///< summed over passes
+  std::vector<PassReport> passes;  ///< the chosen start's passes, every level
+  StartsReport starts;
+  std::vector<StageTiming> timings;
+  Uncertainty uncertainty;
+  /// "ok", "weak" or "degenerate": degenerate when some parameter is unconstrained by the scene
+  /// (the result must not be used as it is); see `hints` for what to change.
+  std::string verdict;
+  std::vector<std::string> hints;
+  std::vector<std::string> warnings;
+  double runtime_s = 0.0;  ///< wall time of Calibrate()
+  Diagnostics diagnostics;
+};
+
+/// @brief Receives one line per stage and pass. Called from the calling thread only.
+using LogCallback = std::function<void(const std::string& line)>;
+
+}  // namespace limo

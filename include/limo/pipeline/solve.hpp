@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+#pragma once
+
+/// @file
+/// @brief Stage 8 (paper eqs. 9-12): the weighted, robust Levenberg-Marquardt solve (Ceres).
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "limo/core/config.hpp"
+#include "limo/pipeline/correspondences.hpp"
+#include "limo/pipeline/neighbors.hpp"
+#include "limo/pipeline/plane_fit.hpp"
+#include "limo/pipeline/preprocess.hpp"
+
+namespace limo {
+
+/// @brief The estimate the solver refines.
+struct SolveState {
+  Eigen::Quaterniond q_motor_lidar = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d t_motor_lidar = Eigen::Vector3d::Zero();
+  double time_offset_s = 0.0;
+};
+
+/// @brief Applies the yaw gauge transformation that brings the ZYX yaw of q back to `yaw_rad`:
+/// q <- Rz(d) q, t <- Rz(d) t. The full problem is invariant under it (the whole base-frame cloud
+/// turns about z), so only the reported values change: yaw keeps its initial value.
+void FixYawGauge(double yaw_rad, SolveState* state);
+
+/// @brief What the solver is given: the primitives and their correspondences of one pass.
+struct SolveProblem {
+  const PreparedScan* scan = nullptr;
+  const std::vector<Plane>* planes = nullptr;
+  const Neighborhoods* neighborhoods = nullptr;
+  /// kPointToPlane: the primitives entering (indices into planes).
+  const std::vector<std::uint32_t>* selected = nullptr;
+  /// kPointPair: the correspondences.
+  const std::vector<PointPair>* pairs = nullptr;
+  bool planarity_weights = true;  ///< eq. 9: w_i = alpha_i (false: w_i = 1)
+};
+
+/// @brief Outcome of one solve.
+struct SolveReport {
+  double cost_before = 0.0;  ///< Ceres cost (1/2 sum of weighted robust terms) at the start
+  double cost_after = 0.0;
+  int iterations = 0;
+  std::size_t residuals = 0;
+  bool usable = false;
+  std::string message;                  ///< Ceres' termination message
+  std::vector<double> iteration_costs;  ///< cost at the start and after each iteration
+  /// Robust Gauss-Newton information J^T J in the tangent space (phi_x, phi_y, t_x, t_y[, dt])
+  /// at the solution, and the residual variance estimate.
+  Eigen::MatrixXd information;
+  double sigma2 = 0.0;
+};
+
+/// @brief Minimises sum_i w_i rho(r_i^2) over roll/pitch (motor frame), x, y and optionally the
+/// time offset, starting from and writing back *state. yaw and z are not in the tangent space.
+/// kPointToPlane with SolverConfig::refine_solver == kReduced is handed to SolveReduced.
+/// @param time_offset_bounds [lo, hi] box for the time offset when estimated.
+SolveReport Solve(const SolveProblem& problem,
+                  ResidualModel residual,
+                  const SolverConfig& config,
+                  bool estimate_time_offset,
+                  double time_offset_lo,
+                  double time_offset_hi,
+                  SolveState* state);
+
+/// @brief The point-to-plane solve (ResidualModel::kPointToPlane) without Ceres: minimises exactly
+/// the cost of the Ceres path, 1/2 sum_p sum_j w_p rho(e_j^2) with e_j = n_p . (b_j - c_p), b_j the
+/// base-frame point, c_p the primitive's centroid (moving with the estimate) and n_p its unit
+/// normal, estimated jointly, over roll/pitch, x, y [, dt in [lo, hi]] and the normals.
+///
+/// Levenberg-Marquardt on the same robust Gauss-Newton model as Ceres' DENSE_SCHUR, but the rows
+/// of each primitive are reduced to its 2x2 normal block, its 2xk coupling and its kxk
+/// calibration block as they are computed (in parallel, summed in a fixed order: the result is
+/// bit-identical for any thread count), and each normal is eliminated by its Schur complement,
+/// leaving a k x k system (k = 4, or 5 with the time offset). Reads problem.scan, planes,
+/// neighborhoods, selected and planarity_weights; SolverConfig's huber_m, max_iterations,
+/// function_tolerance and threads. The report has Solve's meaning (costs in Ceres' convention,
+/// information = the Schur-reduced Gauss-Newton information of the calibration parameters);
+/// usable is false, with a message, when no primitive has points or the start is not finite.
+SolveReport SolveReduced(const SolveProblem& problem,
+                         const SolverConfig& config,
+                         bool estimate_time_offset,
+                         double time_offset_lo,
+                         double time_offset_hi,
+                         SolveState* state);
+
+}  // namespace limo

@@ -1,0 +1,231 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+#include "limo/pipeline/solve.hpp"
+
+#include <ceres/ceres.h>
+#include <ceres/sphere_manifold.h>
+
+#include <memory>
+
+#include "pipeline/residuals.hpp"
+
+namespace limo {
+
+namespace {
+
+using internal::Observe;
+using internal::PointObservation;
+
+// The paper's residual blocks: one per pair, Huber scaled by the primitive's planarity (eq. 9).
+std::size_t AddPairResiduals(const SolveProblem& sp,
+                             const SolverConfig& config,
+                             double* q,
+                             double* t,
+                             double* dt,
+                             std::vector<std::unique_ptr<ceres::LossFunction>>* losses,
+                             ceres::Problem* problem) {
+  const auto& planes = *sp.planes;
+  std::vector<ceres::LossFunction*> loss_of_plane(planes.size(), nullptr);
+  for (const PointPair& pair : *sp.pairs) {
+    ceres::LossFunction*& loss = loss_of_plane[pair.plane];
+    if (!loss) {
+      // The Problem does not own the losses (DO_NOT_TAKE_OWNERSHIP): `losses` does.
+      losses->push_back(std::make_unique<ceres::ScaledLoss>(
+          new ceres::HuberLoss(config.huber_m),
+          sp.planarity_weights ? planes[pair.plane].planarity : 1.0,
+          ceres::TAKE_OWNERSHIP));
+      loss = losses->back().get();
+    }
+    auto* cost = new internal::PointPairResidual(planes[pair.plane].normal,
+                                                 Observe(*sp.scan, pair.m),
+                                                 Observe(*sp.scan, pair.n),
+                                                 sp.scan->time_offset_s);
+    problem->AddResidualBlock(cost, loss, q, t, dt);  // the Problem owns `cost`
+  }
+  return sp.pairs->size();
+}
+
+// Point-to-plane blocks: one per primitive, every point of its neighbourhood, with the
+// primitive's normal as its own parameter block (stored in `normals`, which outlives the solve).
+std::size_t AddPlaneResiduals(const SolveProblem& sp,
+                              const SolverConfig& config,
+                              double* q,
+                              double* t,
+                              double* dt,
+                              std::vector<Eigen::Vector3d>* normals,
+                              ceres::Problem* problem) {
+  std::size_t count = 0;
+  const Neighborhoods& nb = *sp.neighborhoods;
+  normals->reserve(sp.selected->size());  // no reallocation: the Problem keeps raw pointers
+  for (const std::uint32_t p : *sp.selected) {
+    const Plane& plane = (*sp.planes)[p];
+    std::vector<PointObservation> obs;
+    obs.reserve(nb.count(plane.neighborhood));
+    for (std::uint32_t k = nb.offsets[plane.neighborhood]; k < nb.offsets[plane.neighborhood + 1];
+         ++k)
+      obs.push_back(Observe(*sp.scan, nb.index[k]));
+    count += obs.size();
+    normals->push_back(plane.normal);
+    double* n = normals->back().data();
+    auto* cost = new internal::PointToPlaneResidual(std::move(obs),
+                                                    sp.planarity_weights ? plane.planarity : 1.0,
+                                                    config.huber_m,
+                                                    sp.scan->time_offset_s);
+    problem->AddResidualBlock(cost, nullptr, {q, t, dt, n});  // the Problem owns `cost`
+    problem->SetManifold(n, new ceres::SphereManifold<3>);    // and the manifold
+  }
+  return count;
+}
+
+// Robust Gauss-Newton information J^T J of the calibration parameters (the first
+// `num_calib` tangent columns), with every other block (the primitives' normals, 2 columns each,
+// one per residual block) eliminated by its Schur complement.
+void Information(ceres::Problem* problem,
+                 const std::vector<double*>& blocks,
+                 int num_calib,
+                 SolveReport* report) {
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = blocks;
+  eo.apply_loss_function = true;
+  double cost = 0.0;
+  std::vector<double> residuals;
+  ceres::CRSMatrix J;
+  if (!problem->Evaluate(eo, &cost, &residuals, nullptr, &J)) return;
+  const int nc = num_calib;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nc, nc);
+  // Rows of one primitive are contiguous; accumulate its blocks, then eliminate its normal.
+  Eigen::MatrixXd A_B = Eigen::MatrixXd::Zero(nc, 2);
+  Eigen::Matrix2d B_B = Eigen::Matrix2d::Zero();
+  int current = -1;
+  const auto flush = [&]() {
+    if (current >= 0 && B_B.determinant() > 1e-300) H -= A_B * B_B.inverse() * A_B.transpose();
+    A_B.setZero();
+    B_B.setZero();
+  };
+  for (int r = 0; r < J.num_rows; ++r) {
+    Eigen::VectorXd a = Eigen::VectorXd::Zero(nc);
+    Eigen::Vector2d b = Eigen::Vector2d::Zero();
+    int block = -1;
+    for (int k = J.rows[r]; k < J.rows[r + 1]; ++k) {
+      if (J.cols[k] < nc) {
+        a(J.cols[k]) = J.values[k];
+      } else {
+        block = (J.cols[k] - nc) / 2;
+        b((J.cols[k] - nc) % 2) = J.values[k];
+      }
+    }
+    if (block != current) {
+      flush();
+      current = block;
+    }
+    H += a * a.transpose();
+    if (block >= 0) {
+      A_B += a * b.transpose();
+      B_B += b * b.transpose();
+    }
+  }
+  flush();
+  report->information = H;
+  const double dof = static_cast<double>(residuals.size()) - static_cast<double>(J.num_cols);
+  report->sigma2 = dof > 0 ? 2.0 * cost / dof : 0.0;
+}
+
+}  // namespace
+
+void FixYawGauge(double yaw_rad, SolveState* state) {
+  const Eigen::Matrix3d R = state->q_motor_lidar.normalized().toRotationMatrix();
+  const double yaw = Extrinsic::FromRotation(R, Eigen::Vector3d::Zero()).yaw_rad;
+  const Eigen::Matrix3d G = RotZ(yaw_rad - yaw);
+  state->q_motor_lidar = Eigen::Quaterniond(G * R).normalized();
+  state->t_motor_lidar = G * state->t_motor_lidar;
+}
+
+SolveReport Solve(const SolveProblem& sp,
+                  ResidualModel residual,
+                  const SolverConfig& config,
+                  bool estimate_time_offset,
+                  double time_offset_lo,
+                  double time_offset_hi,
+                  SolveState* state) {
+  if (residual == ResidualModel::kPointToPlane && config.refine_solver == RefineSolver::kReduced)
+    return SolveReduced(sp, config, estimate_time_offset, time_offset_lo, time_offset_hi, state);
+  SolveReport report;
+  double q[4], t[3], dt[1];
+  Eigen::Map<Eigen::Quaterniond> q_map(q);
+  q_map = state->q_motor_lidar.normalized();
+  Eigen::Map<Eigen::Vector3d> t_map(t);
+  t_map = state->t_motor_lidar;
+  dt[0] = state->time_offset_s;
+
+  std::vector<std::unique_ptr<ceres::LossFunction>> losses;  // outlive the Problem
+  std::vector<Eigen::Vector3d> normals;                      // primitives' normal blocks
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  if (residual == ResidualModel::kPointPair) {
+    report.residuals = AddPairResiduals(sp, config, q, t, dt, &losses, &problem);
+  } else {
+    report.residuals = AddPlaneResiduals(sp, config, q, t, dt, &normals, &problem);
+  }
+  if (report.residuals == 0) {
+    report.message = "no residuals";
+    return report;
+  }
+  // Gauges: yaw is outside the rotation manifold's tangent space, z is held by a subset manifold.
+  problem.SetManifold(q, new internal::MotorRollPitchManifold);  // the Problem owns manifolds
+  problem.SetManifold(t, new ceres::SubsetManifold(3, {2}));
+  if (estimate_time_offset) {
+    problem.SetParameterLowerBound(dt, 0, time_offset_lo);
+    problem.SetParameterUpperBound(dt, 0, time_offset_hi);
+  } else {
+    problem.SetParameterBlockConstant(dt);
+  }
+
+  ceres::Solver::Options options;
+  options.minimizer_type = ceres::TRUST_REGION;
+  options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  if (normals.empty()) {
+    options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // <= 5 parameters, many rows
+  } else {
+    // Normals first: each is eliminated by its own 2x2 Schur block, leaving the <= 5x5
+    // calibration system (the structure the paper's DENSE_SCHUR setting is meant for).
+    options.linear_solver_type = ceres::DENSE_SCHUR;
+    auto* ordering = new ceres::ParameterBlockOrdering;
+    for (auto& n : normals) ordering->AddElementToGroup(n.data(), 0);
+    ordering->AddElementToGroup(q, 1);
+    ordering->AddElementToGroup(t, 1);
+    ordering->AddElementToGroup(dt, 1);
+    options.linear_solver_ordering.reset(ordering);
+  }
+  options.max_num_iterations = config.max_iterations;
+  options.function_tolerance = config.function_tolerance;
+  // One Ceres thread: with several, Ceres sums per-thread partial costs and gradients whose
+  // split depends on scheduling, so results differ in the last bits from run to run. The Ceres
+  // solves here are the small coarse levels; the large refinement runs in SolveReduced, which is
+  // parallel and deterministic.
+  options.num_threads = 1;
+  options.logging_type = ceres::SILENT;
+  options.minimizer_progress_to_stdout = false;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+
+  report.cost_before = summary.initial_cost;
+  report.cost_after = summary.final_cost;
+  report.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  report.usable = summary.IsSolutionUsable();
+  report.message = summary.message;
+  for (const ceres::IterationSummary& it : summary.iterations)
+    report.iteration_costs.push_back(it.cost);
+  if (!report.usable) return report;
+  state->q_motor_lidar = Eigen::Map<const Eigen::Quaterniond>(q).normalized();
+  state->t_motor_lidar = Eigen::Map<const Eigen::Vector3d>(t);
+  state->time_offset_s = dt[0];
+  std::vector<double*> blocks = {q, t};
+  if (estimate_time_offset) blocks.push_back(dt);
+  const int num_calib = estimate_time_offset ? 5 : 4;
+  for (auto& n : normals) blocks.push_back(n.data());
+  Information(&problem, blocks, num_calib, &report);
+  return report;
+}
+
+}  // namespace limo

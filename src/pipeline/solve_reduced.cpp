@@ -1,0 +1,531 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+//
+// The point-to-plane solve without Ceres (SolveReduced, limo/solve.hpp).
+//
+// Cost: exactly the one internal::PointToPlaneResidual gives the Ceres path. For every selected
+// primitive p with unit normal n_p and member points j,
+//   b_j = TransformPoint(obs_j; R, t, dt - dt_ref),  c_p = mean_j b_j,  e_j = n_p . (b_j - c_p),
+//   F = sum_p sum_j 1/2 w_p rho(e_j^2),  rho(s) = s (s <= h^2), 2 h sqrt(s) - h^2 (otherwise),
+// with w_p the planarity weight. As in PointToPlaneResidual every point is one "sqrt-loss" row
+//   r_j = sqrt(w_p) sign(e_j) sqrt(rho(e_j^2)),   dr_j/de_j = sqrt(w_p) * s_j,
+// s_j = 1 inside the Huber core and h / sqrt(rho) outside, so F = 1/2 sum r_j^2 and the
+// Gauss-Newton model J^T J is the one Ceres builds.
+//
+// Unknowns: the calibration tangent x_c = (phi_x, phi_y, t_x, t_y[, dt]) (k = 4 or 5; roll/pitch
+// as a left perturbation R <- Exp([phi_x, phi_y, 0]) R, see MotorRollPitchManifold) and, per
+// primitive, a step (a, b) of its normal in the tangent plane spanned by an orthonormal {u, v}
+// perpendicular to n_p (retraction n <- normalize(n + a u + b v)). The rows of point j are
+//   d r_j / d x_c = sqrt(w_p) s_j (n_p^T dB_j/dx_c - mean_i n_p^T dB_i/dx_c)   (c_p moves),
+//   d r_j / d(a, b) = sqrt(w_p) s_j (u . (b_j - c_p), v . (b_j - c_p)).
+// J^T J is an arrow matrix: a 2x2 block H_nn,p per normal, its 2xk coupling H_nc,p and the dense
+// k x k H_cc. Every LM step (damping D = lambda diag(H), diagonal clamped as in Ceres) eliminates
+// the normals by their Schur complements,
+//   S = H_cc + D_c - sum_p H_nc,p^T A_p^-1 H_nc,p,       A_p = H_nn,p + D_n,p,
+//   S h_c = -g_c + sum_p H_nc,p^T A_p^-1 g_n,p,           h_n,p = -A_p^-1 (g_n,p + H_nc,p h_c),
+// the same linear algebra as Ceres' DENSE_SCHUR, but the rows of each primitive are reduced to
+// its blocks as they are computed: no Jacobian is stored and nothing is allocated per iteration.
+//
+// Determinism: every primitive's blocks are computed serially by one task into its own slot and
+// summed in primitive order, so the result does not depend on the number of threads.
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "limo/pipeline/solve.hpp"
+#include "pipeline/residuals.hpp"
+
+namespace limo {
+
+namespace {
+
+using internal::Observe;
+using internal::PointJacobian;
+using internal::PointObservation;
+
+// Levenberg-Marquardt constants, as Ceres' defaults for the trust-region LM strategy.
+constexpr double kInitialLambda = 1e-4;        // 1 / initial_trust_region_radius
+constexpr double kMinLambda = 1e-16;           // 1 / max_trust_region_radius
+constexpr double kMaxLambda = 1e32;            // 1 / min_trust_region_radius
+constexpr double kMinDiagonal = 1e-6;          // min_lm_diagonal
+constexpr double kMaxDiagonal = 1e32;          // max_lm_diagonal
+constexpr double kMinRelativeDecrease = 1e-3;  // min_relative_decrease (gain ratio to accept)
+constexpr double kStepTolerance = 1e-10;       // |h| <= tol (|x| + tol): converged
+constexpr double kRoundingDecrease = 1e-15;    // predicted decrease <= this x F: converged
+constexpr std::size_t kGrain = 8;              // primitives per parallel task (fixed blocks)
+
+template <int K>
+using VecK = Eigen::Matrix<double, K, 1>;
+template <int K>
+using MatK = Eigen::Matrix<double, K, K>;
+
+// The x-independent data: the members of every primitive, one contiguous run each.
+struct Members {
+  std::vector<PointObservation> obs;
+  std::vector<std::size_t> offsets{0};   // primitive i owns obs[offsets[i], offsets[i + 1])
+  std::vector<double> weights;           // w_p
+  std::vector<Eigen::Vector3d> normals;  // the starting normals (unit)
+  std::size_t max_points = 0;
+  std::size_t size() const { return weights.size(); }
+};
+
+// The estimate: calibration and one unit normal per primitive.
+struct Estimate {
+  Eigen::Quaterniond q;
+  Eigen::Matrix3d R;  // q as a matrix, as PointToPlaneResidual unpacks it
+  Eigen::Vector3d t;
+  double dt = 0.0;
+  std::vector<Eigen::Vector3d> normals;
+};
+
+// Gauss-Newton blocks of one primitive at the estimate (undamped).
+template <int K>
+struct Block {
+  Eigen::Matrix2d H_nn;
+  Eigen::Matrix<double, 2, K> H_nc;
+  MatK<K> H_cc;
+  Eigen::Vector2d g_n;
+  VecK<K> g_c;
+  Eigen::Vector3d u, v;  // the tangent basis of the normal the rows were taken in
+  double cost = 0.0;     // 1/2 sum_j r_j^2
+};
+
+// All blocks plus their fixed-order sums.
+template <int K>
+struct Linearization {
+  explicit Linearization(std::size_t n) : blocks(n) {}
+  std::vector<Block<K>> blocks;
+  MatK<K> H_cc;
+  VecK<K> g_c;
+  double cost = 0.0;
+};
+
+// Per-thread rows of the primitive being linearised (sized once for the largest).
+template <int K>
+struct Scratch {
+  explicit Scratch(std::size_t n) : b(n), a(n) {}
+  std::vector<Eigen::Vector3d> b;  // base-frame points
+  std::vector<VecK<K>> a;          // n^T dB/dx_c
+};
+
+struct Context {
+  double huber_m = 0.0;
+  double dt_ref = 0.0;  // the offset the motor angles were looked up with
+  double dt_lo = 0.0, dt_hi = 0.0;
+};
+
+// The primitives with at least one member, in the order of problem.selected.
+Members GatherMembers(const SolveProblem& sp) {
+  Members m;
+  if (!sp.scan || !sp.planes || !sp.neighborhoods || !sp.selected) return m;
+  const Neighborhoods& nb = *sp.neighborhoods;
+  std::vector<std::uint32_t> first;
+  for (const std::uint32_t p : *sp.selected) {
+    const Plane& plane = (*sp.planes)[p];
+    const std::size_t count = nb.count(plane.neighborhood);
+    if (count == 0) continue;
+    first.push_back(nb.offsets[plane.neighborhood]);
+    m.offsets.push_back(m.offsets.back() + count);
+    m.weights.push_back(sp.planarity_weights ? plane.planarity : 1.0);
+    m.normals.push_back(plane.normal.normalized());
+    m.max_points = std::max(m.max_points, count);
+  }
+  m.obs.resize(m.offsets.back());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m.size(), 16), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i)
+      for (std::size_t k = m.offsets[i]; k < m.offsets[i + 1]; ++k)
+        m.obs[k] = Observe(*sp.scan, nb.index[first[i] + (k - m.offsets[i])]);
+  });
+  return m;
+}
+
+// An orthonormal basis {u, v} of the plane perpendicular to the unit vector n.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> TangentBasis(const Eigen::Vector3d& n) {
+  Eigen::Index axis = 0;
+  n.cwiseAbs().minCoeff(&axis);
+  const Eigen::Vector3d u = n.cross(Eigen::Vector3d::Unit(axis)).normalized();
+  return {u, n.cross(u)};
+}
+
+// n^T dB/dx_c: the PointJacobian columns (phi_x, phi_y, t_x, t_y[, dt]); phi_z and t_z are the
+// gauges outside the tangent space.
+template <int K>
+VecK<K> CalibrationRow(const Eigen::Vector3d& n, const PointJacobian& J) {
+  VecK<K> a;
+  a(0) = n.dot(J.col(0));
+  a(1) = n.dot(J.col(1));
+  a(2) = n.dot(J.col(3));
+  a(3) = n.dot(J.col(4));
+  if constexpr (K == 5) a(4) = n.dot(J.col(6));
+  return a;
+}
+
+// The robust rows of one primitive (see the file comment), reduced to its blocks.
+template <int K>
+void LinearizePrimitive(const PointObservation* obs,
+                        std::size_t count,
+                        double weight,
+                        const Eigen::Vector3d& n,
+                        const Estimate& x,
+                        const Context& ctx,
+                        Scratch<K>* s,
+                        Block<K>* out) {
+  // Pass 1: base-frame points and calibration rows, and their means (the centroid moves).
+  const double ddt = x.dt - ctx.dt_ref;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  VecK<K> a_mean = VecK<K>::Zero();
+  PointJacobian J;
+  for (std::size_t j = 0; j < count; ++j) {
+    s->b[j] = internal::TransformPoint(obs[j], x.R, x.t, ddt, &J);
+    s->a[j] = CalibrationRow<K>(n, J);
+    c += s->b[j];
+    a_mean += s->a[j];
+  }
+  c /= static_cast<double>(count);
+  a_mean /= static_cast<double>(count);
+  // Pass 2: residual r_j and rows sqrt(w) s_j (a_j - a_mean) and sqrt(w) s_j (u.d_j, v.d_j).
+  const auto [u, v] = TangentBasis(n);
+  const double sw = std::sqrt(weight), h = ctx.huber_m;
+  Eigen::Matrix2d H_nn = Eigen::Matrix2d::Zero();
+  Eigen::Matrix<double, 2, K> H_nc = Eigen::Matrix<double, 2, K>::Zero();
+  MatK<K> H_cc = MatK<K>::Zero();
+  Eigen::Vector2d g_n = Eigen::Vector2d::Zero();
+  VecK<K> g_c = VecK<K>::Zero();
+  double sum_sq = 0.0;
+  for (std::size_t j = 0; j < count; ++j) {
+    const Eigen::Vector3d d = s->b[j] - c;
+    const double e = n.dot(d);
+    double value = e, scale = 1.0;  // sqrt-loss Huber, as PointToPlaneResidual
+    if (std::abs(e) > h) {
+      const double rho = 2.0 * h * std::abs(e) - h * h;
+      value = std::copysign(std::sqrt(rho), e);
+      scale = h / std::sqrt(rho);
+    }
+    const double r = sw * value, f = sw * scale;
+    const Eigen::Vector2d jn(f * u.dot(d), f * v.dot(d));
+    const VecK<K> jc = f * (s->a[j] - a_mean);
+    H_nn.noalias() += jn * jn.transpose();
+    H_nc.noalias() += jn * jc.transpose();
+    H_cc.noalias() += jc * jc.transpose();
+    g_n += r * jn;
+    g_c += r * jc;
+    sum_sq += r * r;
+  }
+  *out = Block<K>{H_nn, H_nc, H_cc, g_n, g_c, u, v, 0.5 * sum_sq};
+}
+
+// Linearises every primitive in parallel (fixed blocks of primitives, one slot each) and sums
+// the calibration blocks and costs in primitive order.
+template <int K>
+class Linearizer {
+ public:
+  Linearizer(const Members& m, const Context& ctx, int threads)
+      : m_(m),
+        ctx_(ctx),
+        arena_(threads > 0 ? threads : tbb::task_arena::automatic),
+        scratch_([n = m.max_points] { return Scratch<K>(n); }) {}
+
+  void operator()(const Estimate& x, Linearization<K>* lin) {
+    arena_.execute([&] {
+      tbb::parallel_for(
+          tbb::blocked_range<std::size_t>(0, m_.size(), kGrain),
+          [&](const tbb::blocked_range<std::size_t>& r) {
+            Scratch<K>& s = scratch_.local();
+            for (std::size_t p = r.begin(); p != r.end(); ++p) {
+              const std::size_t begin = m_.offsets[p];
+              LinearizePrimitive<K>(m_.obs.data() + begin,
+                                    m_.offsets[p + 1] - begin,
+                                    m_.weights[p],
+                                    x.normals[p],
+                                    x,
+                                    ctx_,
+                                    &s,
+                                    &lin->blocks[p]);
+            }
+          },
+          tbb::simple_partitioner());
+    });
+    lin->H_cc.setZero();
+    lin->g_c.setZero();
+    lin->cost = 0.0;
+    for (const Block<K>& b : lin->blocks) {
+      lin->H_cc += b.H_cc;
+      lin->g_c += b.g_c;
+      lin->cost += b.cost;
+    }
+  }
+
+ private:
+  const Members& m_;
+  const Context ctx_;
+  tbb::task_arena arena_;
+  tbb::enumerable_thread_specific<Scratch<K>> scratch_;
+};
+
+// H + lambda diag(H), the diagonal clamped to [kMinDiagonal, kMaxDiagonal] (Ceres' LM damping).
+template <class M>
+M Damped(const M& H, double lambda) {
+  M A = H;
+  A.diagonal() += lambda * H.diagonal().cwiseMax(kMinDiagonal).cwiseMin(kMaxDiagonal);
+  return A;
+}
+
+// One LM step in tangent coordinates, with the buffers it is computed in.
+template <int K>
+struct Step {
+  explicit Step(std::size_t n) : A_inv(n), h_n(n) {}
+  std::vector<Eigen::Matrix2d> A_inv;  // (H_nn + D_n)^-1 per primitive
+  std::vector<Eigen::Vector2d> h_n;
+  VecK<K> h_c;
+  double model_decrease = 0.0;  // L(0) - L(h) of the undamped Gauss-Newton model
+  double norm = 0.0;
+};
+
+// Eliminates every normal: S = A_cc - sum H_nc^T A^-1 H_nc, rhs = -g_c + sum H_nc^T A^-1 g_n.
+template <int K>
+bool ReduceNormals(
+    const Linearization<K>& lin, double lambda, Step<K>* step, MatK<K>* S, VecK<K>* rhs) {
+  *S = Damped(lin.H_cc, lambda);
+  *rhs = -lin.g_c;
+  for (std::size_t p = 0; p < lin.blocks.size(); ++p) {
+    const Block<K>& b = lin.blocks[p];
+    const Eigen::Matrix2d A = Damped(b.H_nn, lambda);
+    const double det = A.determinant();
+    if (!(det > 0.0) || !std::isfinite(det)) return false;
+    step->A_inv[p] = A.inverse();
+    const Eigen::Matrix<double, K, 2> W = b.H_nc.transpose() * step->A_inv[p];
+    S->noalias() -= W * b.H_nc;
+    rhs->noalias() += W * b.g_n;
+  }
+  return true;
+}
+
+// Solves S h_c = rhs. A time offset step leaving [lo, hi] is held at the bound and the other
+// four parameters re-solved with it fixed (S is the model with the normals already minimised
+// out, so this is the constrained minimiser of the damped model along the bound).
+template <int K>
+bool SolveCalibration(
+    const MatK<K>& S, const VecK<K>& rhs, const Estimate& x, const Context& ctx, VecK<K>* h) {
+  const Eigen::LDLT<MatK<K>> ldlt(S);
+  if (ldlt.info() != Eigen::Success) return false;
+  *h = ldlt.solve(rhs);
+  if constexpr (K == 5) {
+    const double wanted = x.dt + (*h)(4);
+    const double held = std::clamp(wanted, ctx.dt_lo, ctx.dt_hi);
+    if (held != wanted) {
+      const double h_dt = held - x.dt;
+      const Eigen::LDLT<Eigen::Matrix4d> ldlt4(S.template topLeftCorner<4, 4>());
+      h->template head<4>() =
+          ldlt4.solve(rhs.template head<4>() - S.template topRightCorner<4, 1>() * h_dt);
+      (*h)(4) = h_dt;
+    }
+  }
+  return h->allFinite();
+}
+
+// h_n,p = -A_p^-1 (g_n,p + H_nc,p h_c), and the model decrease -(g^T h + 1/2 h^T H h).
+template <int K>
+void BackSubstitute(const Linearization<K>& lin, Step<K>* step) {
+  const VecK<K>& hc = step->h_c;
+  double gh = lin.g_c.dot(hc);
+  double hHh = hc.dot(lin.H_cc * hc);
+  double sq = hc.squaredNorm();
+  for (std::size_t p = 0; p < lin.blocks.size(); ++p) {
+    const Block<K>& b = lin.blocks[p];
+    const Eigen::Vector2d coupling = b.H_nc * hc;
+    const Eigen::Vector2d hn = -(step->A_inv[p] * (b.g_n + coupling));
+    step->h_n[p] = hn;
+    gh += b.g_n.dot(hn);
+    hHh += hn.dot(b.H_nn * hn) + 2.0 * hn.dot(coupling);
+    sq += hn.squaredNorm();
+  }
+  step->model_decrease = -(gh + 0.5 * hHh);
+  step->norm = std::sqrt(sq);
+}
+
+template <int K>
+bool ComputeStep(const Linearization<K>& lin,
+                 double lambda,
+                 const Estimate& x,
+                 const Context& ctx,
+                 Step<K>* step) {
+  MatK<K> S;
+  VecK<K> rhs;
+  if (!ReduceNormals(lin, lambda, step, &S, &rhs)) return false;
+  if (!SolveCalibration<K>(S, rhs, x, ctx, &step->h_c)) return false;
+  BackSubstitute(lin, step);
+  return std::isfinite(step->model_decrease) && std::isfinite(step->norm);
+}
+
+// x (+) h: R <- Exp([h0, h1, 0]) R (MotorRollPitchManifold::Plus), t_xy += h, dt += h clamped,
+// n <- normalize(n + a u + b v) in the basis the rows were taken in.
+template <int K>
+void ApplyStep(const Estimate& x,
+               const Linearization<K>& lin,
+               const Step<K>& step,
+               const Context& ctx,
+               Estimate* out) {
+  const VecK<K>& h = step.h_c;
+  out->q = (internal::ExpQuaternion(Eigen::Vector3d(h(0), h(1), 0.0)) * x.q).normalized();
+  out->R = out->q.normalized().toRotationMatrix();
+  out->t = x.t + Eigen::Vector3d(h(2), h(3), 0.0);
+  out->dt = x.dt;
+  if constexpr (K == 5) out->dt = std::clamp(x.dt + h(4), ctx.dt_lo, ctx.dt_hi);
+  for (std::size_t p = 0; p < x.normals.size(); ++p) {
+    const Block<K>& b = lin.blocks[p];
+    out->normals[p] = (x.normals[p] + step.h_n[p](0) * b.u + step.h_n[p](1) * b.v).normalized();
+  }
+}
+
+// Ambient norm of x as Ceres measures it (unit quaternion, t, dt, unit normals).
+template <int K>
+double Norm(const Estimate& x) {
+  const double dt2 = K == 5 ? x.dt * x.dt : 0.0;
+  return std::sqrt(1.0 + x.t.squaredNorm() + dt2 + static_cast<double>(x.normals.size()));
+}
+
+// Schur-reduced Gauss-Newton information of x_c (as solve.cpp's Information() computes from the
+// Ceres Jacobian) and sigma^2 = 2 F / (rows - cols), cols = k + 2 primitives.
+template <int K>
+void Information(const Linearization<K>& lin, std::size_t rows, SolveReport* report) {
+  MatK<K> H = lin.H_cc;
+  for (const Block<K>& b : lin.blocks)
+    if (b.H_nn.determinant() > 1e-300)
+      H.noalias() -= b.H_nc.transpose() * b.H_nn.inverse() * b.H_nc;
+  report->information = H;
+  const double dof = static_cast<double>(rows) - static_cast<double>(K + 2 * lin.blocks.size());
+  report->sigma2 = dof > 0 ? 2.0 * lin.cost / dof : 0.0;
+}
+
+std::string Message(const char* why, int iterations, double cost) {
+  char buf[160];
+  std::snprintf(
+      buf, sizeof(buf), "reduced LM: %s after %d iterations, cost %.6g", why, iterations, cost);
+  return buf;
+}
+
+// The Levenberg-Marquardt state: linearisations at x and at the candidate, the step buffers.
+template <int K>
+struct Lm {
+  Lm(const Members& m, const Context& c, const SolverConfig& sc, const Estimate& x)
+      : ctx(c),
+        function_tolerance(sc.function_tolerance),
+        linearize(m, c, sc.threads),
+        lin(m.size()),
+        trial(m.size()),
+        step(m.size()),
+        candidate(x) {}
+  const Context ctx;
+  const double function_tolerance;
+  Linearizer<K> linearize;
+  Linearization<K> lin, trial;  // at x and at the candidate (swapped on acceptance)
+  Step<K> step;
+  Estimate candidate;
+  double lambda = kInitialLambda, nu = 2.0;
+};
+
+// One LM iteration (gain ratio, Nielsen's damping update, as Ceres' LM strategy). Returns the
+// reason to stop, or nullptr to go on.
+template <int K>
+const char* Iterate(Lm<K>* lm, Estimate* x) {
+  if (ComputeStep(lm->lin, lm->lambda, *x, lm->ctx, &lm->step)) {
+    const Step<K>& step = lm->step;
+    if (step.norm <= kStepTolerance * (Norm<K>(*x) + kStepTolerance)) return "step below tolerance";
+    if (step.model_decrease <= kRoundingDecrease * lm->lin.cost)
+      return "model decrease at rounding level";
+    ApplyStep(*x, lm->lin, step, lm->ctx, &lm->candidate);
+    lm->linearize(lm->candidate, &lm->trial);
+    const double decrease = lm->lin.cost - lm->trial.cost;
+    const double gain = decrease / step.model_decrease;
+    const bool finite = std::isfinite(lm->trial.cost);
+    // As Ceres' function tolerance, |dF| <= tol F ends the solve (here a decrease is kept).
+    const bool small = finite && std::abs(decrease) <= lm->function_tolerance * lm->lin.cost;
+    if (finite && (gain >= kMinRelativeDecrease || (small && decrease > 0.0))) {
+      std::swap(*x, lm->candidate);
+      std::swap(lm->lin, lm->trial);
+      const double shrink = std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * gain - 1.0, 3));
+      lm->lambda = std::max(kMinLambda, lm->lambda * shrink);
+      lm->nu = 2.0;
+      return small ? "function tolerance reached" : nullptr;
+    }
+    if (small) return "function tolerance reached";
+  }
+  lm->lambda *= lm->nu;  // rejected (or singular): more damping
+  lm->nu *= 2.0;
+  return lm->lambda > kMaxLambda ? "damping exceeded its bound" : nullptr;
+}
+
+// Levenberg-Marquardt on the reduced system from *x; the report as Solve's.
+template <int K>
+SolveReport Minimize(const Members& m,
+                     const Context& ctx,
+                     const SolverConfig& config,
+                     Estimate* x) {
+  SolveReport report;
+  report.residuals = m.obs.size();
+  Lm<K> lm(m, ctx, config, *x);
+  lm.linearize(*x, &lm.lin);
+  report.cost_before = lm.lin.cost;
+  if (!std::isfinite(lm.lin.cost)) {
+    report.message = "reduced LM: the cost at the start is not finite";
+    return report;
+  }
+  const char* why = nullptr;
+  int iterations = 0;
+  report.iteration_costs.push_back(lm.lin.cost);
+  while (!why && iterations < config.max_iterations) {
+    ++iterations;
+    why = Iterate(&lm, x);
+    report.iteration_costs.push_back(lm.lin.cost);
+  }
+  report.cost_after = lm.lin.cost;
+  report.iterations = iterations;
+  report.usable = true;
+  report.message =
+      Message(why ? why : "maximum number of iterations reached", iterations, lm.lin.cost);
+  Information(lm.lin, report.residuals, &report);
+  return report;
+}
+
+}  // namespace
+
+SolveReport SolveReduced(const SolveProblem& problem,
+                         const SolverConfig& config,
+                         bool estimate_time_offset,
+                         double time_offset_lo,
+                         double time_offset_hi,
+                         SolveState* state) {
+  const Members members = GatherMembers(problem);
+  if (members.size() == 0) {
+    SolveReport report;
+    report.message = "no primitives with points (nothing to solve)";
+    return report;
+  }
+  const Context ctx{config.huber_m, problem.scan->time_offset_s, time_offset_lo, time_offset_hi};
+  Estimate x;
+  x.q = state->q_motor_lidar.normalized();
+  x.R = x.q.toRotationMatrix();
+  x.t = state->t_motor_lidar;
+  x.dt = state->time_offset_s;
+  x.normals = members.normals;
+  const SolveReport report = estimate_time_offset ? Minimize<5>(members, ctx, config, &x)
+                                                  : Minimize<4>(members, ctx, config, &x);
+  if (!report.usable) return report;
+  state->q_motor_lidar = x.q.normalized();
+  state->t_motor_lidar = x.t;
+  state->time_offset_s = x.dt;
+  return report;
+}
+
+}  // namespace limo

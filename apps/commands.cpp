@@ -73,7 +73,9 @@ void PrintResult(const CalibrationResult& r, const Rig* truth_rig) {
   if (truth_rig) t = TruthInGauge(truth_rig->extrinsic, i);
   const auto& u = r.uncertainty;
   const auto sd = [&](std::size_t k) { return k < u.stddev.size() ? u.stddev[k] : NAN; };
-  const auto vd = [&](std::size_t k) { return k < u.verdict.size() ? u.verdict[k] : "n/a"; };
+  const auto vd = [&](std::size_t k) {
+    return k < u.verdict.size() ? ToString(u.verdict[k]) : "n/a";
+  };
   std::printf("\n  %-15s %12s %12s %10s  %-13s",
               "parameter",
               "initial",
@@ -142,7 +144,7 @@ void PrintResult(const CalibrationResult& r, const Rig* truth_rig) {
         r.starts.total,
         r.starts.total - 1,
         r.starts.chosen + 1);
-  std::printf("  verdict: %s\n", r.verdict.c_str());
+  std::printf("  verdict: %s\n", ToString(r.verdict));
   for (const auto& h : r.hints) std::printf("  hint: %s\n", h.c_str());
   for (const auto& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
 }
@@ -155,7 +157,7 @@ void WriteDeskewed(const std::string& path,
   WritePointCloud(path, AssembleScan(scan, motor, rig, HUGE_VAL), CloudFormat::kPcdBinary);
 }
 
-bool Unconstrained(const CalibrationResult& r) { return r.verdict == "degenerate"; }
+bool Unconstrained(const CalibrationResult& r) { return r.verdict == Verdict::kDegenerate; }
 
 }  // namespace
 
@@ -238,8 +240,9 @@ int RunCalibrate(const CalibrateOptions& o) {
     if (o.verbose) {
       std::printf("  sensitivity (information per residual):");
       for (std::size_t i = 0; i < result.uncertainty.sensitivity.size(); ++i)
-        std::printf(
-            " %s %.3g;", result.uncertainty.names[i].c_str(), result.uncertainty.sensitivity[i]);
+        std::printf(" %s %.3g;",
+                    ToString(result.uncertainty.parameters[i]),
+                    result.uncertainty.sensitivity[i]);
       std::printf("\n");
       std::printf("  stage times:");
       for (const auto& s : result.timings) std::printf(" %s %.3f s;", s.name.c_str(), s.seconds);

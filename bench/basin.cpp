@@ -52,7 +52,7 @@ Outcome Run(const limo::Simulation& sim,
                 std::abs(a.pitch_rad - t.pitch_rad) < tol.rotation_deg * kDeg &&
                 std::abs(a.translation.x() - t.translation.x()) < tol.translation_m &&
                 std::abs(a.translation.y() - t.translation.y()) < tol.translation_m &&
-                r.verdict != "degenerate";
+                r.verdict != limo::Verdict::kDegenerate;
     o.starts = r.starts.total;
     o.agreed = r.starts.agreed;
   } catch (const limo::Error&) {

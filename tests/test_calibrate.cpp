@@ -46,7 +46,7 @@ TEST(Calibrate, RecoversTheTrueMountOfASimulatedRoom) {
   EXPECT_LT(r.final_cost, r.initial_cost);
   EXPECT_GT(r.selected, 100u);
   ASSERT_EQ(r.uncertainty.verdict.size(), 4u);
-  for (const auto& v : r.uncertainty.verdict) EXPECT_EQ(v, "ok");
+  for (const auto& v : r.uncertainty.verdict) EXPECT_EQ(v, ParameterVerdict::kOk);
   EXPECT_FALSE(r.timings.empty());
 }
 
@@ -98,8 +98,8 @@ TEST(Calibrate, ReportsAFloorOnlySceneAsUnconstrainedInTranslation) {
   try {
     const CalibrationResult r = Calibrate(floor, sim.encoder, sim.initial, CalibrationConfig{});
     ASSERT_EQ(r.uncertainty.verdict.size(), 4u);
-    EXPECT_NE(r.uncertainty.verdict[2], "ok");
-    EXPECT_NE(r.uncertainty.verdict[3], "ok");
+    EXPECT_NE(r.uncertainty.verdict[2], ParameterVerdict::kOk);
+    EXPECT_NE(r.uncertainty.verdict[3], ParameterVerdict::kOk);
     EXPECT_FALSE(r.warnings.empty());
   } catch (const Error& e) {
     EXPECT_TRUE(e.code() == ErrorCode::kDegenerate || e.code() == ErrorCode::kNotConverged)

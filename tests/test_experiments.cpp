@@ -127,7 +127,7 @@ TEST(ResultFile, ReadsBackWhatTheReportNeeds) {
     EXPECT_EQ(b.passes[i].level, r.passes[i].level);
     EXPECT_EQ(b.passes[i].selected, r.passes[i].selected);
   }
-  EXPECT_EQ(b.uncertainty.names, r.uncertainty.names);
+  EXPECT_EQ(b.uncertainty.parameters, r.uncertainty.parameters);
   EXPECT_EQ(b.uncertainty.stddev, r.uncertainty.stddev);
   EXPECT_EQ(b.uncertainty.verdict, r.uncertainty.verdict);
   EXPECT_EQ(b.converged, r.converged);

@@ -747,15 +747,20 @@ TEST(Report, EscapesText) {
 TEST(Report, OverallVerdictFollowsTheWorstParameter) {
   const Fixture& f = Shared();
   CalibrationResult r = f.result;
-  r.uncertainty.names = {"roll_deg", "pitch_deg", "x_m", "y_m"};
+  r.uncertainty.parameters = {Parameter::kRoll, Parameter::kPitch, Parameter::kX, Parameter::kY};
   r.uncertainty.stddev = {0.001, 0.002, 0.0001, 0.0002};
   ReportInput in = f.input;
   in.result = &r;
-  r.uncertainty.verdict = {"ok", "ok", "ok", "ok"};
+  r.uncertainty.verdict = {
+      ParameterVerdict::kOk, ParameterVerdict::kOk, ParameterVerdict::kOk, ParameterVerdict::kOk};
   EXPECT_NE(RenderReport(in).find("<span class=\"badge ok\">ok</span>"), std::string::npos);
-  r.uncertainty.verdict = {"ok", "weak", "ok", "ok"};
+  r.uncertainty.verdict = {
+      ParameterVerdict::kOk, ParameterVerdict::kWeak, ParameterVerdict::kOk, ParameterVerdict::kOk};
   EXPECT_NE(RenderReport(in).find("<span class=\"badge weak\">weak</span>"), std::string::npos);
-  r.uncertainty.verdict = {"ok", "weak", "unconstrained", "ok"};
+  r.uncertainty.verdict = {ParameterVerdict::kOk,
+                           ParameterVerdict::kWeak,
+                           ParameterVerdict::kUnconstrained,
+                           ParameterVerdict::kOk};
   const std::string html = RenderReport(in);
   EXPECT_NE(html.find("<span class=\"badge bad\">unconstrained/degenerate</span>"),
             std::string::npos);
@@ -772,9 +777,9 @@ TEST(Report, OverallVerdictFollowsTheWorstParameter) {
   // An estimated time offset gets its row.
   EXPECT_EQ(ResultRow(html, "time offset [ms]"), "");
   r.time_offset_estimated = true;
-  r.uncertainty.names.push_back("time_offset_s");
+  r.uncertainty.parameters.push_back(Parameter::kTimeOffset);
   r.uncertainty.stddev.push_back(0.0005);
-  r.uncertainty.verdict.push_back("ok");
+  r.uncertainty.verdict.push_back(ParameterVerdict::kOk);
   in.calibrated.motor.time_offset_s = 0.0021;
   const std::string dt = ResultRow(RenderReport(in), "time offset [ms]");
   EXPECT_NE(dt.find("<td class=\"num\">2.100</td>"), std::string::npos) << dt;
@@ -827,7 +832,7 @@ TEST(Report, HandlesDegenerateData) {
   CalibrationResult r = f.result;
   r.passes.resize(1);
   r.passes[0].iteration_costs = {std::nan(""), 0.0, -1.0, HUGE_VAL};
-  r.uncertainty.stddev.assign(r.uncertainty.names.size(), std::nan(""));
+  r.uncertainty.stddev.assign(r.uncertainty.parameters.size(), std::nan(""));
   r.diagnostics.normals_before = {
       Eigen::Vector3f::Zero(), Eigen::Vector3f(0, 0, -1), Eigen::Vector3f(std::nanf(""), 0, 0)};
   r.diagnostics.normals_after.clear();

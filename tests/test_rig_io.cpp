@@ -365,9 +365,14 @@ CalibrationResult SampleResult() {
   r.final_cost = 0.25;
   r.outer_iterations = 3;
   r.timings = {{"preprocess", 0.5}, {"solve", 1.25}};
-  r.uncertainty.names = {"roll_deg", "pitch_deg", "x_m", "y_m", "time_offset_s"};
+  r.uncertainty.parameters = {
+      Parameter::kRoll, Parameter::kPitch, Parameter::kX, Parameter::kY, Parameter::kTimeOffset};
   r.uncertainty.stddev = {0.01, 0.02, 0.001, 0.002, 1e-5};
-  r.uncertainty.verdict = {"ok", "ok", "weak", "ok", "unconstrained"};
+  r.uncertainty.verdict = {ParameterVerdict::kOk,
+                           ParameterVerdict::kOk,
+                           ParameterVerdict::kWeak,
+                           ParameterVerdict::kOk,
+                           ParameterVerdict::kUnconstrained};
   r.uncertainty.information_eigenvalues = {1.0, 0.5, 0.25, 1e-9, 0.0};
   r.uncertainty.condition_number = 1e9;
   PassReport pass;

@@ -296,7 +296,7 @@ Errors ErrorsOf(const CalibrationResult& r, const Rig& truth) {
 /// without the crop box; 1-sigma about 0.001 deg and 0.1 mm.
 void ExpectAccurate(const CalibrationResult& r, const Rig& truth, const char* what) {
   const Errors e = ErrorsOf(r, truth);
-  EXPECT_EQ(r.verdict, "ok") << what;
+  EXPECT_EQ(r.verdict, Verdict::kOk) << what;
   EXPECT_LT(std::abs(e.roll_deg), 0.01) << what;
   EXPECT_LT(std::abs(e.pitch_deg), 0.01) << what;
   EXPECT_LT(std::abs(e.x_m), 5e-4) << what;

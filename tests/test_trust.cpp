@@ -35,10 +35,11 @@ void ExpectHonest(const CalibrationResult& r, const Rig& truth, double k) {
                          e.translation.y() - t.translation.y()};
   ASSERT_GE(r.uncertainty.stddev.size(), 4u);
   for (int i = 0; i < 4; ++i) {
-    if (r.uncertainty.verdict[i] == "unconstrained") continue;  // held, not estimated
+    if (r.uncertainty.verdict[i] == ParameterVerdict::kUnconstrained)
+      continue;  // held, not estimated
     EXPECT_LE(std::abs(err[i]), k * r.uncertainty.stddev[i] + (i < 2 ? 2e-3 : 2e-4))
-        << r.uncertainty.names[i] << " error " << err[i] << " vs 1-sigma "
-        << r.uncertainty.stddev[i] << " (" << r.uncertainty.verdict[i] << ")";
+        << ToString(r.uncertainty.parameters[i]) << " error " << err[i] << " vs 1-sigma "
+        << r.uncertainty.stddev[i] << " (" << ToString(r.uncertainty.verdict[i]) << ")";
   }
 }
 
@@ -51,9 +52,9 @@ bool HasHint(const CalibrationResult& r, const std::string& text) {
 TEST(Degenerate, GroundPlaneOnlyHoldsXYAndSaysSo) {
   const Simulation s = Sim(SceneKind::kFloor);
   const CalibrationResult r = Calibrate(s.scan, s.encoder, s.initial, CalibrationConfig{});
-  EXPECT_EQ(r.verdict, "degenerate");
-  EXPECT_EQ(r.uncertainty.verdict[2], "unconstrained");
-  EXPECT_EQ(r.uncertainty.verdict[3], "unconstrained");
+  EXPECT_EQ(r.verdict, Verdict::kDegenerate);
+  EXPECT_EQ(r.uncertainty.verdict[2], ParameterVerdict::kUnconstrained);
+  EXPECT_EQ(r.uncertainty.verdict[3], ParameterVerdict::kUnconstrained);
   EXPECT_LT(r.uncertainty.sensitivity[2], 1e-3);
   // not estimated: x and y keep the initial guess instead of a number made of noise
   EXPECT_EQ(r.rig.extrinsic.translation.x(), s.initial.extrinsic.translation.x());
@@ -61,22 +62,22 @@ TEST(Degenerate, GroundPlaneOnlyHoldsXYAndSaysSo) {
   EXPECT_TRUE(HasHint(r, "face up or down")) << r.hints.front();
   EXPECT_TRUE(HasHint(r, "kept at their initial values"));
   // a floor still gives roll and pitch
-  EXPECT_EQ(r.uncertainty.verdict[0], "ok");
-  EXPECT_EQ(r.uncertainty.verdict[1], "ok");
+  EXPECT_EQ(r.uncertainty.verdict[0], ParameterVerdict::kOk);
+  EXPECT_EQ(r.uncertainty.verdict[1], ParameterVerdict::kOk);
   ExpectHonest(r, s.truth, 4.0);
 }
 
 TEST(Degenerate, LongNarrowCorridorIsHonest) {
   const Simulation s = Sim(SceneKind::kCorridor);
   const CalibrationResult r = Calibrate(s.scan, s.encoder, s.initial, CalibrationConfig{});
-  EXPECT_FALSE(r.verdict.empty());
+  EXPECT_NE(r.verdict, Verdict::kUnknown);
   ExpectHonest(r, s.truth, 4.0);
 }
 
 TEST(Degenerate, LessThanAQuarterTurnIsWeakAndSaysWhy) {
   const Simulation s = Sim(SceneKind::kRoom, 5.0);  // 2.5 s at 5 rpm: 75 degrees
   const CalibrationResult r = Calibrate(s.scan, s.encoder, s.initial, CalibrationConfig{});
-  EXPECT_NE(r.verdict, "ok");
+  EXPECT_NE(r.verdict, Verdict::kOk);
   EXPECT_TRUE(HasHint(r, "the motor turned 75 deg")) << (r.hints.empty() ? "" : r.hints.back());
   ExpectHonest(r, s.truth, 4.0);
 }
@@ -97,7 +98,7 @@ TEST(Degenerate, AWellConstrainedSceneIsOk) {
   for (const SceneKind k : {SceneKind::kRoom, SceneKind::kPipes}) {
     const Simulation s = Sim(k);
     const CalibrationResult r = Calibrate(s.scan, s.encoder, s.initial, CalibrationConfig{});
-    EXPECT_EQ(r.verdict, "ok") << ToString(k);
+    EXPECT_EQ(r.verdict, Verdict::kOk) << ToString(k);
     EXPECT_TRUE(r.hints.empty()) << ToString(k) << ": " << r.hints.front();
     ExpectHonest(r, s.truth, 4.0);
   }
@@ -119,7 +120,7 @@ TEST(Basin, TenDegreesAndTenCentimetresOffConverge) {
     EXPECT_NEAR(r.rig.extrinsic.pitch_rad, ref.rig.extrinsic.pitch_rad, 0.005 * kDeg);
     EXPECT_NEAR(r.rig.extrinsic.translation.x(), ref.rig.extrinsic.translation.x(), 5e-4);
     EXPECT_NEAR(r.rig.extrinsic.translation.y(), ref.rig.extrinsic.translation.y(), 5e-4);
-    EXPECT_EQ(r.verdict, "ok");
+    EXPECT_EQ(r.verdict, Verdict::kOk);
   }
 }
 

@@ -95,18 +95,19 @@ std::vector<std::string> Describe(const CalibrationResult& r) {
       e.roll_rad * kRadToDeg, e.pitch_rad * kRadToDeg, e.translation.x(), e.translation.y()};
   std::vector<std::string> lines;
   std::string line = "calibrated:";
-  for (std::size_t k = 0; k < 4 && k < u.names.size(); ++k) {
-    line += " " + u.names[k] + " " + Fixed(values[k], k < 2 ? 4 : 5) + " +- " +
-            Fixed(u.stddev[k], k < 2 ? 4 : 5) + " (" + u.verdict[k] + ")";
+  for (std::size_t k = 0; k < 4 && k < u.parameters.size(); ++k) {
+    line += " " + std::string(ToString(u.parameters[k])) + " " + Fixed(values[k], k < 2 ? 4 : 5) +
+            " +- " + Fixed(u.stddev[k], k < 2 ? 4 : 5) + " (" + ToString(u.verdict[k]) + ")";
   }
   lines.push_back(line);
   lines.push_back("  yaw " + Fixed(e.yaw_rad * kRadToDeg, 4) + " deg and z " +
                   Fixed(e.translation.z(), 4) + " m held (gauge); time offset " +
                   Fixed(r.rig.motor.time_offset_s, 5) + " s (" + r.time_offset_note + ")");
-  lines.push_back("  verdict " + r.verdict + ", " + std::to_string(r.used_points) + " of " +
-                  std::to_string(r.input_points) + " points, " + std::to_string(r.residuals) +
-                  " residuals, starts agreed " + std::to_string(r.starts.agreed) + "/" +
-                  std::to_string(r.starts.total) + ", " + Fixed(r.runtime_s, 3) + " s");
+  lines.push_back("  verdict " + std::string(ToString(r.verdict)) + ", " +
+                  std::to_string(r.used_points) + " of " + std::to_string(r.input_points) +
+                  " points, " + std::to_string(r.residuals) + " residuals, starts agreed " +
+                  std::to_string(r.starts.agreed) + "/" + std::to_string(r.starts.total) + ", " +
+                  Fixed(r.runtime_s, 3) + " s");
   for (const std::string& h : r.hints) lines.push_back("  hint: " + h);
   for (const std::string& w : r.warnings) lines.push_back("  warning: " + w);
   return lines;
@@ -324,7 +325,7 @@ void CalibrateNode::Run(Scan scan, EncoderSamples encoder, int run) {
   }
   if (result) {
     for (const std::string& line : Describe(*result)) ROS_INFO("limo: %s", line.c_str());
-    if (result->verdict == "degenerate") {
+    if (result->verdict == Verdict::kDegenerate) {
       error =
           "degenerate: the scene does not constrain every parameter (see the hints); the "
           "previous calibration stays published";
@@ -442,16 +443,18 @@ void CalibrateNode::PublishStatus() {
     s.values.push_back(Kv("y_m", Fixed(e.translation.y(), 6)));
     s.values.push_back(Kv("z_m", Fixed(e.translation.z(), 6)));
     s.values.push_back(Kv("time_offset_s", Fixed(r.rig.motor.time_offset_s, 6)));
-    for (std::size_t k = 0; k < r.uncertainty.names.size(); ++k) {
-      s.values.push_back(Kv("sigma_" + r.uncertainty.names[k], Fixed(r.uncertainty.stddev[k], 6)));
-      s.values.push_back(Kv("verdict_" + r.uncertainty.names[k], r.uncertainty.verdict[k]));
+    for (std::size_t k = 0; k < r.uncertainty.parameters.size(); ++k) {
+      const std::string name = ToString(r.uncertainty.parameters[k]);
+      s.values.push_back(Kv("sigma_" + name, Fixed(r.uncertainty.stddev[k], 6)));
+      s.values.push_back(Kv("verdict_" + name, ToString(r.uncertainty.verdict[k])));
     }
-    s.values.push_back(Kv("verdict", r.verdict));
+    s.values.push_back(Kv("verdict", ToString(r.verdict)));
     s.values.push_back(Kv("runtime_s", Fixed(r.runtime_s, 3)));
     s.values.push_back(Kv("output", std::filesystem::absolute(settings_.output).string()));
     for (const std::string& h : r.hints) s.values.push_back(Kv("hint", h));
-    if (state_ == State::kIdle) s.message = "calibrated: verdict " + r.verdict;
-    if (r.verdict != "ok") s.level = diagnostic_msgs::DiagnosticStatus::WARN;
+    if (state_ == State::kIdle)
+      s.message = std::string("calibrated: verdict ") + ToString(r.verdict);
+    if (r.verdict != Verdict::kOk) s.level = diagnostic_msgs::DiagnosticStatus::WARN;
   }
   if (!last_error_.empty()) {
     s.level = diagnostic_msgs::DiagnosticStatus::ERROR;

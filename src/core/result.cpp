@@ -7,6 +7,12 @@
 
 namespace limo {
 
+int Uncertainty::Find(Parameter p) const {
+  for (std::size_t i = 0; i < parameters.size(); ++i)
+    if (parameters[i] == p) return static_cast<int>(i);
+  return -1;
+}
+
 NormalHistogram HistogramOfNormals(const std::vector<Eigen::Vector3f>& normals, double bin_deg) {
   NormalHistogram h;
   h.bin_deg = bin_deg > 0.0 ? bin_deg : 10.0;

@@ -1114,12 +1114,15 @@ void WritePerName(Writer* w,
 }
 
 void WriteUncertainty(Writer* w, const Uncertainty& u) {
+  std::vector<std::string> names, verdicts;
+  for (const Parameter p : u.parameters) names.push_back(ToString(p));
+  for (const ParameterVerdict v : u.verdict) verdicts.push_back(ToString(v));
   w->Open("uncertainty");
-  WritePerName(w, "stddev", u.names, u.stddev, "1 sigma, in the unit of the name");
+  WritePerName(w, "stddev", names, u.stddev, "1 sigma, in the unit of the name");
   w->Value("condition_number", FormatDouble(u.condition_number));
   w->Value("information_eigenvalues", FlowList(u.information_eigenvalues));
-  WritePerName(w, "verdict", u.names, u.verdict, "ok | weak | unconstrained");
-  WritePerName(w, "sensitivity", u.names, u.sensitivity, "information per residual");
+  WritePerName(w, "verdict", names, verdicts, "ok | weak | unconstrained");
+  WritePerName(w, "sensitivity", names, u.sensitivity, "information per residual");
   w->Close();
 }
 
@@ -1243,7 +1246,7 @@ void WriteCalibration(Writer* w, const CalibrationResult& r, const CalibrationCo
   WriteSummary(w, r);
   WriteTimings(w, r.timings);
   w->Value("verdict",
-           PlainOrQuoted(r.verdict.empty() ? "unknown" : r.verdict),
+           PlainOrQuoted(ToString(r.verdict)),
            "ok | weak | degenerate (some parameter unconstrained: do not use)");
   WriteStrings(w, "hints", r.hints);
   WriteUncertainty(w, r.uncertainty);
@@ -1309,6 +1312,17 @@ T Field(const YAML::Node& n, const char* key, T fallback = T{}) {
   } catch (const YAML::Exception&) {
     throw Error(ErrorCode::kParse, std::string("'") + key + "' has the wrong type");
   }
+}
+
+// An enum written by its ToString name; anything else is a parse error naming the key.
+template <typename E>
+E NamedValue(const YAML::Node& n, const char* what) {
+  const std::string name = n.as<std::string>();
+  E v{};
+  if (!FromString(name, &v))
+    throw Error(ErrorCode::kParse,
+                std::string(what) + ": unknown value '" + name + "'" + AtLine(n.Mark()));
+  return v;
 }
 
 std::vector<Eigen::Vector3f> NormalsFromHistogram(const YAML::Node& h) {
@@ -1380,12 +1394,15 @@ CalibrationResult ParseResultText(const std::string& text) {
   if (const YAML::Node u = c["uncertainty"]) {
     if (const YAML::Node sd = u["stddev"]; sd && sd.IsMap()) {
       for (const auto& kv : sd) {
-        r.uncertainty.names.push_back(kv.first.as<std::string>());
+        r.uncertainty.parameters.push_back(
+            NamedValue<Parameter>(kv.first, "calibration.uncertainty.stddev key"));
         r.uncertainty.stddev.push_back(kv.second.as<double>());
       }
     }
     if (const YAML::Node vd = u["verdict"]; vd && vd.IsMap())
-      for (const auto& kv : vd) r.uncertainty.verdict.push_back(kv.second.as<std::string>());
+      for (const auto& kv : vd)
+        r.uncertainty.verdict.push_back(
+            NamedValue<ParameterVerdict>(kv.second, "calibration.uncertainty.verdict"));
     r.uncertainty.condition_number = Field<double>(u, "condition_number");
   }
   if (const YAML::Node st = c["starts"]; st && st.IsMap()) {
@@ -1420,7 +1437,7 @@ CalibrationResult ParseResultText(const std::string& text) {
     r.diagnostics.normals_before = NormalsFromHistogram(d["normals_before"]);
     r.diagnostics.normals_after = NormalsFromHistogram(d["normals_after"]);
   }
-  r.verdict = Field<std::string>(c, "verdict");
+  if (c["verdict"]) r.verdict = NamedValue<Verdict>(c["verdict"], "calibration.verdict");
   if (const YAML::Node h = c["hints"]; h && h.IsSequence())
     for (const YAML::Node& item : h) r.hints.push_back(item.as<std::string>());
   if (const YAML::Node w = c["warnings"]; w && w.IsSequence())

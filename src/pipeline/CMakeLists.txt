@@ -13,7 +13,10 @@ limo_add_layer(pipeline
     residuals.cpp        # eqs. 9-10 and the point-to-plane refinement, analytic Jacobians
     solve.cpp            # eqs. 11-12: Levenberg-Marquardt (Ceres)
     solve_reduced.cpp    # the refinement's reduced solver
-    uncertainty.cpp      # covariance, observability, verdict
-    calibrate.cpp        # the orchestrator
+    uncertainty.cpp      # covariance and observability per parameter
+    level.cpp            # stage 9: one outer pass, and the passes of one level
+    starts.cpp           # the first level's several starts and their agreement
+    diagnose.cpp         # the verdict, held parameters, hints and warnings
+    calibrate.cpp        # the orchestrator: Prepare, RunStarts, RunLevels, MakeResult, Diagnose
   PUBLIC limo::core
   PRIVATE Ceres::ceres TBB::tbb)

@@ -87,29 +87,32 @@ std::string RenderHeader(const ReportInput& in) {
 // ---------------------------------------------------------------------------------------------
 // 2. The result
 
-struct Verdict {
+struct Badge {
   std::string text;  // "ok", "weak", "unconstrained/degenerate", "unknown"
   std::string css;   // badge class
 };
 
-Verdict OverallVerdict(const Uncertainty& u) {
+Badge ObservabilityBadge(const Uncertainty& u) {
   if (u.verdict.empty()) return {"unknown", "unknown"};
   bool weak = false, bad = false;
-  for (const auto& v : u.verdict) {
-    if (v == "unconstrained")
-      bad = true;
-    else if (v != "ok")
-      weak = true;
+  for (const ParameterVerdict v : u.verdict) {
+    bad = bad || v == ParameterVerdict::kUnconstrained;
+    weak = weak || v == ParameterVerdict::kWeak;
   }
   if (bad) return {"unconstrained/degenerate", "bad"};
   if (weak) return {"weak", "weak"};
   return {"ok", "ok"};
 }
 
-const char* VerdictClass(const std::string& v) {
-  if (v == "ok") return "v-ok";
-  if (v == "weak") return "v-weak";
-  if (v == "unconstrained") return "v-bad";
+const char* VerdictClass(ParameterVerdict v) {
+  switch (v) {
+    case ParameterVerdict::kOk:
+      return "v-ok";
+    case ParameterVerdict::kWeak:
+      return "v-weak";
+    case ParameterVerdict::kUnconstrained:
+      return "v-bad";
+  }
   return "v-unknown";
 }
 
@@ -117,7 +120,7 @@ const char* VerdictClass(const std::string& v) {
 struct ParamRow {
   const char* name;
   const char* unit;
-  const char* key;     // name in Uncertainty::names; "" for the gauges
+  const char* key;     // ToString of its Parameter; "" for the gauges
   double sigma_scale;  // Uncertainty units -> displayed units
   int decimals;
   bool angle;
@@ -160,7 +163,7 @@ std::string RenderResult(const ReportInput& in) {
 
   std::string s = "<section id=\"result\">\n<h2>Result</h2>\n";
   if (r) {
-    const Verdict v = OverallVerdict(r->uncertainty);
+    const Badge v = ObservabilityBadge(r->uncertainty);
     s += "<p>Observability: <span class=\"badge " + v.css + "\">" + Escape(v.text) + "</span> " +
          (r->converged ? "<span class=\"badge ok\">converged</span>"
                        : "<span class=\"badge weak\">not converged</span>") +
@@ -181,18 +184,21 @@ std::string RenderResult(const ReportInput& in) {
       s += Cell(Fixed(p.calibrated, p.decimals), "num") + Cell(Fixed(change, p.decimals), "num");
     }
     if (r) {
-      const auto& names = r->uncertainty.names;
-      const auto it = std::find(names.begin(), names.end(), p.key);
-      if (p.held || it == names.end()) {
+      Parameter param{};
+      const int found = FromString(p.key, &param) ? r->uncertainty.Find(param) : -1;
+      if (p.held || found < 0) {
         s += Cell(p.held ? "held (not observable)" : "", "note") + Cell("", "note");
       } else {
-        const std::size_t i = static_cast<std::size_t>(it - names.begin());
+        const std::size_t i = static_cast<std::size_t>(found);
         const double sd = i < r->uncertainty.stddev.size()
                               ? r->uncertainty.stddev[i] * p.sigma_scale
                               : std::nan("");
-        const std::string verdict =
-            i < r->uncertainty.verdict.size() ? r->uncertainty.verdict[i] : std::string("n/a");
-        s += Cell(Fixed(sd, p.decimals), "num") + Cell(verdict, VerdictClass(verdict));
+        if (i < r->uncertainty.verdict.size()) {
+          const ParameterVerdict v = r->uncertainty.verdict[i];
+          s += Cell(Fixed(sd, p.decimals), "num") + Cell(ToString(v), VerdictClass(v));
+        } else {
+          s += Cell(Fixed(sd, p.decimals), "num") + Cell("n/a", "v-unknown");
+        }
       }
     }
     if (has_truth) {

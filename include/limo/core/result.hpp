@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "limo/core/parameters.hpp"
 #include "limo/core/types.hpp"
 
 namespace limo {
@@ -65,16 +66,22 @@ struct Diagnostics {
 
 /// @brief Uncertainty and observability of the estimated parameters.
 struct Uncertainty {
-  std::vector<std::string> names;               ///< roll_deg, pitch_deg, x_m, y_m[, time_offset_s]
-  std::vector<double> stddev;                   ///< 1-sigma in the units of the name
-  Eigen::MatrixXd covariance;                   ///< in radians, metres, seconds, order of `names`
+  /// kRoll, kPitch, kX, kY[, kTimeOffset]: the estimated parameters, in the solver's order; every
+  /// vector below is indexed like this one.
+  std::vector<Parameter> parameters;
+  /// 1-sigma in the units of ToString(parameter): deg (roll_deg, pitch_deg), m, s
+  std::vector<double> stddev;
+  Eigen::MatrixXd covariance;                   ///< in radians, metres, seconds
   std::vector<double> information_eigenvalues;  ///< of the normalised information matrix
   double condition_number = 0.0;                ///< of the normalised information matrix
-  std::vector<std::string> verdict;             ///< per parameter: "ok", "weak" or "unconstrained"
+  std::vector<ParameterVerdict> verdict;        ///< per parameter
   /// Per parameter: the mean squared sensitivity of a residual to it, information / residuals
   /// (1/rad^2, 1/m^2, 1/s^2). A translation is geometrically unconstrained when this is near 0
   /// (every plane faces up or down), however small its 1-sigma looks.
   std::vector<double> sensitivity;
+
+  /// @brief Position of `p` in `parameters`, or -1 when it was not estimated.
+  int Find(Parameter p) const;
 };
 
 /// @brief What the several starts of the first level did (StartsConfig).
@@ -113,9 +120,9 @@ struct CalibrationResult {
   StartsReport starts;
   std::vector<StageTiming> timings;
   Uncertainty uncertainty;
-  /// "ok", "weak" or "degenerate": degenerate when some parameter is unconstrained by the scene
-  /// (the result must not be used as it is); see `hints` for what to change.
-  std::string verdict;
+  /// kDegenerate when some parameter is unconstrained by the scene (the result must not be used
+  /// as it is); see `hints` for what to change.
+  Verdict verdict = Verdict::kUnknown;
   std::vector<std::string> hints;
   std::vector<std::string> warnings;
   double runtime_s = 0.0;  ///< wall time of Calibrate()

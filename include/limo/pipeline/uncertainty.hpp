@@ -15,7 +15,8 @@ namespace limo {
 
 /// @brief Covariance sigma2 * H^-1 of the tangent parameters (phi_x, phi_y, t_x, t_y[, dt]),
 /// mapped through the gauge fix to (roll_deg, pitch_deg, x_m, y_m[, time_offset_s]), with the
-/// eigenvalues of the scale-free information matrix D^-1/2 H D^-1/2 and a verdict per parameter.
+/// eigenvalues of the scale-free information matrix D^-1/2 H D^-1/2 and a verdict per parameter
+/// (the overall verdict and the hints come from Diagnose, diagnose.hpp).
 /// @note Pairs and neighbourhoods overlap, so residuals are not independent: read the standard
 /// deviations as a lower bound and the verdict as the useful part.
 Uncertainty EstimateUncertainty(const SolveReport& report,
@@ -23,18 +24,5 @@ Uncertainty EstimateUncertainty(const SolveReport& report,
                                 double yaw_rad,
                                 bool with_time_offset,
                                 const ObservabilityConfig& config);
-
-/// @brief The overall verdict and what a person can do about a weak scene.
-struct Assessment {
-  std::string verdict;             ///< "ok", "weak" or "degenerate" (a parameter unconstrained)
-  std::vector<std::string> hints;  ///< actionable, one sentence each
-};
-
-/// @brief Verdict and hints from the per-parameter verdicts, the sensitivities and the motor
-/// travel over the points used [deg].
-Assessment Assess(const Uncertainty& u,
-                  double rotation_deg,
-                  bool time_offset_estimated,
-                  const ObservabilityConfig& config);
 
 }  // namespace limo

@@ -1,0 +1,249 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+//
+// Stage 9 of the paper (Sec. IV): one outer pass re-assembles the cloud with the current
+// estimate, re-extracts the primitives and re-solves; a level repeats passes until they converge.
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "limo/core/error.hpp"
+#include "limo/core/format.hpp"
+#include "limo/core/units.hpp"
+#include "limo/pipeline/assemble.hpp"
+#include "limo/pipeline/correspondences.hpp"
+#include "limo/pipeline/homogenize.hpp"
+#include "limo/pipeline/kernels.hpp"
+#include "limo/pipeline/neighbors.hpp"
+#include "limo/pipeline/plane_fit.hpp"
+#include "limo/pipeline/uncertainty.hpp"
+#include "pipeline/outer_loop.hpp"
+
+namespace limo::detail {
+namespace {
+
+// [s] time-offset change that triggers a new motor-angle look-up of every point: the
+// linearisation error is 0.5 * angular acceleration * step^2 (< 1e-7 rad at 10 rad/s^2).
+constexpr double kRelookupStepS = 1e-4;
+
+// Bernoulli sub-sample by hashing the index: deterministic and order-independent.
+std::vector<std::uint32_t> SampleSubset(std::size_t n, double fraction, std::uint64_t seed) {
+  std::vector<std::uint32_t> subset;
+  if (fraction >= 1.0) return subset;  // empty = all points
+  const auto threshold = static_cast<std::uint64_t>(fraction * 18446744073709551615.0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (Mix(seed, i) <= threshold) subset.push_back(static_cast<std::uint32_t>(i));
+  return subset;
+}
+
+struct PassContext {
+  const PreparedScan* scan;
+  const CalibrationConfig* config;
+  const LevelConfig* level;
+  bool estimate_dt;
+  double dt_lo, dt_hi;
+  std::uint64_t seed;
+  Diagnostics* diagnostics;  ///< filled by this pass when set (the run's first pass)
+};
+
+// One outer pass: eq. 1 assembly, IV-A kernels, eq. 6 neighbourhoods, eqs. 7-8 planes,
+// homogenization, eq. 4 correspondences, eqs. 9-12 solve.
+PassReport RunPass(const PassContext& ctx,
+                   Workspace* ws,
+                   SolveState* state,
+                   SolveReport* solve_report) {
+  const CalibrationConfig& cfg = *ctx.config;
+  PassReport rep;
+  rep.voxel_size_m = ctx.level->voxel_size_m;
+  Clock pass_clock, clock;
+  const auto lap = [&](const char* name) {
+    ws->timings.Add(name, clock.Seconds());
+    clock = Clock();
+  };
+  // Eq. 1: every point into B with the current estimate and its interpolated motor angle.
+  std::vector<Eigen::Vector3d>& p_base = ws->p_base;
+  AssembleBase(*ctx.scan, state->q_motor_lidar.toRotationMatrix(), state->t_motor_lidar, &p_base);
+  lap("assemble");
+  // IV-A: kernels are the centroids of the occupied voxels (of this level's |P|).
+  const std::vector<std::uint32_t> subset =
+      SampleSubset(p_base.size(), ctx.level->sample_fraction, Mix(ctx.seed, 1));
+  rep.points = subset.empty() ? p_base.size() : subset.size();
+  const VoxelGrid grid(p_base, subset, ctx.level->voxel_size_m);
+  const std::vector<Kernel> kernels = SelectKernels(grid, p_base, cfg.kernels);
+  rep.kernels = kernels.size();
+  lap("kernels");
+  // Eq. 6: k = min(k_max, floor(gamma |P|)) nearest neighbours of each kernel.
+  rep.k = AdaptiveK(cfg.neighbors, rep.points);
+  const Neighborhoods nb =
+      FindNeighborhoods(grid, kernels, ctx.level->neighborhood, cfg.neighbors, rep.points);
+  lap("neighbors");
+  // Eqs. 7-8: distance-weighted covariance, normal, planarity alpha and the filters.
+  PlaneFitStats fit_stats;
+  Neighborhoods members;  // the neighbourhoods without the members trimmed off their plane
+  const std::vector<Plane> planes = FitPlanes(p_base, nb, cfg.plane, &fit_stats, &members);
+  rep.planes = planes.size();
+  lap("plane_fit");
+  // IV-A: normal homogenization decides which primitives enter the solver.
+  HomogenizeConfig homogenize = cfg.homogenize;
+  homogenize.enabled = homogenize.enabled && ctx.level->homogenize;
+  HomogenizeStats hstats;
+  std::vector<std::uint32_t> selected = Homogenize(planes, homogenize, Mix(ctx.seed, 2), &hstats);
+  const std::vector<std::uint32_t> hstats_selected =
+      ctx.diagnostics ? selected : std::vector<std::uint32_t>{};
+  rep.selected = selected.size();
+  rep.occupied_bins = hstats.occupied_bins;
+  lap("homogenize");
+  // Eq. 4: points of one primitive seen at motor angles at least the gap apart.
+  std::vector<PointPair> pairs;
+  if (ctx.level->residual == ResidualModel::kPointPair)
+    pairs = BuildPairs(planes, selected, members, *ctx.scan, cfg.correspondences, Mix(ctx.seed, 3));
+  else
+    selected = PlanesWithAngleSpread(planes, selected, members, *ctx.scan, cfg.correspondences);
+  lap("correspondences");
+  // Eqs. 9-12: weighted (w_i = alpha_i), Huber-robust Levenberg-Marquardt in Ceres.
+  SolveProblem problem{ctx.scan, &planes, &members, &selected, &pairs, cfg.plane.planarity_weights};
+  *solve_report =
+      Solve(problem, ctx.level->residual, cfg.solver, ctx.estimate_dt, ctx.dt_lo, ctx.dt_hi, state);
+  lap("solve");
+  rep.residuals = solve_report->residuals;
+  rep.cost_before = solve_report->cost_before;
+  rep.cost_after = solve_report->cost_after;
+  rep.solver_iterations = solve_report->iterations;
+  rep.iteration_costs = solve_report->iteration_costs;
+  if (ctx.diagnostics) {
+    // Fig. 8: the primitives' normals before and after homogenization (first pass only).
+    Diagnostics& d = *ctx.diagnostics;
+    d.kernels = kernels.size();
+    for (const Plane& pl : planes) d.normals_before.push_back(pl.normal.cast<float>());
+    for (std::uint32_t i : hstats_selected)
+      d.normals_after.push_back(planes[i].normal.cast<float>());
+  }
+  rep.seconds = pass_clock.Seconds();
+  if (ws->log) {
+    ws->log(
+        Format("  |P| %zu, k %d, kernels %zu, planes %zu (alpha<%.2f: %zu, trimmed out %zu, "
+               "points trimmed %zu), selected %zu in %zu bins, residuals %zu",
+               rep.points,
+               rep.k,
+               rep.kernels,
+               rep.planes,
+               cfg.plane.min_planarity,
+               fit_stats.planarity,
+               fit_stats.trimmed,
+               fit_stats.trimmed_points,
+               rep.selected,
+               rep.occupied_bins,
+               rep.residuals));
+  }
+  return rep;
+}
+
+// A pass converged when its update is below the absolute tolerances, below sigma_tolerance of
+// each parameter's standard deviation (further passes only re-draw the re-extraction noise), or
+// when its solve changed the cost by less than the paper's relative tolerance.
+bool PassConverged(const Extrinsic& a,
+                   const Extrinsic& b,
+                   double dt_step,
+                   const PassReport& rep,
+                   const Uncertainty& u,
+                   const OuterLoopConfig& c) {
+  const double d_roll = RadToDeg(std::abs(a.roll_rad - b.roll_rad));
+  const double d_pitch = RadToDeg(std::abs(a.pitch_rad - b.pitch_rad));
+  const Eigen::Vector2d d_xy = (a.translation - b.translation).head<2>().cwiseAbs();
+  const bool params = std::max(d_roll, d_pitch) < c.rotation_tolerance_deg &&
+                      d_xy.norm() < c.translation_tolerance_m;
+  bool within_noise = c.sigma_tolerance > 0.0 && u.stddev.size() >= 4;
+  const double steps[5] = {d_roll, d_pitch, d_xy.x(), d_xy.y(), std::abs(dt_step)};
+  for (std::size_t i = 0; within_noise && i < u.stddev.size(); ++i)
+    within_noise = steps[i] < c.sigma_tolerance * u.stddev[i];
+  const double rel = rep.cost_before > 0 ? (rep.cost_before - rep.cost_after) / rep.cost_before : 0;
+  return params || within_noise || rel < c.relative_cost_tolerance;
+}
+
+}  // namespace
+
+// Stage 9 at one level: re-assemble, re-extract and re-solve until the pass converges.
+LevelRun RunLevel(std::size_t li,
+                  const LevelConfig& level,
+                  SolveState state,
+                  const LevelContext& lc,
+                  Workspace* ws,
+                  Diagnostics* diagnostics,
+                  const StopRule& stop) {
+  const CalibrationConfig& config = *lc.config;
+  PreparedScan* prepared = ws->prepared;
+  const LogCallback& log = ws->log;
+  LevelRun run;
+  for (int pass = 0; pass < level.max_outer_iterations && !run.converged; ++pass) {
+    if (log)
+      log(Format("level %zu (voxel %.2f m, sample %.3f) pass %d",
+                 li,
+                 level.voxel_size_m,
+                 level.sample_fraction,
+                 pass));
+    // Re-look-up theta(t + dt) when the time offset moved (stage 1 re-assembly). Below
+    // kRelookupStepS the residuals' first-order shift (omega - mean omega) * (dt - dt_ref) is
+    // exact to well below a microradian, so the look-up is skipped.
+    if (lc.estimate_dt &&
+        std::abs(prepared->time_offset_s - state.time_offset_s) > kRelookupStepS) {
+      const Clock clock;
+      UpdateMotorAngles(*lc.motor, state.time_offset_s, prepared);
+      ws->timings.Add("preprocess", clock.Seconds());
+    }
+    const Extrinsic before = ExtrinsicOf(state);
+    const double dt_before = state.time_offset_s;
+    const PassContext ctx{prepared,
+                          &config,
+                          &level,
+                          lc.estimate_dt,
+                          lc.dt0 - lc.margin,
+                          lc.dt0 + lc.margin,
+                          Mix(config.seed, li),
+                          run.passes.empty() ? diagnostics : nullptr};
+    SolveReport solve;
+    PassReport rep = RunPass(ctx, ws, &state, &solve);
+    if (!solve.usable) {
+      throw Error(solve.residuals == 0 ? ErrorCode::kDegenerate : ErrorCode::kNotConverged,
+                  Format("level %zu pass %d: %s (%zu planes, %zu residuals); the scene may lack "
+                         "planar structure at %.2f m or the initial rig is far off",
+                         li,
+                         pass,
+                         solve.message.c_str(),
+                         rep.planes,
+                         rep.residuals,
+                         level.voxel_size_m));
+    }
+    // Gauge: bring yaw back to its initial value (rotates t with it; the cost is invariant).
+    FixYawGauge(lc.yaw0, &state);
+    rep.level = static_cast<int>(li);
+    rep.estimate = ExtrinsicOf(state);
+    rep.time_offset_s = state.time_offset_s;
+    const Uncertainty pass_uncertainty =
+        EstimateUncertainty(solve, state, lc.yaw0, lc.estimate_dt, config.observability);
+    run.converged = PassConverged(
+        before, rep.estimate, state.time_offset_s - dt_before, rep, pass_uncertainty, config.outer);
+    if (log)
+      log(
+          Format("  cost %.6g -> %.6g in %d iterations; roll %.5f pitch %.5f deg, x %.5f y "
+                 "%.5f m, dt %.6f s; %.3f s",
+                 rep.cost_before,
+                 rep.cost_after,
+                 rep.solver_iterations,
+                 RadToDeg(rep.estimate.roll_rad),
+                 RadToDeg(rep.estimate.pitch_rad),
+                 rep.estimate.translation.x(),
+                 rep.estimate.translation.y(),
+                 rep.time_offset_s,
+                 rep.seconds));
+    run.passes.push_back(rep);
+    run.last_solve = solve;
+    // A displaced start ends as soon as it agrees with a start that already ended.
+    if (stop && stop(rep.estimate)) run.converged = true;
+  }
+  run.state = state;
+  run.prepared_offset_s = prepared->time_offset_s;
+  return run;
+}
+
+}  // namespace limo::detail

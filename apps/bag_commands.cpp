@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "input.hpp"
 #include "limo/core/error.hpp"
+#include "limo/core/units.hpp"
 #include "limo/io/encoder_csv.hpp"
 #include "limo/io/point_cloud.hpp"
 #include "limo/io/rig_yaml.hpp"
@@ -21,8 +22,6 @@
 
 namespace limo::cli {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 #ifndef LIMO_HAVE_ROSBAG
 [[noreturn]] void NoBagSupport(const char* command) {
@@ -115,13 +114,13 @@ int RunInspect(const InspectOptions& o) {
   std::printf("    speed (units %s): mean %.3f rad/s (%.2f rpm), min %.3f, max %.3f rad/s, %s\n",
               r.motor_units_assumed.c_str(),
               r.motor_speed_mean,
-              r.motor_speed_mean * 60.0 / (2.0 * kPi),
+              r.motor_speed_mean * 60.0 / kTwoPi,
               r.motor_speed_min,
               r.motor_speed_max,
               r.motor_direction.c_str());
   std::printf("    rotation over the bag: %.1f deg (%.2f turns)\n",
-              r.motor_rotation_rad * 180.0 / kPi,
-              r.motor_rotation_rad / (2.0 * kPi));
+              RadToDeg(r.motor_rotation_rad),
+              r.motor_rotation_rad / kTwoPi);
   if (st.motor_stamp == StampSource::kHeader)
     std::printf("    receive time - header stamp: %.1f ms\n", r.motor_latency_s * 1e3);
   std::printf("  LiDAR-to-encoder stamp offset: %.1f ms\n", r.stamp_offset_s * 1e3);

@@ -11,6 +11,7 @@
 #include <iostream>
 
 #include "input.hpp"
+#include "limo/core/units.hpp"
 #include "limo/pipeline/assemble.hpp"
 #ifdef LIMO_HAVE_ROSBAG
 #include "limo/bag/bag.hpp"
@@ -23,8 +24,6 @@
 namespace limo::cli {
 
 namespace {
-
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 CalibrationConfig BuildConfig(const CalibrateOptions& o) {
   if (o.method != "limo" && o.method != "vanilla")
@@ -364,7 +363,7 @@ struct SimulatedFiles {
 SimulatedFiles WriteSimulation(const SimulateOptions& o) {
   SimulationConfig sc = o.config;
   sc.scene = SceneKindFromString(o.scene);
-  if (o.speed_rpm >= 0.0) sc.motor_speed_rad_s = o.speed_rpm * 2.0 * M_PI / 60.0;
+  if (o.speed_rpm >= 0.0) sc.motor_speed_rad_s = o.speed_rpm * 2.0 * kPi / 60.0;
   std::string units = o.units;
   if (!o.bag.empty()) {
 #ifndef LIMO_HAVE_ROSBAG

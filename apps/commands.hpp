@@ -92,18 +92,20 @@ struct EvaluateOptions {
   std::vector<std::string> rigs, labels;
   std::string truth, regions, save_regions, csv, json, config;
 };
-struct SweepOptions {
-  InputOptions in;
-  std::string rig, truth, regions, config, csv, json, report;
-  std::vector<double> voxels, planarities;
-  bool quiet = false;
-};
-struct StabilityOptions {
+/// What the experiments (sweep, stability) share: the data, the initial rig, the truth, a
+/// parameter YAML and the output files.
+struct ExperimentOptions {
   InputOptions in;
   std::string rig, truth, config, csv, json, report;
+  bool quiet = false;
+};
+struct SweepOptions : ExperimentOptions {
+  std::string regions;
+  std::vector<double> voxels, planarities;
+};
+struct StabilityOptions : ExperimentOptions {
   std::vector<std::string> methods = {"limo", "vanilla"};
   int batches = 5;
-  bool quiet = false;
 };
 struct ReportCommandOptions {
   InputOptions in;

@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "commands.hpp"
@@ -16,6 +15,7 @@
 #include "limo/core/error.hpp"
 #include "limo/eval/evaluate.hpp"
 #include "limo/eval/experiments.hpp"
+#include "limo/eval/writers.hpp"
 #include "limo/io/config_yaml.hpp"
 #include "limo/io/result_yaml.hpp"
 #include "limo/io/rig_yaml.hpp"
@@ -25,8 +25,6 @@
 
 namespace limo::cli {
 namespace {
-
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 std::string& InvocationText() {
   static std::string text;
@@ -129,71 +127,6 @@ void PrintEvaluation(const std::vector<RigEvaluation>& ev, const RegionSelection
   }
 }
 
-void WriteEvaluationCsv(const std::string& path, const std::vector<RigEvaluation>& ev) {
-  std::ofstream out(path);
-  out << "rig,region,points,mse_m2,rms_m\n";
-  char buf[256];
-  for (const RigEvaluation& e : ev) {
-    for (const RegionError& r : e.regions) {
-      std::snprintf(
-          buf, sizeof(buf), ",%s,%zu,%.10g,%.10g\n", r.name.c_str(), r.points, r.mse_m2, r.rms_m);
-      out << e.label << buf;
-    }
-    std::snprintf(buf, sizeof(buf), ",all,,%.10g,%.10g\n", e.mean_mse_m2, std::sqrt(e.mean_mse_m2));
-    out << e.label << buf;
-  }
-  if (!out) throw Error(ErrorCode::kIo, path + ": cannot write");
-}
-
-void WriteEvaluationJson(const std::string& path, const std::vector<RigEvaluation>& ev) {
-  std::ofstream out(path);
-  char buf[512];
-  out << "{\"rigs\": [\n";
-  for (std::size_t i = 0; i < ev.size(); ++i) {
-    const RigEvaluation& e = ev[i];
-    const Extrinsic& x = e.rig.extrinsic;
-    std::snprintf(
-        buf,
-        sizeof(buf),
-        "  {\"label\": \"%s\", \"roll_deg\": %.10g, \"pitch_deg\": %.10g, \"x_m\": %.10g, "
-        "\"y_m\": %.10g, \"mean_mse_m2\": %.10g, \"mean_region_mse_m2\": %.10g",
-        e.label.c_str(),
-        x.roll_rad * kRadToDeg,
-        x.pitch_rad * kRadToDeg,
-        x.translation.x(),
-        x.translation.y(),
-        e.mean_mse_m2,
-        e.mean_region_mse_m2);
-    out << buf;
-    if (e.truth_error) {
-      std::snprintf(
-          buf,
-          sizeof(buf),
-          ", \"truth_error\": {\"roll_deg\": %.10g, \"pitch_deg\": %.10g, \"x_mm\": %.10g, "
-          "\"y_mm\": %.10g}",
-          e.truth_error->roll_deg,
-          e.truth_error->pitch_deg,
-          e.truth_error->x_mm,
-          e.truth_error->y_mm);
-      out << buf;
-    }
-    out << ", \"regions\": [";
-    for (std::size_t r = 0; r < e.regions.size(); ++r) {
-      std::snprintf(buf,
-                    sizeof(buf),
-                    "%s{\"name\": \"%s\", \"points\": %zu, \"mse_m2\": %.10g}",
-                    r ? ", " : "",
-                    e.regions[r].name.c_str(),
-                    e.regions[r].points,
-                    e.regions[r].mse_m2);
-      out << buf;
-    }
-    out << "]}" << (i + 1 < ev.size() ? ",\n" : "\n");
-  }
-  out << "]}\n";
-  if (!out) throw Error(ErrorCode::kIo, path + ": cannot write");
-}
-
 std::unique_ptr<Rig> TruthOf(const std::string& path) {
   return path.empty() ? nullptr : std::make_unique<Rig>(ReadRig(path));
 }
@@ -208,6 +141,48 @@ ExperimentProgress Progress(ProgressBar* bar) {
   return [bar](std::size_t done, std::size_t total) {
     bar->Update(static_cast<double>(done) / static_cast<double>(total));
   };
+}
+
+/// The first options of an experiment: the data, the initial rig, the truth.
+void AddExperimentInput(CLI::App* c, ExperimentOptions* o) {
+  o->in.Add(c);
+  c->add_option("--rig", o->rig, "initial rig YAML")->required();
+  c->add_option("--truth", o->truth, "true rig (simulated data)");
+}
+
+/// The last options of an experiment: its parameters and the files it writes.
+void AddExperimentOutputs(CLI::App* c,
+                          ExperimentOptions* o,
+                          const char* config,
+                          const char* csv,
+                          const char* json,
+                          const char* report) {
+  c->add_option("--config", o->config, config);
+  c->add_option("--csv", o->csv, csv);
+  c->add_option("--json", o->json, json);
+  c->add_option("--report", o->report, report);
+  c->add_flag("--quiet,-q", o->quiet, "print nothing but errors");
+}
+
+/// What an experiment runs on.
+struct ExperimentData {
+  CalibrationConfig config;  ///< limo's parameters with --config, the input window overridden
+  Rig rig;                   ///< the initial rig, overridden by the input options
+  std::unique_ptr<Rig> truth;
+  bool tty = false;  ///< progress bars
+  LoadedInput in;
+};
+
+ExperimentData LoadExperiment(const ExperimentOptions& o) {
+  CheckSources(o.in);
+  ExperimentData d;
+  d.config = MethodConfig("limo", o.config);
+  d.config.input = WithOverrides(d.config.input, o.in);
+  d.rig = WithOverrides(ReadRig(o.rig), o.in);
+  d.truth = TruthOf(o.truth);
+  d.tty = StderrIsTerminal() && !o.quiet;
+  d.in = LoadInput(o.in, d.rig, d.config.input, d.tty);
+  return d;
 }
 
 }  // namespace
@@ -364,46 +339,39 @@ void AddSweep(CLI::App* app, SweepOptions* o) {
       "sweep",
       "voxel size x planarity threshold grid: plane-fitting error and runtime per cell "
       "(the paper's Figs. 4 and 5)");
-  o->in.Add(c);
-  c->add_option("--rig", o->rig, "initial rig YAML")->required();
-  c->add_option("--truth", o->truth, "true rig (simulated data)");
+  AddExperimentInput(c, o);
   c->add_option("--voxels", o->voxels, "voxel sizes [m] (default 0.5 1 1.5 2 2.5 3)")
       ->delimiter(',');
   c->add_option("--planarities", o->planarities, "planarity thresholds (default 0.3 .. 0.9)")
       ->delimiter(',');
   AddRegionsOption(c, &o->regions);
-  c->add_option("--config", o->config, "base parameter YAML");
-  c->add_option("--csv", o->csv, "write the grid as CSV");
-  c->add_option("--json", o->json, "write the grid as JSON (for limo report --sweep)");
-  c->add_option("--report", o->report, "also write an HTML report with the heat maps");
-  c->add_flag("--quiet,-q", o->quiet, "print nothing but errors");
+  AddExperimentOutputs(c,
+                       o,
+                       "base parameter YAML",
+                       "write the grid as CSV",
+                       "write the grid as JSON (for limo report --sweep)",
+                       "also write an HTML report with the heat maps");
 }
 
 int RunSweep(const SweepOptions& o) {
-  CheckSources(o.in);
-  CalibrationConfig base = MethodConfig("limo", o.config);
-  base.input = WithOverrides(base.input, o.in);
-  const Rig rig = WithOverrides(ReadRig(o.rig), o.in);
-  const std::unique_ptr<Rig> truth = TruthOf(o.truth);
-  const bool tty = StderrIsTerminal() && !o.quiet;
-  const LoadedInput in = LoadInput(o.in, rig, base.input, tty);
-  const MotorTrajectory motor(in.encoder, rig.motor);
+  const ExperimentData d = LoadExperiment(o);
+  const MotorTrajectory motor(d.in.encoder, d.rig.motor);
   // The regions come from the best cloud available: the truth, or a default calibration.
-  const CalibrationResult reference = Calibrate(in.scan, in.encoder, rig, base);
+  const CalibrationResult reference = Calibrate(d.in.scan, d.in.encoder, d.rig, d.config);
   const EvaluationConfig ec;
   const RegionSelection sel =
-      SelectRegions(o.regions, in.scan, motor, truth ? *truth : reference.rig, ec);
+      SelectRegions(o.regions, d.in.scan, motor, d.truth ? *d.truth : reference.rig, ec);
   SweepConfig sc;
   if (!o.voxels.empty()) sc.voxel_sizes_m = o.voxels;
   if (!o.planarities.empty()) sc.planarities = o.planarities;
-  ProgressBar bar("sweep", tty);
-  SweepResult s =
-      RunSweep(in.scan, in.encoder, rig, base, sc, sel, truth.get(), ec, Progress(&bar));
+  ProgressBar bar("sweep", d.tty);
+  SweepResult s = RunSweep(
+      d.in.scan, d.in.encoder, d.rig, d.config, sc, sel, d.truth.get(), ec, Progress(&bar));
   bar.Clear();
   StripWallClock(&s);
   if (!o.quiet) {
     std::printf("limo sweep: %s, %zu regions; plane-fitting error [m^2] / runtime [s]\n",
-                in.source.c_str(),
+                d.in.source.c_str(),
                 sel.regions.size());
     std::printf("  %-10s", "voxel \\ p");
     for (double p : s.planarities) std::printf(" %17.2f", p);
@@ -430,7 +398,7 @@ int RunSweep(const SweepOptions& o) {
     const std::string tmp = o.report + ".sweep.json";
     WriteSweepJson(tmp, s);
     ro.sweep = tmp;
-    WriteRunReport(ro, "", in.source, in.scan, in.encoder, reference, truth.get());
+    WriteRunReport(ro, "", d.in.source, d.in.scan, d.in.encoder, reference, d.truth.get());
     std::filesystem::remove(tmp);
   }
   return kExitOk;
@@ -445,38 +413,31 @@ void AddStability(CLI::App* app, StabilityOptions* o) {
       app->add_subcommand("stability",
                           "split the scan into consecutive batches and calibrate each alone (the "
                           "paper's Figs. 6 and 7)");
-  o->in.Add(c);
-  c->add_option("--rig", o->rig, "initial rig YAML")->required();
-  c->add_option("--truth", o->truth, "true rig (simulated data)");
+  AddExperimentInput(c, o);
   c->add_option("--batches", o->batches, "number of consecutive batches")->capture_default_str();
   c->add_option("--methods", o->methods, "methods: limo, vanilla, paper")->delimiter(',');
-  c->add_option("--config", o->config, "parameter YAML applied to every method");
-  c->add_option("--csv", o->csv, "write one row per batch and method as CSV");
-  c->add_option("--json", o->json, "write the results as JSON (for limo report --stability)");
-  c->add_option("--report", o->report, "also write an HTML report with the stability plots");
-  c->add_flag("--quiet,-q", o->quiet, "print nothing but errors");
+  AddExperimentOutputs(c,
+                       o,
+                       "parameter YAML applied to every method",
+                       "write one row per batch and method as CSV",
+                       "write the results as JSON (for limo report --stability)",
+                       "also write an HTML report with the stability plots");
 }
 
 int RunStability(const StabilityOptions& o) {
-  CheckSources(o.in);
-  CalibrationConfig window = MethodConfig("limo", o.config);
-  window.input = WithOverrides(window.input, o.in);
-  const Rig rig = WithOverrides(ReadRig(o.rig), o.in);
-  const std::unique_ptr<Rig> truth = TruthOf(o.truth);
-  const bool tty = StderrIsTerminal() && !o.quiet;
-  const LoadedInput in = LoadInput(o.in, rig, window.input, tty);
+  const ExperimentData d = LoadExperiment(o);
   std::vector<std::pair<std::string, CalibrationConfig>> methods;
   for (const std::string& m : o.methods) methods.emplace_back(m, MethodConfig(m, o.config));
-  ProgressBar bar("stability", tty);
-  StabilityResult s =
-      RunStability(in.scan, in.encoder, rig, methods, o.batches, truth.get(), Progress(&bar));
+  ProgressBar bar("stability", d.tty);
+  StabilityResult s = RunStability(
+      d.in.scan, d.in.encoder, d.rig, methods, o.batches, d.truth.get(), Progress(&bar));
   bar.Clear();
   StripWallClock(&s);
   if (!o.quiet) {
     std::printf("limo stability: %s, %d batches of about %zu points\n",
-                in.source.c_str(),
+                d.in.source.c_str(),
                 s.batches,
-                in.scan.size() / static_cast<std::size_t>(s.batches));
+                d.in.scan.size() / static_cast<std::size_t>(s.batches));
     std::printf("  %-8s %7s %11s %11s %9s %9s %10s\n",
                 "method",
                 "batches",
@@ -501,13 +462,14 @@ int RunStability(const StabilityOptions& o) {
   if (!o.csv.empty()) WriteStabilityCsv(o.csv, s);
   if (!o.json.empty()) WriteStabilityJson(o.json, s);
   if (!o.report.empty()) {
-    const CalibrationResult whole = Calibrate(in.scan, in.encoder, rig, methods.front().second);
+    const CalibrationResult whole =
+        Calibrate(d.in.scan, d.in.encoder, d.rig, methods.front().second);
     ReportOptions ro;
     ro.path = o.report;
     const std::string tmp = o.report + ".stability.json";
     WriteStabilityJson(tmp, s);
     ro.stability = tmp;
-    WriteRunReport(ro, "", in.source, in.scan, in.encoder, whole, truth.get());
+    WriteRunReport(ro, "", d.in.source, d.in.scan, d.in.encoder, whole, d.truth.get());
     std::filesystem::remove(tmp);
   }
   return kExitOk;

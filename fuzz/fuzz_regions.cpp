@@ -14,8 +14,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
-    const std::vector<limo::PlaneRegion> regions = limo::evaluate_detail::ParseRegions(
-        std::string(limo::fuzz::AsText(data, size)), "fuzz.yaml");
+    const std::vector<limo::PlaneRegion> regions =
+        limo::detail::ParseRegions(std::string(limo::fuzz::AsText(data, size)), "fuzz.yaml");
     for (const limo::PlaneRegion& r : regions) {
       LIMO_FUZZ_CHECK(!r.name.empty());
       LIMO_FUZZ_CHECK(r.center.allFinite() && r.axes.allFinite() && r.half_size.allFinite());

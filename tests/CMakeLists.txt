@@ -45,6 +45,8 @@ limo_add_test(test_bad_input LINK limo::limo limo::sim)
 # the evaluation and the experiments
 limo_add_test(test_evaluate LINK limo::eval limo::sim)
 limo_add_test(test_experiments LINK limo::eval limo::io limo::sim)
+# their files: one JSON and CSV writer (escaping, NaN as null), written atomically
+limo_add_test(test_eval_writers LINK limo::eval yaml-cpp)
 # inputs the fuzzers found, replayed (the message decoders need no ROS library)
 limo_add_test(test_fuzz_regressions LINK limo::eval limo::io limo::bag_messages)
 # the HTML report, opened in headless Chromium (Debian `chromium`), which must show every plot

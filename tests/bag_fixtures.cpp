@@ -489,7 +489,7 @@ void BagWriter::WriteRaw(const std::string& topic,
                          const std::string& md5sum,
                          const std::string& definition,
                          const std::vector<std::uint8_t>& bytes) {
-  const bag::RawMessage m{datatype, md5sum, definition, bytes};
+  const detail::RawMessage m{datatype, md5sum, definition, bytes};
   bag_.write(topic, RosTime(receive), m);
 }
 

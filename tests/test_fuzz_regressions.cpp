@@ -302,7 +302,7 @@ TEST(FuzzRegressionYaml, DeeplyNestedDocuments) {
   for (const std::string& text : {flow, block}) {
     EXPECT_EQ(CodeOf([&] { ParseRig(text); }), ErrorCode::kParse);
     EXPECT_EQ(CodeOf([&] { ParseConfig(text); }), ErrorCode::kParse);
-    EXPECT_EQ(CodeOf([&] { evaluate_detail::ParseRegions(text, "r.yaml"); }), ErrorCode::kParse);
+    EXPECT_EQ(CodeOf([&] { detail::ParseRegions(text, "r.yaml"); }), ErrorCode::kParse);
   }
 }
 
@@ -338,20 +338,19 @@ TEST(FuzzRegressionYaml, NastyScalars) {
   EXPECT_EQ(CodeOf([] { ParseConfig("outer: {levels: [[]]}"); }), ErrorCode::kInvalidConfig);
   EXPECT_EQ(CodeOf([] { ParseConfig(std::string("seed: 1\0\n", 9)); }), ErrorCode::kParse);
   EXPECT_EQ(CodeOf([] {
-              evaluate_detail::ParseRegions(
-                  "regions: [{min: [0, 0, 0], max: [1e308, 1e308, .inf]}]", "r.yaml");
+              detail::ParseRegions("regions: [{min: [0, 0, 0], max: [1e308, 1e308, .inf]}]",
+                                   "r.yaml");
             }),
             ErrorCode::kParse);
   EXPECT_EQ(CodeOf([] {
-              evaluate_detail::ParseRegions("regions: [{min: [0, 0, 0], max: [-1e308, 1, 1]}]",
-                                            "r.yaml");
+              detail::ParseRegions("regions: [{min: [0, 0, 0], max: [-1e308, 1, 1]}]", "r.yaml");
             }),
             ErrorCode::kInvalidInput);
 }
 
 TEST(FuzzRegressionYaml, RegionParserMatchesTheFileReader) {
   const std::string text = "regions:\n  - {name: a, min: [0, 0, 0], max: [2, 3, 0.1]}\n";
-  const std::vector<PlaneRegion> a = evaluate_detail::ParseRegions(text, "x.yaml");
+  const std::vector<PlaneRegion> a = detail::ParseRegions(text, "x.yaml");
   const std::vector<PlaneRegion> b = ReadRegions(TempFile("x.yaml", text));
   ASSERT_EQ(a.size(), 1u);
   ASSERT_EQ(b.size(), 1u);

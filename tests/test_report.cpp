@@ -516,7 +516,7 @@ TEST(Png, RgbaRoundTripsThroughZlib) {
       p[3] = static_cast<std::uint8_t>(255 - x);
     }
   }
-  const std::string png = report::EncodePngRgba(w, h, rgba);
+  const std::string png = detail::EncodePngRgba(w, h, rgba);
   const auto chunks = ParsePng(png);
   ASSERT_GE(chunks.size(), 3u);
   const std::string& ihdr = chunks[0].data;
@@ -536,9 +536,9 @@ TEST(Png, IndexedHasPaletteTransparencyAndExactPixels) {
   const int w = 16, h = 5;
   std::vector<std::uint8_t> idx(static_cast<std::size_t>(w) * h);
   for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<std::uint8_t>(i % 3);
-  const std::vector<report::PaletteEntry> palette = {
+  const std::vector<detail::PaletteEntry> palette = {
       {255, 255, 255, 0}, {10, 20, 30, 255}, {200, 100, 50, 255}};
-  const std::string png = report::EncodePngIndexed(w, h, idx, palette);
+  const std::string png = detail::EncodePngIndexed(w, h, idx, palette);
   const auto chunks = ParsePng(png);
   ASSERT_EQ(chunks.size(), 5u);
   EXPECT_EQ(chunks[0].data[9], 3);  // indexed colour
@@ -550,73 +550,73 @@ TEST(Png, IndexedHasPaletteTransparencyAndExactPixels) {
   EXPECT_EQ(Unfilter(Inflate(chunks, (w + 1) * h), w, h, 1), idx);
   // Opaque palettes need no tRNS.
   const auto opaque = ParsePng(
-      report::EncodePngIndexed(w, h, std::vector<std::uint8_t>(w * h, 0), {{1, 2, 3, 255}}));
+      detail::EncodePngIndexed(w, h, std::vector<std::uint8_t>(w * h, 0), {{1, 2, 3, 255}}));
   ASSERT_EQ(opaque.size(), 4u);
   EXPECT_EQ(opaque[2].type, "IDAT");
 }
 
 TEST(Png, RejectsBadInput) {
-  EXPECT_THROW(report::EncodePngRgba(0, 5, {}), Error);
-  EXPECT_THROW(report::EncodePngRgba(2, 2, std::vector<std::uint8_t>(15)), Error);
-  EXPECT_THROW(report::EncodePngIndexed(2, 1, {0, 1}, {{0, 0, 0, 255}}), Error);  // index 1
-  EXPECT_THROW(report::EncodePngIndexed(1, 1, {0}, {}), Error);
+  EXPECT_THROW(detail::EncodePngRgba(0, 5, {}), Error);
+  EXPECT_THROW(detail::EncodePngRgba(2, 2, std::vector<std::uint8_t>(15)), Error);
+  EXPECT_THROW(detail::EncodePngIndexed(2, 1, {0, 1}, {{0, 0, 0, 255}}), Error);  // index 1
+  EXPECT_THROW(detail::EncodePngIndexed(1, 1, {0}, {}), Error);
   try {
-    report::EncodePngRgba(-1, 1, {});
+    detail::EncodePngRgba(-1, 1, {});
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::kInvalidInput);
   }
 }
 
 TEST(Png, Base64MatchesRfc4648) {
-  EXPECT_EQ(report::Base64(""), "");
-  EXPECT_EQ(report::Base64("f"), "Zg==");
-  EXPECT_EQ(report::Base64("fo"), "Zm8=");
-  EXPECT_EQ(report::Base64("foo"), "Zm9v");
-  EXPECT_EQ(report::Base64("foob"), "Zm9vYg==");
-  EXPECT_EQ(report::Base64("fooba"), "Zm9vYmE=");
-  EXPECT_EQ(report::Base64("foobar"), "Zm9vYmFy");
-  EXPECT_EQ(report::Base64(std::string("\xff\x00\xfe", 3)), "/wD+");
-  EXPECT_EQ(report::PngDataUri("foo"), "data:image/png;base64,Zm9v");
+  EXPECT_EQ(detail::Base64(""), "");
+  EXPECT_EQ(detail::Base64("f"), "Zg==");
+  EXPECT_EQ(detail::Base64("fo"), "Zm8=");
+  EXPECT_EQ(detail::Base64("foo"), "Zm9v");
+  EXPECT_EQ(detail::Base64("foob"), "Zm9vYg==");
+  EXPECT_EQ(detail::Base64("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(detail::Base64("foobar"), "Zm9vYmFy");
+  EXPECT_EQ(detail::Base64(std::string("\xff\x00\xfe", 3)), "/wD+");
+  EXPECT_EQ(detail::PngDataUri("foo"), "data:image/png;base64,Zm9v");
 }
 
 // ---------------------------------------------------------------------------------------------
 // Plot helpers
 
 TEST(Svg, FormattingAndEscaping) {
-  EXPECT_EQ(report::Escape("a<b>&\"c'"), "a&lt;b&gt;&amp;&quot;c&#39;");
-  EXPECT_EQ(report::Fixed(1.23456, 2), "1.23");
-  EXPECT_EQ(report::Fixed(-0.0001, 2), "0.00");
-  EXPECT_EQ(report::Fixed(std::nan(""), 2), "n/a");
-  EXPECT_EQ(report::Fixed(HUGE_VAL, 2), "n/a");
-  EXPECT_EQ(report::Sci(0.000123, 2), "1.23e-04");
-  EXPECT_EQ(report::Rgb({255, 0, 16}).Hex(), "#ff0010");
+  EXPECT_EQ(detail::Escape("a<b>&\"c'"), "a&lt;b&gt;&amp;&quot;c&#39;");
+  EXPECT_EQ(detail::Fixed(1.23456, 2), "1.23");
+  EXPECT_EQ(detail::Fixed(-0.0001, 2), "0.00");
+  EXPECT_EQ(detail::Fixed(std::nan(""), 2), "n/a");
+  EXPECT_EQ(detail::Fixed(HUGE_VAL, 2), "n/a");
+  EXPECT_EQ(detail::Sci(0.000123, 2), "1.23e-04");
+  EXPECT_EQ(detail::Rgb({255, 0, 16}).Hex(), "#ff0010");
 }
 
 TEST(Svg, NiceTicksAndRanges) {
-  EXPECT_EQ(report::NiceTicks(0.0, 10.0, 5), (std::vector<double>{0, 2, 4, 6, 8, 10}));
-  const auto t = report::NiceTicks(-0.37, 0.52, 4);
+  EXPECT_EQ(detail::NiceTicks(0.0, 10.0, 5), (std::vector<double>{0, 2, 4, 6, 8, 10}));
+  const auto t = detail::NiceTicks(-0.37, 0.52, 4);
   ASSERT_FALSE(t.empty());
   EXPECT_DOUBLE_EQ(t.front(), -0.2);
   EXPECT_DOUBLE_EQ(t.back(), 0.4);
-  EXPECT_EQ(report::LogTicks(1e-4, 1.0), (std::vector<double>{1e-4, 1e-3, 1e-2, 1e-1, 1.0}));
-  EXPECT_EQ(report::LogTicks(1.0, 10.0), (std::vector<double>{1, 2, 5, 10}));
+  EXPECT_EQ(detail::LogTicks(1e-4, 1.0), (std::vector<double>{1e-4, 1e-3, 1e-2, 1e-1, 1.0}));
+  EXPECT_EQ(detail::LogTicks(1.0, 10.0), (std::vector<double>{1, 2, 5, 10}));
   double lo = 3e-4, hi = 2e-2;
-  report::NiceRange(&lo, &hi, true);
+  detail::NiceRange(&lo, &hi, true);
   EXPECT_DOUBLE_EQ(lo, 1e-4);
   EXPECT_DOUBLE_EQ(hi, 1e-1);
   lo = 0.13;
   hi = 0.97;
-  report::NiceRange(&lo, &hi, false);
+  detail::NiceRange(&lo, &hi, false);
   EXPECT_NEAR(lo, 0.0, 1e-12);
   EXPECT_NEAR(hi, 1.0, 1e-12);
   lo = hi = 5.0;  // degenerate
-  report::NiceRange(&lo, &hi, false);
+  detail::NiceRange(&lo, &hi, false);
   EXPECT_LT(lo, 5.0);
   EXPECT_GT(hi, 5.0);
 }
 
 TEST(Svg, PlotHasAxesLegendAndSkipsNonFinitePoints) {
-  report::Plot p("demo", 400, 300);
+  detail::Plot p("demo", 400, 300);
   p.title = "demo <plot>";
   p.x.lo = 0;
   p.x.hi = 10;
@@ -625,9 +625,9 @@ TEST(Svg, PlotHasAxesLegendAndSkipsNonFinitePoints) {
   p.y.lo = 1e-3;
   p.y.hi = 1;
   p.y.label = "cost";
-  p.Line({0, 1, 2, 3}, {0.5, std::nan(""), -1.0, 0.01}, report::SeriesColor(0));
-  p.Legend({{"a & b", report::SeriesColor(0), false, false},
-            {"c", report::SeriesColor(1), true, false}});
+  p.Line({0, 1, 2, 3}, {0.5, std::nan(""), -1.0, 0.01}, detail::SeriesColor(0));
+  p.Legend({{"a & b", detail::SeriesColor(0), false, false},
+            {"c", detail::SeriesColor(1), true, false}});
   const std::string svg = p.Render();
   EXPECT_TRUE(HasPlot(svg, "demo"));
   EXPECT_EQ(TagBalance(svg), "");

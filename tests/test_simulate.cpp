@@ -85,7 +85,7 @@ Eigen::Vector3d MapPoint(const Simulation& s,
 
 /// @brief Distances to the scene surfaces of every `stride`-th point mapped with `rig`.
 std::vector<double> SurfaceDistances(const Simulation& s,
-                                     const sim::Scene& scene,
+                                     const detail::Scene& scene,
                                      const Rig& rig,
                                      std::size_t stride) {
   const EncoderLookup enc(s.encoder, s.truth.motor);
@@ -134,7 +134,7 @@ ErrorCode CodeOf(const SimulationConfig& c) {
 // ----- Beam table and firing pattern -----
 
 TEST(BeamTable, LoadsTheDocumentedRows) {
-  const std::vector<sim::BeamRow> rows = sim::ReadBeamTable(kBeamTable);
+  const std::vector<detail::BeamRow> rows = detail::ReadBeamTable(kBeamTable);
   ASSERT_EQ(rows.size(), 10000u);
   EXPECT_EQ(rows.front().index, 1);
   EXPECT_DOUBLE_EQ(rows.front().azimuth_deg, 268.99);
@@ -146,7 +146,7 @@ TEST(BeamTable, LoadsTheDocumentedRows) {
 
 TEST(BeamTable, MissingFileIsIoError) {
   try {
-    sim::ReadBeamTable(kDataDir + "/livox/no_such_table.csv");
+    detail::ReadBeamTable(kDataDir + "/livox/no_such_table.csv");
     FAIL() << "expected limo::Error";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::kIo);
@@ -163,7 +163,7 @@ TEST(BeamTable, GarbledFilesAreParseErrors) {
                                   std::string("")}) {
     const std::string path = WriteTempFile("garbled_beams.csv", text);
     try {
-      sim::ReadBeamTable(path);
+      detail::ReadBeamTable(path);
       ADD_FAILURE() << "no error for:\n" << text;
     } catch (const Error& e) {
       EXPECT_EQ(e.code(), ErrorCode::kParse) << text;
@@ -177,9 +177,9 @@ TEST(BeamTable, GarbledFilesAreParseErrors) {
 }
 
 TEST(FiringPattern, ReplaysTurnAboutTheLidarZAxis) {
-  const auto rows = sim::ReadBeamTable(kBeamTable);
+  const auto rows = detail::ReadBeamTable(kBeamTable);
   constexpr double kStepDeg = 137.50776;
-  const sim::FiringPattern pattern(rows, 200000.0, kStepDeg);
+  const detail::FiringPattern pattern(rows, 200000.0, kStepDeg);
   const double az0 = rows[0].azimuth_deg * kDeg, zen0 = rows[0].zenith_deg * kDeg;
   const Eigen::Vector3d d0 = pattern.Direction(0);
   EXPECT_NEAR(d0.x(), std::sin(zen0) * std::cos(az0), 1e-12);
@@ -326,7 +326,7 @@ TEST(Encoder, RawValuesAreQuantisedAndWrap) {
 TEST(Consistency, RoomPointsLieOnSurfacesOnlyWithTheTrueRig) {
   const SimulationConfig c = CleanConfig(SceneKind::kRoom, 100000);
   const Simulation s = Simulate(c);
-  const sim::Scene scene = sim::BuildScene(c);
+  const detail::Scene scene = detail::BuildScene(c);
   const double p99 = Quantile(SurfaceDistances(s, scene, s.truth, 37), 0.99);
   EXPECT_LT(p99, kOnSurfaceM);
   Rig wrong = s.truth;
@@ -354,7 +354,7 @@ TEST(Consistency, HoldsForEveryMotorModel) {
     c.speed_ripple = 0.2;  // and a speed ripple
     c.motor_speed_rad_s = 6.0;
     const Simulation s = Simulate(c);
-    const double p99 = Quantile(SurfaceDistances(s, sim::BuildScene(c), s.truth, 19), 0.99);
+    const double p99 = Quantile(SurfaceDistances(s, detail::BuildScene(c), s.truth, 19), 0.99);
     EXPECT_LT(p99, kOnSurfaceM) << "units " << static_cast<int>(m.units) << " sign " << m.sign;
   }
 }
@@ -364,7 +364,7 @@ TEST(Consistency, TimeOffsetIsAddedToPointTimesBeforeTheLookup) {
   c.encoder_time_offset_s = 0.02;
   const Simulation s = Simulate(c);
   ASSERT_DOUBLE_EQ(s.truth.motor.time_offset_s, 0.02);
-  const sim::Scene scene = sim::BuildScene(c);
+  const detail::Scene scene = detail::BuildScene(c);
   const EncoderLookup enc(s.encoder, s.truth.motor);
   ASSERT_TRUE(enc.Covers(s.scan.times.front() + 0.02));
   ASSERT_TRUE(enc.Covers(s.scan.times.back() + 0.02));
@@ -380,7 +380,7 @@ TEST(Consistency, TreesAndPipesPointsLieOnSurfaces) {
   for (const SceneKind k : {SceneKind::kTrees, SceneKind::kPipes}) {
     const SimulationConfig c = CleanConfig(k, 60000);
     const Simulation s = Simulate(c);
-    const double p99 = Quantile(SurfaceDistances(s, sim::BuildScene(c), s.truth, 29), 0.99);
+    const double p99 = Quantile(SurfaceDistances(s, detail::BuildScene(c), s.truth, 29), 0.99);
     EXPECT_LT(p99, kOnSurfaceM) << ToString(k);
   }
 }
@@ -390,7 +390,7 @@ TEST(Consistency, RealScanSurfelPointsLieOnSurfaces) {
   const SimulationConfig c = CleanConfig(SceneKind::kReal, 40000);
   const Simulation s = Simulate(c);
   ASSERT_EQ(s.scan.size(), c.num_points);
-  const sim::Scene scene = sim::BuildScene(c);
+  const detail::Scene scene = detail::BuildScene(c);
   EXPECT_GT(scene.primitives().size(), 1000u);
   EXPECT_LT(Quantile(SurfaceDistances(s, scene, s.truth, 97), 0.99), kOnSurfaceM);
 }
@@ -400,7 +400,7 @@ TEST(Consistency, RealScanSurfelPointsLieOnSurfaces) {
 /// @brief Measured minus true range of every `stride`-th point (true range by re-casting the
 /// reported ray from the true pose; valid without angular noise and vibration).
 std::vector<double> RangeResiduals(const Simulation& s,
-                                   const sim::Scene& scene,
+                                   const detail::Scene& scene,
                                    std::size_t stride) {
   const EncoderLookup enc(s.encoder, s.truth.motor);
   const Eigen::Matrix3d R = s.truth.extrinsic.Rotation();
@@ -408,7 +408,7 @@ std::vector<double> RangeResiduals(const Simulation& s,
   for (std::size_t i = 0; i < s.scan.size(); i += stride) {
     const Eigen::Matrix3d Rz = RotZ(enc.Theta(s.scan.times[i] + s.truth.motor.time_offset_s));
     const Eigen::Vector3d& p = s.scan.points[i];
-    sim::Hit hit;
+    detail::Hit hit;
     if (!scene.Cast(
             Rz * s.truth.extrinsic.translation, Rz * R * p.normalized(), 0.1, 40.0, 0, &hit))
       continue;
@@ -422,7 +422,7 @@ TEST(Noise, RangeNoiseAndOutliersMatchTheConfig) {
   c.range_noise_m = 0.02;
   c.outlier_fraction = 0.05;
   const Simulation s = Simulate(c);
-  const std::vector<double> res = RangeResiduals(s, sim::BuildScene(c), 7);
+  const std::vector<double> res = RangeResiduals(s, detail::BuildScene(c), 7);
   ASSERT_GT(res.size(), 10000u);
   std::vector<double> inliers, abs_dev;
   std::size_t far = 0;
@@ -445,7 +445,7 @@ TEST(Noise, RangeNoiseAndOutliersMatchTheConfig) {
 
 TEST(Noise, VibrationAndAngularNoiseSpreadThePoints) {
   SimulationConfig c = CleanConfig(SceneKind::kRoom, 40000);
-  const sim::Scene scene = sim::BuildScene(c);
+  const detail::Scene scene = detail::BuildScene(c);
   const Simulation clean = Simulate(c);
   const double clean_mean = Mean(SurfaceDistances(clean, scene, clean.truth, 13));
   EXPECT_LT(clean_mean, 0.001);
@@ -463,15 +463,15 @@ TEST(Noise, VibrationAndAngularNoiseSpreadThePoints) {
 TEST(Scenes, DifferBetweenSeedsAndKeepTheSensorClear) {
   for (const SceneKind k : {SceneKind::kRoom, SceneKind::kTrees, SceneKind::kPipes}) {
     SimulationConfig c = CleanConfig(k, 1);
-    const sim::Scene a = sim::BuildScene(c);
+    const detail::Scene a = detail::BuildScene(c);
     c.seed = 99;
-    const sim::Scene b = sim::BuildScene(c);
+    const detail::Scene b = detail::BuildScene(c);
     EXPECT_FALSE(a.primitives().size() == b.primitives().size() &&
                  a.primitives()[0].center == b.primitives()[0].center)
         << ToString(k);
-    for (const sim::Scene* s : {&a, &b}) {
+    for (const detail::Scene* s : {&a, &b}) {
       EXPECT_GT(s->Distance(Eigen::Vector3d::Zero()), 0.4) << ToString(k);  // floor ~0.6 m below
-      sim::Hit down;
+      detail::Hit down;
       ASSERT_TRUE(s->Cast(Eigen::Vector3d::Zero(), -Eigen::Vector3d::UnitZ(), 0.1, 40.0, 0, &down));
       EXPECT_GT(down.range, 0.45);
       EXPECT_LT(down.range, 0.85);
@@ -480,9 +480,9 @@ TEST(Scenes, DifferBetweenSeedsAndKeepTheSensorClear) {
 }
 
 TEST(Scenes, VolumetricCrownsReturnInsideOrPassThrough) {
-  sim::Scene s;
-  sim::Primitive crown;
-  crown.shape = sim::Shape::kVolume;
+  detail::Scene s;
+  detail::Primitive crown;
+  crown.shape = detail::Shape::kVolume;
   crown.center = {10.0, 0.0, 0.0};
   crown.half = {2.0, 2.0, 2.0};
   crown.mean_free_path_m = 0.5f;
@@ -492,9 +492,9 @@ TEST(Scenes, VolumetricCrownsReturnInsideOrPassThrough) {
   int hits = 0;
   double depth = 0.0;
   constexpr int kRays = 20000;
-  sim::Rng rng(7);
+  detail::Rng rng(7);
   for (int i = 0; i < kRays; ++i) {
-    sim::Hit h;
+    detail::Hit h;
     if (!s.Cast(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), 0.1, 40.0, rng.Next(), &h))
       continue;
     ++hits;

@@ -25,6 +25,8 @@
 #include <vector>
 
 #include "limo/core/error.hpp"
+#include "limo/core/format.hpp"
+#include "limo/core/units.hpp"
 #include "limo/io/rig_yaml.hpp"
 #include "live_assembler.hpp"
 #include "ros_streams.hpp"
@@ -80,14 +82,10 @@ class LatencyLog {
     if (last_.empty()) return "n/a";
     std::vector<double> v(last_.begin(), last_.end());
     std::sort(v.begin(), v.end());
-    char buf[128];
-    std::snprintf(buf,
-                  sizeof(buf),
-                  "median %.2f ms, p99 %.2f ms, max %.2f ms",
+    return Format("median %.2f ms, p99 %.2f ms, max %.2f ms",
                   v[v.size() / 2],
                   v[std::min(v.size() - 1, v.size() * 99 / 100)],
                   max_);
-    return buf;
   }
 
  private:
@@ -252,9 +250,9 @@ void AssembleNode::OnCalibration(const std_msgs::String::ConstPtr& message) {
         "limo: using the calibration from %s: roll %.4f pitch %.4f yaw %.4f deg, x %.5f y "
         "%.5f z %.5f m, time offset %.5f s",
         calibration_sub_.getTopic().c_str(),
-        e.roll_rad * 180.0 / M_PI,
-        e.pitch_rad * 180.0 / M_PI,
-        e.yaw_rad * 180.0 / M_PI,
+        RadToDeg(e.roll_rad),
+        RadToDeg(e.pitch_rad),
+        RadToDeg(e.yaw_rad),
         e.translation.x(),
         e.translation.y(),
         e.translation.z(),
@@ -281,10 +279,7 @@ void AssembleNode::OnTimer(const ros::WallTimerEvent& /*event*/) {
 std::string AssembleNode::Stats() const {
   const LiveAssembler::Stats& s = assembler_.stats();
   if (s.frames == 0 && assembler_.queued() == 0) return "";
-  char buf[1024];
-  std::snprintf(
-      buf,
-      sizeof(buf),
+  return Format(
       "assembled %zu frames, %zu points (%.0f per frame); per frame: processing (decode, "
       "assemble, publish) %s; receipt to publish %s; dropped frames: %zu waiting for the "
       "encoder, %zu too old, %zu empty; points without a motor angle %zu; %zu calibration "
@@ -299,7 +294,6 @@ std::string AssembleNode::Stats() const {
       s.dropped_empty,
       s.points_dropped.dropped_no_motor,
       calibrations_);
-  return buf;
 }
 
 }  // namespace

@@ -17,7 +17,6 @@
 
 #include <Eigen/Geometry>
 #include <chrono>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -29,6 +28,8 @@
 
 #include "calibration_window.hpp"
 #include "limo/core/error.hpp"
+#include "limo/core/format.hpp"
+#include "limo/core/units.hpp"
 #include "limo/io/config_yaml.hpp"
 #include "limo/io/result_yaml.hpp"
 #include "limo/io/rig_yaml.hpp"
@@ -37,8 +38,6 @@
 
 namespace limo::ros_nodes {
 namespace {
-
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 using ShapeShifterEvent = ros::MessageEvent<topic_tools::ShapeShifter const>;
 
@@ -55,11 +54,7 @@ double WallNow() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-std::string Fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
-  return buf;
-}
+std::string Fixed(double v, int decimals) { return Format("%.*f", decimals, v); }
 
 diagnostic_msgs::KeyValue Kv(const std::string& key, const std::string& value) {
   diagnostic_msgs::KeyValue kv;

@@ -7,12 +7,11 @@
 #include <limits>
 #include <vector>
 
+#include "limo/core/units.hpp"
 #include "limo/pipeline/motor.hpp"
 
 namespace limo::ros_nodes {
 namespace {
-
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 /// Earliest and latest of times[begin, end).
 void Span(

@@ -5,30 +5,23 @@
 // before calibrating (motor stopped, encoder gaps, too little rotation, clocks that disagree).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <string>
 #include <vector>
 
 #include "limo/bag/bag.hpp"
 #include "limo/core/error.hpp"
+#include "limo/core/format.hpp"
+#include "limo/core/units.hpp"
 #include "limo/pipeline/motor.hpp"
 
 namespace limo {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
   std::nth_element(v.begin(), mid, v.end());
   return *mid;
-}
-
-std::string Fmt(const char* fmt, double a, double b = 0.0, double c = 0.0) {
-  char buf[512];
-  std::snprintf(buf, sizeof(buf), fmt, a, b, c);
-  return buf;
 }
 
 /// The motor model used for speeds: the rig's, or the type's usual units when no rig is given.
@@ -135,10 +128,10 @@ void InspectMotor(const std::vector<MotorMessage>& msgs,
     }
     if (longest > 0.2) {
       out->warnings.push_back(
-          Fmt("the motor stalls or stops: %.2f s in all below a fifth of "
-              "its mean speed, the longest stretch %.2f s",
-              stalled,
-              longest));
+          Format("the motor stalls or stops: %.2f s in all below a fifth of "
+                 "its mean speed, the longest stretch %.2f s",
+                 stalled,
+                 longest));
     }
     if (out->motor_direction == "both") {
       out->warnings.push_back("the motor turns both ways in this bag");
@@ -146,23 +139,23 @@ void InspectMotor(const std::vector<MotorMessage>& msgs,
   }
   if (gap > 0.1) {
     out->warnings.push_back(
-        Fmt("encoder gap of %.3f s at stamp %.3f s (points in gaps longer than "
-            "preprocess.max_encoder_gap_s = 0.1 s are dropped)",
-            gap,
-            gap_at));
+        Format("encoder gap of %.3f s at stamp %.3f s (points in gaps longer than "
+               "preprocess.max_encoder_gap_s = 0.1 s are dropped)",
+               gap,
+               gap_at));
   }
   if (std::abs(out->motor_speed_mean) > 100.0) {
     out->warnings.push_back(
-        Fmt("implausible motor speed %.1f rad/s (%.0f rpm): check "
-            "motor.units (degrees read as radians? counts per turn?)",
-            out->motor_speed_mean,
-            out->motor_speed_mean * 60.0 / (2.0 * kPi)));
+        Format("implausible motor speed %.1f rad/s (%.0f rpm): check "
+               "motor.units (degrees read as radians? counts per turn?)",
+               out->motor_speed_mean,
+               out->motor_speed_mean * 60.0 / kTwoPi));
   }
   if (out->motor_rotation_rad < 0.95 * 2.0 * kPi && out->motor_direction != "stopped") {
     out->warnings.push_back(
-        Fmt("the motor turns only %.0f deg in the whole bag: less than a "
-            "full panorama (x and y may be weakly constrained)",
-            out->motor_rotation_rad * 180.0 / kPi));
+        Format("the motor turns only %.0f deg in the whole bag: less than a "
+               "full panorama (x and y may be weakly constrained)",
+               RadToDeg(out->motor_rotation_rad)));
   }
 }
 
@@ -238,24 +231,24 @@ BagInspection InspectBag(const std::string& path,
   const double motor_stamp_minus_receive = -out.motor_latency_s;
   out.stamp_offset_s = -out.lidar_latency_s - motor_stamp_minus_receive;
   if (std::abs(out.lidar_latency_s) > 1.0) {
-    out.warnings.push_back(
-        Fmt("LiDAR point times are %.3f s away from the bag's receive times: the LiDAR clock is "
-            "not the ROS clock (not time-synchronised, counting from power-on?) or the time unit "
-            "is wrong (lidar.time_unit)",
-            -out.lidar_latency_s));
+    out.warnings.push_back(Format(
+        "LiDAR point times are %.3f s away from the bag's receive times: the LiDAR clock is "
+        "not the ROS clock (not time-synchronised, counting from power-on?) or the time unit "
+        "is wrong (lidar.time_unit)",
+        -out.lidar_latency_s));
   }
   if (std::abs(out.stamp_offset_s) > 0.5) {
     out.warnings.push_back(
-        Fmt("LiDAR and motor stamps are %.3f s apart: the two streams are on different clocks; "
-            "calibration needs one clock (try lidar.livox_time_base: header, or motor.stamp: "
-            "receive)",
-            out.stamp_offset_s));
+        Format("LiDAR and motor stamps are %.3f s apart: the two streams are on different clocks; "
+               "calibration needs one clock (try lidar.livox_time_base: header, or motor.stamp: "
+               "receive)",
+               out.stamp_offset_s));
   } else if (std::abs(out.stamp_offset_s) > 0.005) {
     out.warnings.push_back(
-        Fmt("LiDAR-to-encoder stamp offset of %.1f ms: estimate it with "
-            "--time-offset on (the motor speed must vary) or set "
-            "motor.time_offset_s",
-            out.stamp_offset_s * 1e3));
+        Format("LiDAR-to-encoder stamp offset of %.1f ms: estimate it with "
+               "--time-offset on (the motor speed must vary) or set "
+               "motor.time_offset_s",
+               out.stamp_offset_s * 1e3));
   }
   // Does the default window (the first 500k points) see a full turn?
   if (std::isfinite(window_end_t) && out.motor_rate_hz > 0.0) {
@@ -269,11 +262,11 @@ BagInspection InspectBag(const std::string& path,
       if (traj.Interpolate(t0, HUGE_VAL, &a, &w) && traj.Interpolate(t1, HUGE_VAL, &b, &w) &&
           std::abs(b - a) < 0.95 * 2.0 * kPi) {
         out.warnings.push_back(
-            Fmt("the default window (the first %.0f points, %.2f s) covers %.0f deg of motor "
-                "rotation, less than a full panorama: raise input.max_points or use --duration",
-                static_cast<double>(kDefaultWindow),
-                t1 - t0,
-                std::abs(b - a) * 180.0 / kPi));
+            Format("the default window (the first %.0f points, %.2f s) covers %.0f deg of motor "
+                   "rotation, less than a full panorama: raise input.max_points or use --duration",
+                   static_cast<double>(kDefaultWindow),
+                   t1 - t0,
+                   RadToDeg(std::abs(b - a))));
       }
     }
   }

@@ -25,42 +25,35 @@
 #include "bag/internal.hpp"
 #include "limo/bag/bag.hpp"
 #include "limo/bag/messages.hpp"
+#include "limo/core/enum_names.hpp"
 #include "limo/core/error.hpp"
 
 namespace limo {
+namespace {
 
-const char* ToString(LidarMessageType v) {
-  switch (v) {
-    case LidarMessageType::kLivoxCustom:
-      return "livox CustomMsg";
-    case LidarMessageType::kPointCloud2:
-      return "sensor_msgs/PointCloud2";
-  }
-  return "?";
-}
-
-const char* ToString(MotorMessageType v) {
-  switch (v) {
-    case MotorMessageType::kString:
-      return "std_msgs/String";
-    case MotorMessageType::kJointState:
-      return "sensor_msgs/JointState";
-    case MotorMessageType::kFloat64:
-      return "std_msgs/Float64";
-    case MotorMessageType::kFloat32:
-      return "std_msgs/Float32";
-    case MotorMessageType::kStampedInt:
-      return "stamped integer";
-  }
-  return "?";
-}
-
-namespace bag {
+constexpr std::pair<const char*, LidarMessageType> kLidarMessageTypeNames[] = {
+    {"livox CustomMsg", LidarMessageType::kLivoxCustom},
+    {"sensor_msgs/PointCloud2", LidarMessageType::kPointCloud2},
+};
+constexpr std::pair<const char*, MotorMessageType> kMotorMessageTypeNames[] = {
+    {"std_msgs/String", MotorMessageType::kString},
+    {"sensor_msgs/JointState", MotorMessageType::kJointState},
+    {"std_msgs/Float64", MotorMessageType::kFloat64},
+    {"std_msgs/Float32", MotorMessageType::kFloat32},
+    {"stamped integer", MotorMessageType::kStampedInt},
+};
 
 template <class T>
 bool HasMd5(const std::string& md5) {
   return md5 == ros::message_traits::MD5Sum<T>::value();
 }
+
+}  // namespace
+
+const char* ToString(LidarMessageType v) { return detail::NameOf(kLidarMessageTypeNames, v); }
+const char* ToString(MotorMessageType v) { return detail::NameOf(kMotorMessageTypeNames, v); }
+
+namespace bag {
 
 std::optional<LidarMessageType> LidarTypeOf(const std::string& md5) {
   if (md5 == kLivoxCustomMsgMd5) return LidarMessageType::kLivoxCustom;
@@ -76,6 +69,10 @@ std::optional<MotorMessageType> MotorTypeOf(const std::string& md5, const std::s
   if (ParseStampedIntDefinition(definition).valid) return MotorMessageType::kStampedInt;
   return std::nullopt;
 }
+
+}  // namespace bag
+
+namespace detail {
 
 ros::Time ToRosTime(double s) {
   if (!(s > 0.0)) return ros::TIME_MIN;
@@ -104,7 +101,7 @@ std::string Where(const std::string& path, const std::string& what) {
   }
 }
 
-}  // namespace bag
+}  // namespace detail
 
 // ---------------------------------------------------------------------------------------------
 
@@ -114,8 +111,8 @@ BagReader::BagReader(const std::string& path) : impl_(std::make_unique<Impl>()) 
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw Error(
         ErrorCode::kIo,
-        bag::Where(path,
-                   std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
+        detail::Where(path,
+                      std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
   }
   BagSummary& s = impl_->summary;
   s.path = path;
@@ -147,7 +144,7 @@ BagReader::BagReader(const std::string& path) : impl_(std::make_unique<Impl>()) 
       s.topics.push_back(std::move(t));
     }
   } catch (...) {
-    bag::Rethrow(path);
+    detail::Rethrow(path);
   }
   std::sort(s.topics.begin(), s.topics.end(), [](const BagTopic& a, const BagTopic& b) {
     return a.name < b.name;
@@ -289,8 +286,8 @@ void BagReader::ForEachLidarFrame(const BagStreams& streams,
   try {
     rosbag::View view(impl_->bag,
                       rosbag::TopicQuery(streams.lidar_topic),
-                      bag::ToRosTime(begin_s),
-                      bag::ToRosTime(end_s));
+                      detail::ToRosTime(begin_s),
+                      detail::ToRosTime(end_s));
     const ProgressTicker ticker(progress, view.size());
     for (const rosbag::MessageInstance& m : view) {
       ++index;
@@ -304,16 +301,16 @@ void BagReader::ForEachLidarFrame(const BagStreams& streams,
         }
       } catch (const Error& e) {
         throw Error(e.code(),
-                    bag::Where(impl_->path,
-                               streams.lidar_topic + " message " + std::to_string(index) + " at " +
-                                   std::to_string(f.receive_s) + " s: " + e.what()));
+                    detail::Where(impl_->path,
+                                  streams.lidar_topic + " message " + std::to_string(index) +
+                                      " at " + std::to_string(f.receive_s) + " s: " + e.what()));
       }
       ticker.Tick(index);
       if (!frame(f)) break;
     }
     ticker.Done();
   } catch (...) {
-    bag::Rethrow(impl_->path);
+    detail::Rethrow(impl_->path);
   }
   if (time) *time = state.time;
 }
@@ -330,8 +327,8 @@ std::vector<MotorMessage> BagReader::ReadMotor(const BagStreams& streams,
   try {
     rosbag::View view(impl_->bag,
                       rosbag::TopicQuery(streams.motor_topic),
-                      bag::ToRosTime(begin_s),
-                      bag::ToRosTime(end_s));
+                      detail::ToRosTime(begin_s),
+                      detail::ToRosTime(end_s));
     out.reserve(view.size());
     for (const rosbag::MessageInstance& m : view) {
       ++index;
@@ -343,14 +340,14 @@ std::vector<MotorMessage> BagReader::ReadMotor(const BagStreams& streams,
             streams.motor_type, layout, buffer.data(), buffer.size(), motor.joint, &mm);
       } catch (const Error& e) {
         throw Error(e.code(),
-                    bag::Where(impl_->path,
-                               streams.motor_topic + " message " + std::to_string(index) + " at " +
-                                   std::to_string(mm.receive_s) + " s: " + e.what()));
+                    detail::Where(impl_->path,
+                                  streams.motor_topic + " message " + std::to_string(index) +
+                                      " at " + std::to_string(mm.receive_s) + " s: " + e.what()));
       }
       out.push_back(mm);
     }
   } catch (...) {
-    bag::Rethrow(impl_->path);
+    detail::Rethrow(impl_->path);
   }
   return out;
 }
@@ -417,10 +414,10 @@ BagData ReadBag(const std::string& path,
       input.duration_s > 0.0 ? begin + input.duration_s : std::numeric_limits<double>::infinity();
   if (begin > s.end_s) {
     throw Error(ErrorCode::kInvalidInput,
-                bag::Where(path,
-                           "--start " + std::to_string(input.start_s) +
-                               " s is beyond the bag's duration of " +
-                               std::to_string(s.duration_s()) + " s"));
+                detail::Where(path,
+                              "--start " + std::to_string(input.start_s) +
+                                  " s is beyond the bag's duration of " +
+                                  std::to_string(s.duration_s()) + " s"));
   }
   Scan& scan = data.scan;
   const std::size_t cap = input.max_points;
@@ -471,14 +468,14 @@ BagData ReadBag(const std::string& path,
   info.points = scan.size();
   if (scan.size() == 0) {
     throw Error(ErrorCode::kInvalidInput,
-                bag::Where(path,
-                           info.lidar_messages == 0
-                               ? "no " + info.streams.lidar_topic + " message in the window"
-                               : "the " + std::to_string(info.lidar_messages) + " " +
-                                     info.streams.lidar_topic +
-                                     " messages in the window hold no valid point (" +
-                                     std::to_string(info.dropped_zero) + " no-return, " +
-                                     std::to_string(info.dropped_nonfinite) + " non-finite)"));
+                detail::Where(path,
+                              info.lidar_messages == 0
+                                  ? "no " + info.streams.lidar_topic + " message in the window"
+                                  : "the " + std::to_string(info.lidar_messages) + " " +
+                                        info.streams.lidar_topic +
+                                        " messages in the window hold no valid point (" +
+                                        std::to_string(info.dropped_zero) + " no-return, " +
+                                        std::to_string(info.dropped_nonfinite) + " non-finite)"));
   }
   // The motor samples around the LiDAR window (bag time; the stamps may lag or lead a little).
   constexpr double kMotorMargin = 2.0;
@@ -491,13 +488,13 @@ BagData ReadBag(const std::string& path,
       motor, info.streams.motor_stamp, &info.motor_duplicates, &info.motor_reordered);
   if (data.encoder.size() < 2) {
     throw Error(ErrorCode::kInvalidInput,
-                bag::Where(path,
-                           "the motor topic " + info.streams.motor_topic + " has " +
-                               std::to_string(data.encoder.size()) +
-                               " usable message(s) around the LiDAR window (bag time " +
-                               std::to_string(info.window_begin_s) + " to " +
-                               std::to_string(info.window_end_s) +
-                               " s); it must cover the LiDAR's time span"));
+                detail::Where(path,
+                              "the motor topic " + info.streams.motor_topic + " has " +
+                                  std::to_string(data.encoder.size()) +
+                                  " usable message(s) around the LiDAR window (bag time " +
+                                  std::to_string(info.window_begin_s) + " to " +
+                                  std::to_string(info.window_end_s) +
+                                  " s); it must cover the LiDAR's time span"));
   }
   if (progress) progress(1.0);
   return data;

@@ -15,7 +15,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <numeric>
@@ -25,13 +24,13 @@
 #include "limo/bag/assemble_frame.hpp"
 #include "limo/bag/messages.hpp"
 #include "limo/core/error.hpp"
+#include "limo/core/format.hpp"
+#include "limo/core/units.hpp"
 #include "limo/pipeline/assemble.hpp"
 #include "limo/pipeline/motor.hpp"
 
 namespace limo {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 /// A bag written to `<path>.partial` and renamed over `path` by Commit(); removed otherwise.
 class PendingBag {
@@ -161,7 +160,7 @@ AssembleBagReport WriteAssembledBag(const std::string& input,
   } catch (const Error& e) {
     throw Error(e.code(), "bag " + input + ": " + e.what());
   } catch (...) {
-    bag::Rethrow(input);
+    detail::Rethrow(input);
   }
   out.Commit();
   if (progress) progress(1.0);
@@ -204,10 +203,10 @@ void WriteLidarFrame(rosbag::Bag* bag,
       p.tag = 0x10;
       p.line = static_cast<std::uint8_t>((i - begin) % 4);
     }
-    bag::RawMessage msg{o.lidar_datatype,
-                        bag::kLivoxCustomMsgMd5,
-                        bag::kLivoxCustomMsgDefinition,
-                        bag::EncodeLivoxCustom(seq, timebase_ns, "livox_frame", pts)};
+    detail::RawMessage msg{o.lidar_datatype,
+                           bag::kLivoxCustomMsgMd5,
+                           bag::kLivoxCustomMsgDefinition,
+                           bag::EncodeLivoxCustom(seq, timebase_ns, "livox_frame", pts)};
     bag->write(o.lidar_topic, Stamp(t_last), msg);
     return;
   }
@@ -282,9 +281,7 @@ Rig WriteSimulatedBag(const std::string& path,
       switch (o.motor) {
         case MotorMessageType::kString: {
           std_msgs::String s;
-          char buf[64];
-          std::snprintf(buf, sizeof(buf), "Position:%.9f,Speed:0", rad * 180.0 / kPi);
-          s.data = buf;
+          s.data = Format("Position:%.9f,Speed:0", RadToDeg(rad));
           bag.write(o.motor_topic, Stamp(t), s);
           break;
         }
@@ -305,16 +302,16 @@ Rig WriteSimulatedBag(const std::string& path,
         }
         case MotorMessageType::kFloat32: {
           std_msgs::Float32 f;
-          f.data = static_cast<float>(std::remainder(rad, 2.0 * kPi));
+          f.data = static_cast<float>(std::remainder(rad, kTwoPi));
           bag.write(o.motor_topic, Stamp(t), f);
           break;
         }
         case MotorMessageType::kStampedInt: {
-          const double turns = rad / (2.0 * kPi);
+          const double turns = rad / kTwoPi;
           const auto counts =
               static_cast<std::int64_t>(std::llround(turns * static_cast<double>(cpr)));
           const std::int64_t wrapped = ((counts % cpr) + cpr) % cpr;
-          bag::RawMessage msg{
+          detail::RawMessage msg{
               "fast_lio/StampedInt32",
               bag::kStampedInt32Md5,
               bag::kStampedInt32Definition,

@@ -26,12 +26,12 @@ struct BagReader::Impl {
   void ReadBytes(const rosbag::MessageInstance& m, std::vector<std::uint8_t>* buffer) const;
 };
 
-namespace bag {
+namespace detail {
 
 ros::Time ToRosTime(double s);
 std::string Where(const std::string& path, const std::string& what);
 /// Inside a catch block: rethrows limo::Error as is, anything from rosbag as kParse.
 [[noreturn]] void Rethrow(const std::string& path);
 
-}  // namespace bag
+}  // namespace detail
 }  // namespace limo

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace limo::bag {
+namespace limo::detail {
 
 struct RawMessage {
   std::string datatype;
@@ -23,34 +23,34 @@ struct RawMessage {
   std::vector<std::uint8_t> bytes;
 };
 
-}  // namespace limo::bag
+}  // namespace limo::detail
 
 namespace ros {
 namespace message_traits {
 template <>
-struct MD5Sum<limo::bag::RawMessage> {
-  static const char* value(const limo::bag::RawMessage& m) { return m.md5sum.c_str(); }
+struct MD5Sum<limo::detail::RawMessage> {
+  static const char* value(const limo::detail::RawMessage& m) { return m.md5sum.c_str(); }
   static const char* value() { return "*"; }
 };
 template <>
-struct DataType<limo::bag::RawMessage> {
-  static const char* value(const limo::bag::RawMessage& m) { return m.datatype.c_str(); }
+struct DataType<limo::detail::RawMessage> {
+  static const char* value(const limo::detail::RawMessage& m) { return m.datatype.c_str(); }
   static const char* value() { return "*"; }
 };
 template <>
-struct Definition<limo::bag::RawMessage> {
-  static const char* value(const limo::bag::RawMessage& m) { return m.definition.c_str(); }
+struct Definition<limo::detail::RawMessage> {
+  static const char* value(const limo::detail::RawMessage& m) { return m.definition.c_str(); }
 };
 }  // namespace message_traits
 namespace serialization {
 template <>
-struct Serializer<limo::bag::RawMessage> {
+struct Serializer<limo::detail::RawMessage> {
   template <typename Stream>
-  static void write(Stream& stream, const limo::bag::RawMessage& m) {
+  static void write(Stream& stream, const limo::detail::RawMessage& m) {
     std::memcpy(
         stream.advance(static_cast<std::uint32_t>(m.bytes.size())), m.bytes.data(), m.bytes.size());
   }
-  static std::uint32_t serializedLength(const limo::bag::RawMessage& m) {
+  static std::uint32_t serializedLength(const limo::detail::RawMessage& m) {
     return static_cast<std::uint32_t>(m.bytes.size());
   }
 };

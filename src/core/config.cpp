@@ -5,7 +5,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "core/enum_names.hpp"
+#include "limo/core/enum_names.hpp"
 #include "limo/core/error.hpp"
 #include "limo/core/problems.hpp"
 

@@ -2,24 +2,22 @@
 // Copyright (c) 2026 the limo-calib authors
 #include "limo/core/error.hpp"
 
-namespace limo {
+#include "limo/core/enum_names.hpp"
 
-const char* ToString(ErrorCode code) {
-  switch (code) {
-    case ErrorCode::kInvalidConfig:
-      return "invalid configuration";
-    case ErrorCode::kIo:
-      return "i/o error";
-    case ErrorCode::kParse:
-      return "malformed file";
-    case ErrorCode::kInvalidInput:
-      return "invalid input data";
-    case ErrorCode::kDegenerate:
-      return "degenerate scene";
-    case ErrorCode::kNotConverged:
-      return "not converged";
-  }
-  return "error";
-}
+namespace limo {
+namespace {
+
+constexpr std::pair<const char*, ErrorCode> kErrorCodeNames[] = {
+    {"invalid configuration", ErrorCode::kInvalidConfig},
+    {"i/o error", ErrorCode::kIo},
+    {"malformed file", ErrorCode::kParse},
+    {"invalid input data", ErrorCode::kInvalidInput},
+    {"degenerate scene", ErrorCode::kDegenerate},
+    {"not converged", ErrorCode::kNotConverged},
+};
+
+}  // namespace
+
+const char* ToString(ErrorCode code) { return detail::NameOf(kErrorCodeNames, code, "error"); }
 
 }  // namespace limo

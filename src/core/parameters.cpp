@@ -2,7 +2,7 @@
 // Copyright (c) 2026 the limo-calib authors
 #include "limo/core/parameters.hpp"
 
-#include "core/enum_names.hpp"
+#include "limo/core/enum_names.hpp"
 
 namespace limo {
 namespace {

@@ -2,7 +2,7 @@
 // Copyright (c) 2026 the limo-calib authors
 #include "limo/core/types.hpp"
 
-#include "core/enum_names.hpp"
+#include "limo/core/enum_names.hpp"
 
 #include <string>
 #include <utility>

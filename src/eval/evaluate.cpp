@@ -23,17 +23,13 @@
 #include "eval/internal.hpp"
 #include "limo/core/error.hpp"
 #include "limo/core/problems.hpp"
+#include "limo/core/units.hpp"
 #include "limo/io/files.hpp"
 #include "limo/pipeline/assemble.hpp"
 #include "limo/pipeline/kernels.hpp"
 
 namespace limo {
-
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegToRad = kPi / 180.0;
-constexpr double kRadToDeg = 180.0 / kPi;
 
 // Region finding: a voxel's points are fitted, points farther than kTrimFactor x
 // max_voxel_thickness_m from the plane are dropped (clutter, outliers, a neighbouring surface
@@ -631,7 +627,7 @@ std::vector<PlaneRegion> FindPlaneRegions(const std::vector<Eigen::Vector3d>& p_
   return out;
 }
 
-namespace evaluate_detail {
+namespace detail {
 
 std::vector<PlaneRegion> ParseRegions(const std::string& text, const std::string& path) {
   try {
@@ -662,10 +658,10 @@ std::vector<PlaneRegion> ParseRegions(const std::string& text, const std::string
   }
 }
 
-}  // namespace evaluate_detail
+}  // namespace detail
 
 std::vector<PlaneRegion> ReadRegions(const std::string& path) {
-  return evaluate_detail::ParseRegions(ReadWholeFile(path), path);
+  return detail::ParseRegions(ReadWholeFile(path), path);
 }
 
 void WriteRegions(const std::string& path, const std::vector<PlaneRegion>& regions) {

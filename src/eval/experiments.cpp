@@ -9,21 +9,26 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <sstream>
 
+#include "eval/json_csv.hpp"
 #include "limo/core/error.hpp"
+#include "limo/core/units.hpp"
+#include "limo/io/files.hpp"
 #include "limo/pipeline/motor.hpp"
 
 namespace limo {
 namespace {
 
+using detail::CsvRow;
+using detail::JsonList;
+using detail::JsonObject;
+using detail::JsonRows;
+
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
-
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 /// Mean and population standard deviation, and range, of v.
 void Spread(const std::vector<double>& v, double* stddev, double* range) {
@@ -43,69 +48,46 @@ void Spread(const std::vector<double>& v, double* stddev, double* range) {
   *range = hi - lo;
 }
 
-// ---- JSON writing (numbers with round-trip precision; strings escaped) ----
-
-std::string Num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
-}
-
-std::string Str(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof(buf), "\\u%04x", static_cast<unsigned>(c));
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
+// ---- JSON and CSV writing (eval/json_csv.hpp) ----
 
 std::string RigJson(const Rig& r) {
   const Extrinsic& e = r.extrinsic;
-  return "{\"roll_deg\": " + Num(e.roll_rad * kRadToDeg) +
-         ", \"pitch_deg\": " + Num(e.pitch_rad * kRadToDeg) +
-         ", \"yaw_deg\": " + Num(e.yaw_rad * kRadToDeg) + ", \"x_m\": " + Num(e.translation.x()) +
-         ", \"y_m\": " + Num(e.translation.y()) + ", \"z_m\": " + Num(e.translation.z()) +
-         ", \"time_offset_s\": " + Num(r.motor.time_offset_s) + "}";
+  return JsonObject()
+      .Number("roll_deg", e.roll_rad * kRadToDeg)
+      .Number("pitch_deg", e.pitch_rad * kRadToDeg)
+      .Number("yaw_deg", e.yaw_rad * kRadToDeg)
+      .Number("x_m", e.translation.x())
+      .Number("y_m", e.translation.y())
+      .Number("z_m", e.translation.z())
+      .Number("time_offset_s", r.motor.time_offset_s)
+      .str();
 }
 
 std::string TruthJson(const std::optional<TruthError>& t) {
   if (!t) return "null";
-  return "{\"roll_deg\": " + Num(t->roll_deg) + ", \"pitch_deg\": " + Num(t->pitch_deg) +
-         ", \"x_mm\": " + Num(t->x_mm) + ", \"y_mm\": " + Num(t->y_mm) +
-         ", \"time_offset_ms\": " + Num(t->time_offset_ms) + "}";
+  return JsonObject()
+      .Number("roll_deg", t->roll_deg)
+      .Number("pitch_deg", t->pitch_deg)
+      .Number("x_mm", t->x_mm)
+      .Number("y_mm", t->y_mm)
+      .Number("time_offset_ms", t->time_offset_ms)
+      .str();
 }
 
-template <class T, class F>
-std::string List(const std::vector<T>& v, const F& f) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + f(v[i]);
-  return s + "]";
-}
+/// A JSON number with round-trip precision.
+std::string Num(double v) { return detail::JsonNumber(v); }
 
-void WriteText(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".partial";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw Error(ErrorCode::kIo, path + ": cannot write");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw Error(ErrorCode::kIo, path + ": cannot write");
+/// The CSV columns of a rig and of its errors against the truth (empty when unknown).
+void AddRigCells(const Rig& rig, const std::optional<TruthError>& t, CsvRow* row) {
+  const Extrinsic& e = rig.extrinsic;
+  row->Number(e.roll_rad * kRadToDeg)
+      .Number(e.pitch_rad * kRadToDeg)
+      .Number(e.translation.x())
+      .Number(e.translation.y());
+  if (t) {
+    row->Number(t->roll_deg).Number(t->pitch_deg).Number(t->x_mm).Number(t->y_mm);
+  } else {
+    row->Empty(4);
   }
 }
 
@@ -281,19 +263,24 @@ StabilityResult RunStability(const Scan& scan,
 // ---------------------------------------------------------------------------------------------
 
 void WriteSweepJson(const std::string& path, const SweepResult& s) {
-  std::string j = "{\n  \"voxel_sizes_m\": " + List(s.voxel_sizes_m, Num) +
-                  ",\n  \"planarities\": " + List(s.planarities, Num) + ",\n  \"cells\": [\n";
-  for (std::size_t i = 0; i < s.cells.size(); ++i) {
-    const SweepCell& c = s.cells[i];
-    j += "    {\"voxel_size_m\": " + Num(c.voxel_size_m) +
-         ", \"min_planarity\": " + Num(c.min_planarity) + ", \"ok\": " + (c.ok ? "true" : "false") +
-         ", \"error\": " + Str(c.error) + ", \"mse_m2\": " + Num(c.mse_m2) +
-         ", \"runtime_s\": " + Num(c.runtime_s) + ", \"planes\": " + std::to_string(c.planes) +
-         ", \"selected\": " + std::to_string(c.selected) + ", \"rig\": " + RigJson(c.rig) +
-         ", \"truth_error\": " + TruthJson(c.truth_error) + "}" +
-         (i + 1 < s.cells.size() ? ",\n" : "\n");
-  }
-  WriteText(path, j + "  ]\n}\n");
+  const auto cell = [](const SweepCell& c) {
+    return JsonObject()
+        .Number("voxel_size_m", c.voxel_size_m)
+        .Number("min_planarity", c.min_planarity)
+        .Bool("ok", c.ok)
+        .String("error", c.error)
+        .Number("mse_m2", c.mse_m2)
+        .Number("runtime_s", c.runtime_s)
+        .Integer("planes", c.planes)
+        .Integer("selected", c.selected)
+        .Raw("rig", RigJson(c.rig))
+        .Raw("truth_error", TruthJson(c.truth_error))
+        .str();
+  };
+  WriteFileAtomic(path,
+                  "{\n  \"voxel_sizes_m\": " + JsonList(s.voxel_sizes_m, Num) +
+                      ",\n  \"planarities\": " + JsonList(s.planarities, Num) +
+                      ",\n  \"cells\": [\n" + JsonRows(s.cells, "    ", cell) + "  ]\n}\n");
 }
 
 SweepResult ReadSweepJson(const std::string& path) {
@@ -325,48 +312,55 @@ void WriteSweepCsv(const std::string& path, const SweepResult& s) {
       "voxel_size_m,min_planarity,ok,mse_m2,runtime_s,planes,selected,roll_deg,pitch_deg,x_m,y_m,"
       "roll_err_deg,pitch_err_deg,x_err_mm,y_err_mm\n";
   for (const SweepCell& c : s.cells) {
-    const Extrinsic& e = c.rig.extrinsic;
-    t += Num(c.voxel_size_m) + "," + Num(c.min_planarity) + "," + (c.ok ? "1" : "0") + "," +
-         Num(c.mse_m2) + "," + Num(c.runtime_s) + "," + std::to_string(c.planes) + "," +
-         std::to_string(c.selected) + "," + Num(e.roll_rad * kRadToDeg) + "," +
-         Num(e.pitch_rad * kRadToDeg) + "," + Num(e.translation.x()) + "," + Num(e.translation.y());
-    if (c.truth_error) {
-      t += "," + Num(c.truth_error->roll_deg) + "," + Num(c.truth_error->pitch_deg) + "," +
-           Num(c.truth_error->x_mm) + "," + Num(c.truth_error->y_mm);
-    } else {
-      t += ",,,,";
-    }
-    t += "\n";
+    CsvRow row;
+    row.Number(c.voxel_size_m)
+        .Number(c.min_planarity)
+        .Integer(c.ok ? 1 : 0)
+        .Number(c.mse_m2)
+        .Number(c.runtime_s)
+        .Integer(c.planes)
+        .Integer(c.selected);
+    AddRigCells(c.rig, c.truth_error, &row);
+    t += row.str();
   }
-  WriteText(path, t);
+  WriteFileAtomic(path, t);
 }
 
 void WriteStabilityJson(const std::string& path, const StabilityResult& s) {
-  std::string j = "{\n  \"batches\": " + std::to_string(s.batches) + ",\n  \"results\": [\n";
-  for (std::size_t i = 0; i < s.results.size(); ++i) {
-    const BatchResult& b = s.results[i];
-    j += "    {\"method\": " + Str(b.method) + ", \"batch\": " + std::to_string(b.batch) +
-         ", \"points\": " + std::to_string(b.points) + ", \"ok\": " + (b.ok ? "true" : "false") +
-         ", \"error\": " + Str(b.error) + ", \"runtime_s\": " + Num(b.runtime_s) +
-         ", \"rig\": " + RigJson(b.rig) + ", \"truth_error\": " + TruthJson(b.truth_error) +
-         ", \"pass_starts\": " +
-         List(b.pass_starts, [](std::size_t v) { return std::to_string(v); }) +
-         ", \"iteration_costs\": " + List(b.iteration_costs, Num) + "}" +
-         (i + 1 < s.results.size() ? ",\n" : "\n");
-  }
-  j += "  ],\n  \"spread\": [\n";
-  for (std::size_t i = 0; i < s.spread.size(); ++i) {
-    const MethodSpread& m = s.spread[i];
-    j += "    {\"method\": " + Str(m.method) + ", \"batches\": " + std::to_string(m.batches) +
-         ", \"roll_std_deg\": " + Num(m.roll_std_deg) +
-         ", \"pitch_std_deg\": " + Num(m.pitch_std_deg) + ", \"x_std_mm\": " + Num(m.x_std_mm) +
-         ", \"y_std_mm\": " + Num(m.y_std_mm) + ", \"roll_range_deg\": " + Num(m.roll_range_deg) +
-         ", \"pitch_range_deg\": " + Num(m.pitch_range_deg) +
-         ", \"x_range_mm\": " + Num(m.x_range_mm) + ", \"y_range_mm\": " + Num(m.y_range_mm) +
-         ", \"mean_runtime_s\": " + Num(m.mean_runtime_s) + "}" +
-         (i + 1 < s.spread.size() ? ",\n" : "\n");
-  }
-  WriteText(path, j + "  ]\n}\n");
+  const auto result = [](const BatchResult& b) {
+    return JsonObject()
+        .String("method", b.method)
+        .Integer("batch", b.batch)
+        .Integer("points", b.points)
+        .Bool("ok", b.ok)
+        .String("error", b.error)
+        .Number("runtime_s", b.runtime_s)
+        .Raw("rig", RigJson(b.rig))
+        .Raw("truth_error", TruthJson(b.truth_error))
+        .Raw("pass_starts",
+             JsonList(b.pass_starts, [](std::size_t v) { return std::to_string(v); }))
+        .Raw("iteration_costs", JsonList(b.iteration_costs, Num))
+        .str();
+  };
+  const auto spread = [](const MethodSpread& m) {
+    return JsonObject()
+        .String("method", m.method)
+        .Integer("batches", m.batches)
+        .Number("roll_std_deg", m.roll_std_deg)
+        .Number("pitch_std_deg", m.pitch_std_deg)
+        .Number("x_std_mm", m.x_std_mm)
+        .Number("y_std_mm", m.y_std_mm)
+        .Number("roll_range_deg", m.roll_range_deg)
+        .Number("pitch_range_deg", m.pitch_range_deg)
+        .Number("x_range_mm", m.x_range_mm)
+        .Number("y_range_mm", m.y_range_mm)
+        .Number("mean_runtime_s", m.mean_runtime_s)
+        .str();
+  };
+  WriteFileAtomic(path,
+                  "{\n  \"batches\": " + std::to_string(s.batches) + ",\n  \"results\": [\n" +
+                      JsonRows(s.results, "    ", result) + "  ],\n  \"spread\": [\n" +
+                      JsonRows(s.spread, "    ", spread) + "  ]\n}\n");
 }
 
 StabilityResult ReadStabilityJson(const std::string& path) {
@@ -410,22 +404,22 @@ void WriteStabilityCsv(const std::string& path, const StabilityResult& s) {
       "method,batch,points,ok,runtime_s,iterations,final_cost,roll_deg,pitch_deg,x_m,y_m,"
       "roll_err_deg,pitch_err_deg,x_err_mm,y_err_mm\n";
   for (const BatchResult& b : s.results) {
-    const Extrinsic& e = b.rig.extrinsic;
-    t += b.method + "," + std::to_string(b.batch) + "," + std::to_string(b.points) + "," +
-         (b.ok ? "1" : "0") + "," + Num(b.runtime_s) + "," +
-         std::to_string(b.iteration_costs.size()) + "," +
-         (b.iteration_costs.empty() ? "" : Num(b.iteration_costs.back())) + "," +
-         Num(e.roll_rad * kRadToDeg) + "," + Num(e.pitch_rad * kRadToDeg) + "," +
-         Num(e.translation.x()) + "," + Num(e.translation.y());
-    if (b.truth_error) {
-      t += "," + Num(b.truth_error->roll_deg) + "," + Num(b.truth_error->pitch_deg) + "," +
-           Num(b.truth_error->x_mm) + "," + Num(b.truth_error->y_mm);
+    CsvRow row;
+    row.Text(b.method)
+        .Integer(b.batch)
+        .Integer(b.points)
+        .Integer(b.ok ? 1 : 0)
+        .Number(b.runtime_s)
+        .Integer(b.iteration_costs.size());
+    if (b.iteration_costs.empty()) {
+      row.Empty();
     } else {
-      t += ",,,,";
+      row.Number(b.iteration_costs.back());
     }
-    t += "\n";
+    AddRigCells(b.rig, b.truth_error, &row);
+    t += row.str();
   }
-  WriteText(path, t);
+  WriteFileAtomic(path, t);
 }
 
 }  // namespace limo

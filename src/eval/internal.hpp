@@ -11,10 +11,10 @@
 
 #include "limo/eval/evaluate.hpp"
 
-namespace limo::evaluate_detail {
+namespace limo::detail {
 
 /// @brief ReadRegions on the text of a file: the same checks and messages, prefixed with
 /// `source_name` instead of a path. Throws limo::Error (kParse, kInvalidInput).
 std::vector<PlaneRegion> ParseRegions(const std::string& text, const std::string& source_name);
 
-}  // namespace limo::evaluate_detail
+}  // namespace limo::detail

@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pipeline/drop_counts.hpp"
+
 namespace limo {
 
 PlaneEstimate EstimatePlane(const std::vector<Eigen::Vector3d>& points,
@@ -60,6 +62,15 @@ PlaneEstimate EstimatePlane(const std::vector<Eigen::Vector3d>& points,
 namespace {
 
 enum class Reject { kNone, kDegenerate, kPlanarity, kCondition, kLinearity, kThickness };
+
+/// Where FitPlanes counts each reason (kNone: accepted).
+constexpr detail::DropCounter<Reject, PlaneFitStats> kRejectCounters[] = {
+    {Reject::kDegenerate, &PlaneFitStats::degenerate},
+    {Reject::kPlanarity, &PlaneFitStats::planarity},
+    {Reject::kCondition, &PlaneFitStats::condition},
+    {Reject::kLinearity, &PlaneFitStats::linearity},
+    {Reject::kThickness, &PlaneFitStats::thickness},
+};
 
 Reject Judge(const PlaneEstimate& e, const PlaneFitConfig& c) {
   if (!e.valid) return Reject::kDegenerate;
@@ -174,25 +185,7 @@ std::vector<Plane> FitPlanes(const std::vector<Eigen::Vector3d>& points,
       ++s.trimmed;
       continue;
     }
-    switch (verdict[i]) {
-      case Reject::kDegenerate:
-        ++s.degenerate;
-        continue;
-      case Reject::kPlanarity:
-        ++s.planarity;
-        continue;
-      case Reject::kCondition:
-        ++s.condition;
-        continue;
-      case Reject::kLinearity:
-        ++s.linearity;
-        continue;
-      case Reject::kThickness:
-        ++s.thickness;
-        continue;
-      case Reject::kNone:
-        break;
-    }
+    if (detail::CountDropped(kRejectCounters, verdict[i], &s)) continue;
     s.trimmed_points += nb.count(i) - kept_index[i].size();
     Plane p;
     static_cast<PlaneEstimate&>(p) = fits[i];

@@ -12,12 +12,22 @@
 #include <utility>
 
 #include "limo/core/error.hpp"
+#include "pipeline/drop_counts.hpp"
 
 namespace limo {
 
 namespace {
 
 enum class Verdict : std::uint8_t { kKeep, kNonFinite, kRange, kNoEncoder, kCrop, kSpeed };
+
+/// Where Preprocess counts each reason (kKeep: kept).
+constexpr detail::DropCounter<Verdict, PreprocessStats> kDropCounters[] = {
+    {Verdict::kNonFinite, &PreprocessStats::nonfinite},
+    {Verdict::kRange, &PreprocessStats::range},
+    {Verdict::kNoEncoder, &PreprocessStats::no_encoder},
+    {Verdict::kCrop, &PreprocessStats::cropped},
+    {Verdict::kSpeed, &PreprocessStats::speed},
+};
 
 /// Everything a point's verdict depends on besides the point.
 struct Filter {
@@ -303,25 +313,7 @@ PreparedScan Preprocess(const Scan& scan,
   out.omega.reserve(kept);
   out.source.reserve(kept);
   for (std::size_t i = 0; i < n; ++i) {
-    switch (verdict[i]) {
-      case Verdict::kNonFinite:
-        ++s.nonfinite;
-        continue;
-      case Verdict::kRange:
-        ++s.range;
-        continue;
-      case Verdict::kNoEncoder:
-        ++s.no_encoder;
-        continue;
-      case Verdict::kCrop:
-        ++s.cropped;
-        continue;
-      case Verdict::kSpeed:
-        ++s.speed;
-        continue;
-      case Verdict::kKeep:
-        break;
-    }
+    if (detail::CountDropped(kDropCounters, verdict[i], &s)) continue;
     out.p_lidar.push_back(scan.points[i]);
     out.time.push_back(scan.times[i]);
     out.theta.push_back(theta[i]);

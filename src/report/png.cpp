@@ -9,7 +9,7 @@
 
 #include "limo/core/error.hpp"
 
-namespace limo::report {
+namespace limo::detail {
 namespace {
 
 void PutU32(std::string* out, std::uint32_t v) {
@@ -217,4 +217,4 @@ std::string Base64(const std::string& bytes) {
 
 std::string PngDataUri(const std::string& png) { return "data:image/png;base64," + Base64(png); }
 
-}  // namespace limo::report
+}  // namespace limo::detail

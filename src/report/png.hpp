@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace limo::report {
+namespace limo::detail {
 
 /// @brief One RGBA palette entry.
 using PaletteEntry = std::array<std::uint8_t, 4>;
@@ -35,4 +35,4 @@ std::string Base64(const std::string& bytes);
 /// @brief "data:image/png;base64,..." of a PNG file.
 std::string PngDataUri(const std::string& png);
 
-}  // namespace limo::report
+}  // namespace limo::detail

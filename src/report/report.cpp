@@ -10,7 +10,9 @@
 #include <string>
 #include <thread>
 
+#include "limo/core/enum_names.hpp"
 #include "limo/core/error.hpp"
+#include "limo/core/units.hpp"
 #include "limo/io/files.hpp"
 #include "report/png.hpp"
 #include "report/svg.hpp"
@@ -18,19 +20,17 @@
 namespace limo {
 namespace {
 
-using report::Axis;
-using report::ColorMap;
-using report::Escape;
-using report::Fixed;
-using report::HeatMap;
-using report::LegendEntry;
-using report::Plot;
-using report::Rgb;
-using report::Sci;
-using report::SeriesColor;
+using detail::Axis;
+using detail::ColorMap;
+using detail::Escape;
+using detail::Fixed;
+using detail::HeatMap;
+using detail::LegendEntry;
+using detail::Plot;
+using detail::Rgb;
+using detail::Sci;
+using detail::SeriesColor;
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = 180.0 / kPi;
 const Rgb kGrey{120, 120, 120};
 const Rgb kBlack{0, 0, 0};
 
@@ -104,16 +104,14 @@ Badge ObservabilityBadge(const Uncertainty& u) {
   return {"ok", "ok"};
 }
 
+constexpr std::pair<const char*, ParameterVerdict> kVerdictClasses[] = {
+    {"v-ok", ParameterVerdict::kOk},
+    {"v-weak", ParameterVerdict::kWeak},
+    {"v-bad", ParameterVerdict::kUnconstrained},
+};
+
 const char* VerdictClass(ParameterVerdict v) {
-  switch (v) {
-    case ParameterVerdict::kOk:
-      return "v-ok";
-    case ParameterVerdict::kWeak:
-      return "v-weak";
-    case ParameterVerdict::kUnconstrained:
-      return "v-bad";
-  }
-  return "v-unknown";
+  return detail::NameOf(kVerdictClasses, v, "v-unknown");
 }
 
 /// One row of the result table: how to read the parameter from a rig and its 1-sigma.
@@ -129,18 +127,17 @@ struct ParamRow {
   double initial = 0.0, calibrated = 0.0, truth = 0.0;
 };
 
-std::string RenderResult(const ReportInput& in) {
-  const CalibrationResult* r = in.result;
-  const bool dt = r && r->time_offset_estimated;
-  const bool has_truth = in.truth.has_value();
+/// The rows of the result table: the parameters read from the initial, calibrated and true rigs
+/// (the time offset only when it was estimated).
+std::vector<ParamRow> ResultRows(const ReportInput& in, bool time_offset_estimated) {
   // clang-format off
   const ParamRow specs[] = {
       {"roll", "deg", "roll_deg", 1.0, 4, true, false,
-       [](const Rig& g) { return g.extrinsic.roll_rad * kDeg; }},
+       [](const Rig& g) { return g.extrinsic.roll_rad * kRadToDeg; }},
       {"pitch", "deg", "pitch_deg", 1.0, 4, true, false,
-       [](const Rig& g) { return g.extrinsic.pitch_rad * kDeg; }},
+       [](const Rig& g) { return g.extrinsic.pitch_rad * kRadToDeg; }},
       {"yaw", "deg", "", 1.0, 4, true, true,
-       [](const Rig& g) { return g.extrinsic.yaw_rad * kDeg; }},
+       [](const Rig& g) { return g.extrinsic.yaw_rad * kRadToDeg; }},
       {"x", "mm", "x_m", 1e3, 2, false, false,
        [](const Rig& g) { return g.extrinsic.translation.x() * 1e3; }},
       {"y", "mm", "y_m", 1e3, 2, false, false,
@@ -153,71 +150,88 @@ std::string RenderResult(const ReportInput& in) {
   // clang-format on
   std::vector<ParamRow> rows;
   for (const ParamRow& spec : specs) {
-    if (std::string(spec.key) == "time_offset_s" && !dt) continue;
+    if (std::string(spec.key) == "time_offset_s" && !time_offset_estimated) continue;
     ParamRow p = spec;
     p.initial = p.get(in.initial);
     p.calibrated = p.get(in.calibrated);
-    p.truth = has_truth ? p.get(*in.truth) : 0.0;
+    p.truth = in.truth ? p.get(*in.truth) : 0.0;
     rows.push_back(p);
   }
+  return rows;
+}
 
-  std::string s = "<section id=\"result\">\n<h2>Result</h2>\n";
-  if (r) {
-    const Badge v = ObservabilityBadge(r->uncertainty);
-    s += "<p>Observability: <span class=\"badge " + v.css + "\">" + Escape(v.text) + "</span> " +
-         (r->converged ? "<span class=\"badge ok\">converged</span>"
-                       : "<span class=\"badge weak\">not converged</span>") +
+/// The observability and convergence badges.
+std::string ResultBadges(const CalibrationResult& r) {
+  const Badge v = ObservabilityBadge(r.uncertainty);
+  return "<p>Observability: <span class=\"badge " + v.css + "\">" + Escape(v.text) + "</span> " +
+         (r.converged ? "<span class=\"badge ok\">converged</span>"
+                      : "<span class=\"badge weak\">not converged</span>") +
          "</p>\n";
-  }
-  s += "<table class=\"result\">\n<tr>" + Head("parameter") + Head("initial") + Head("calibrated") +
-       Head("change");
-  if (r) s += Head("1-sigma") + Head("observability");
+}
+
+/// The head row of the result table: the uncertainty's columns with a result, the truth's
+/// with a truth.
+std::string ResultHead(bool has_result, bool has_truth) {
+  std::string s =
+      "<tr>" + Head("parameter") + Head("initial") + Head("calibrated") + Head("change");
+  if (has_result) s += Head("1-sigma") + Head("observability");
   if (has_truth) s += Head("truth") + Head("error initial") + Head("error calibrated");
-  s += "</tr>\n";
+  return s + "</tr>\n";
+}
+
+/// The initial, calibrated and change cells of a parameter (a gauge: held).
+std::string EstimateCells(const ParamRow& p) {
+  std::string s = Cell(Fixed(p.initial, p.decimals), "num");
+  if (p.held)
+    return s + Cell(Fixed(p.calibrated, p.decimals) + " (held)", "num") + Cell("gauge", "note");
+  const double change = p.angle ? WrapDeg(p.calibrated - p.initial) : p.calibrated - p.initial;
+  return s + Cell(Fixed(p.calibrated, p.decimals), "num") + Cell(Fixed(change, p.decimals), "num");
+}
+
+/// The 1-sigma and observability cells of a parameter.
+std::string UncertaintyCells(const ParamRow& p, const Uncertainty& u) {
+  Parameter param{};
+  const int found = FromString(p.key, &param) ? u.Find(param) : -1;
+  if (p.held || found < 0)
+    return Cell(p.held ? "held (not observable)" : "", "note") + Cell("", "note");
+  const std::size_t i = static_cast<std::size_t>(found);
+  const double sd = i < u.stddev.size() ? u.stddev[i] * p.sigma_scale : std::nan("");
+  if (i >= u.verdict.size()) return Cell(Fixed(sd, p.decimals), "num") + Cell("n/a", "v-unknown");
+  const ParameterVerdict v = u.verdict[i];
+  return Cell(Fixed(sd, p.decimals), "num") + Cell(ToString(v), VerdictClass(v));
+}
+
+/// The truth columns of a parameter: the true value and the initial and calibrated errors.
+std::string TruthCells(const ParamRow& p) {
+  const std::string truth = Cell(Fixed(p.truth, p.decimals), "num");
+  if (p.held) return truth + Cell("gauge", "note") + Cell("gauge", "note");
+  auto err = [&p](double v) { return p.angle ? WrapDeg(v - p.truth) : v - p.truth; };
+  return truth + Cell(Fixed(err(p.initial), p.decimals), "num") +
+         Cell(Fixed(err(p.calibrated), p.decimals), "num");
+}
+
+/// The result table: a row per parameter.
+std::string ResultTable(const std::vector<ParamRow>& rows,
+                        const CalibrationResult* r,
+                        bool has_truth) {
+  std::string s = "<table class=\"result\">\n" + ResultHead(r != nullptr, has_truth);
   for (const ParamRow& p : rows) {
-    s += "<tr><th>" + Escape(std::string(p.name) + " [" + p.unit + "]") + "</th>";
-    s += Cell(Fixed(p.initial, p.decimals), "num");
-    if (p.held) {
-      s += Cell(Fixed(p.calibrated, p.decimals) + " (held)", "num") + Cell("gauge", "note");
-    } else {
-      const double change = p.angle ? WrapDeg(p.calibrated - p.initial) : p.calibrated - p.initial;
-      s += Cell(Fixed(p.calibrated, p.decimals), "num") + Cell(Fixed(change, p.decimals), "num");
-    }
-    if (r) {
-      Parameter param{};
-      const int found = FromString(p.key, &param) ? r->uncertainty.Find(param) : -1;
-      if (p.held || found < 0) {
-        s += Cell(p.held ? "held (not observable)" : "", "note") + Cell("", "note");
-      } else {
-        const std::size_t i = static_cast<std::size_t>(found);
-        const double sd = i < r->uncertainty.stddev.size()
-                              ? r->uncertainty.stddev[i] * p.sigma_scale
-                              : std::nan("");
-        if (i < r->uncertainty.verdict.size()) {
-          const ParameterVerdict v = r->uncertainty.verdict[i];
-          s += Cell(Fixed(sd, p.decimals), "num") + Cell(ToString(v), VerdictClass(v));
-        } else {
-          s += Cell(Fixed(sd, p.decimals), "num") + Cell("n/a", "v-unknown");
-        }
-      }
-    }
-    if (has_truth) {
-      if (p.held) {
-        s +=
-            Cell(Fixed(p.truth, p.decimals), "num") + Cell("gauge", "note") + Cell("gauge", "note");
-      } else {
-        auto err = [&p](double v) { return p.angle ? WrapDeg(v - p.truth) : v - p.truth; };
-        s += Cell(Fixed(p.truth, p.decimals), "num") +
-             Cell(Fixed(err(p.initial), p.decimals), "num") +
-             Cell(Fixed(err(p.calibrated), p.decimals), "num");
-      }
-    }
+    s +=
+        "<tr><th>" + Escape(std::string(p.name) + " [" + p.unit + "]") + "</th>" + EstimateCells(p);
+    if (r) s += UncertaintyCells(p, r->uncertainty);
+    if (has_truth) s += TruthCells(p);
     s += "</tr>\n";
   }
-  s += "</table>\n";
-  s += "<p class=\"note\">yaw and z are gauge freedoms of a single-axis spin: they keep their "
-       "initial values.";
-  if (!dt) {
+  return s + "</table>\n";
+}
+
+/// The note under the table: the gauges, and the time offset when it was not estimated.
+std::string GaugeNote(const ReportInput& in, bool time_offset_estimated) {
+  const CalibrationResult* r = in.result;
+  std::string s =
+      "<p class=\"note\">yaw and z are gauge freedoms of a single-axis spin: they keep their "
+      "initial values.";
+  if (!time_offset_estimated) {
     s +=
         " Time offset held at " + Escape(Fixed(in.calibrated.motor.time_offset_s * 1e3, 3)) + " ms";
     if (r && !r->time_offset_note.empty()) s += " (" + Escape(r->time_offset_note) + ")";
@@ -225,63 +239,84 @@ std::string RenderResult(const ReportInput& in) {
   } else if (!r->time_offset_note.empty()) {
     s += " Time offset: " + Escape(r->time_offset_note) + ".";
   }
-  s += "</p>\n";
-  if (!r) return s + "</section>\n";
+  return s + "</p>\n";
+}
 
-  if (!r->warnings.empty()) {
-    s += "<h3>Warnings</h3>\n<ul class=\"warnings\">\n";
-    for (const auto& w : r->warnings) s += "<li>" + Escape(w) + "</li>\n";
-    s += "</ul>\n";
-  }
-  // Run summary.
-  s += "<h3>Run</h3>\n<table class=\"summary\">\n";
+std::string WarningList(const CalibrationResult& r) {
+  if (r.warnings.empty()) return "";
+  std::string s = "<h3>Warnings</h3>\n<ul class=\"warnings\">\n";
+  for (const auto& w : r.warnings) s += "<li>" + Escape(w) + "</li>\n";
+  return s + "</ul>\n";
+}
+
+/// The run summary: points, primitives, costs, iterations, runtime.
+std::string RunSummary(const CalibrationResult& r) {
+  std::string s = "<h3>Run</h3>\n<table class=\"summary\">\n";
   auto kv = [&s](const std::string& k, const std::string& v) {
     s += "<tr><th>" + Escape(k) + "</th>" + Cell(v, "num") + "</tr>\n";
   };
-  kv("points (input / used)", Int(r->input_points) + " / " + Int(r->used_points));
+  kv("points (input / used)", Int(r.input_points) + " / " + Int(r.used_points));
   kv("dropped (range / no encoder / speed)",
-     Int(r->dropped_range) + " / " + Int(r->dropped_no_encoder) + " / " + Int(r->dropped_speed));
+     Int(r.dropped_range) + " / " + Int(r.dropped_no_encoder) + " / " + Int(r.dropped_speed));
   kv("kernels / planes / selected / residuals (final pass)",
-     Int(r->kernels) + " / " + Int(r->planes) + " / " + Int(r->selected) + " / " +
-         Int(r->residuals));
-  kv("cost (final level: start / end)", Sci(r->initial_cost, 4) + " / " + Sci(r->final_cost, 4));
+     Int(r.kernels) + " / " + Int(r.planes) + " / " + Int(r.selected) + " / " + Int(r.residuals));
+  kv("cost (final level: start / end)", Sci(r.initial_cost, 4) + " / " + Sci(r.final_cost, 4));
   kv("outer iterations / solver iterations",
-     std::to_string(r->outer_iterations) + " / " + std::to_string(r->solver_iterations));
-  if (r->uncertainty.condition_number > 0.0) {
-    kv("condition number (normalised information)", Sci(r->uncertainty.condition_number, 3));
+     std::to_string(r.outer_iterations) + " / " + std::to_string(r.solver_iterations));
+  if (r.uncertainty.condition_number > 0.0) {
+    kv("condition number (normalised information)", Sci(r.uncertainty.condition_number, 3));
   }
-  kv("runtime [s]", Fixed(r->runtime_s, 3));
-  s += "</table>\n";
-  if (!r->passes.empty()) {
-    s += "<h3>Passes</h3>\n<table class=\"passes\">\n<tr>" + Head("pass") + Head("level") +
-         Head("voxel [m]") + Head("points") + Head("kernels") + Head("planes") + Head("selected") +
-         Head("bins") + Head("residuals") + Head("cost before") + Head("cost after") +
-         Head("iterations") + Head("roll [deg]") + Head("pitch [deg]") + Head("x [mm]") +
-         Head("y [mm]") + Head("time [s]") + "</tr>\n";
-    for (std::size_t i = 0; i < r->passes.size(); ++i) {
-      const PassReport& p = r->passes[i];
-      s += "<tr>" + Cell(Int(i + 1), "num") + Cell(std::to_string(p.level), "num") +
-           Cell(Fixed(p.voxel_size_m, 2), "num") + Cell(Int(p.points), "num") +
-           Cell(Int(p.kernels), "num") + Cell(Int(p.planes), "num") + Cell(Int(p.selected), "num") +
-           Cell(Int(p.occupied_bins), "num") + Cell(Int(p.residuals), "num") +
-           Cell(Sci(p.cost_before, 4), "num") + Cell(Sci(p.cost_after, 4), "num") +
-           Cell(std::to_string(p.solver_iterations), "num") +
-           Cell(Fixed(p.estimate.roll_rad * kDeg, 4), "num") +
-           Cell(Fixed(p.estimate.pitch_rad * kDeg, 4), "num") +
-           Cell(Fixed(p.estimate.translation.x() * 1e3, 2), "num") +
-           Cell(Fixed(p.estimate.translation.y() * 1e3, 2), "num") +
-           Cell(Fixed(p.seconds, 3), "num") + "</tr>\n";
-    }
-    s += "</table>\n";
+  kv("runtime [s]", Fixed(r.runtime_s, 3));
+  return s + "</table>\n";
+}
+
+/// A row per outer pass: its level, primitives, costs and estimate.
+std::string PassTable(const std::vector<PassReport>& passes) {
+  if (passes.empty()) return "";
+  std::string s = "<h3>Passes</h3>\n<table class=\"passes\">\n<tr>" + Head("pass") + Head("level") +
+                  Head("voxel [m]") + Head("points") + Head("kernels") + Head("planes") +
+                  Head("selected") + Head("bins") + Head("residuals") + Head("cost before") +
+                  Head("cost after") + Head("iterations") + Head("roll [deg]") +
+                  Head("pitch [deg]") + Head("x [mm]") + Head("y [mm]") + Head("time [s]") +
+                  "</tr>\n";
+  for (std::size_t i = 0; i < passes.size(); ++i) {
+    const PassReport& p = passes[i];
+    s += "<tr>" + Cell(Int(i + 1), "num") + Cell(std::to_string(p.level), "num") +
+         Cell(Fixed(p.voxel_size_m, 2), "num") + Cell(Int(p.points), "num") +
+         Cell(Int(p.kernels), "num") + Cell(Int(p.planes), "num") + Cell(Int(p.selected), "num") +
+         Cell(Int(p.occupied_bins), "num") + Cell(Int(p.residuals), "num") +
+         Cell(Sci(p.cost_before, 4), "num") + Cell(Sci(p.cost_after, 4), "num") +
+         Cell(std::to_string(p.solver_iterations), "num") +
+         Cell(Fixed(p.estimate.roll_rad * kRadToDeg, 4), "num") +
+         Cell(Fixed(p.estimate.pitch_rad * kRadToDeg, 4), "num") +
+         Cell(Fixed(p.estimate.translation.x() * 1e3, 2), "num") +
+         Cell(Fixed(p.estimate.translation.y() * 1e3, 2), "num") +
+         Cell(Fixed(p.seconds, 3), "num") + "</tr>\n";
   }
-  if (!r->timings.empty()) {
-    s += "<h3>Stage timings</h3>\n<table class=\"timings\">\n<tr>" + Head("stage") +
-         Head("time [s]") + "</tr>\n";
-    for (const auto& t : r->timings)
-      s += "<tr>" + Cell(t.name) + Cell(Fixed(t.seconds, 3), "num") + "</tr>\n";
-    s += "</table>\n";
-  }
-  return s + "</section>\n";
+  return s + "</table>\n";
+}
+
+std::string TimingTable(const std::vector<StageTiming>& timings) {
+  if (timings.empty()) return "";
+  std::string s = "<h3>Stage timings</h3>\n<table class=\"timings\">\n<tr>" + Head("stage") +
+                  Head("time [s]") + "</tr>\n";
+  for (const auto& t : timings)
+    s += "<tr>" + Cell(t.name) + Cell(Fixed(t.seconds, 3), "num") + "</tr>\n";
+  return s + "</table>\n";
+}
+
+/// The result section: badges, the table, the gauge note, then (with a result) the warnings, the
+/// run summary, the passes and the stage timings.
+std::string RenderResult(const ReportInput& in) {
+  const CalibrationResult* r = in.result;
+  const bool dt = r && r->time_offset_estimated;
+  std::string s = "<section id=\"result\">\n<h2>Result</h2>\n";
+  if (r) s += ResultBadges(*r);
+  s += ResultTable(ResultRows(in, dt), r, in.truth.has_value());
+  s += GaugeNote(in, dt);
+  if (!r) return s + "</section>\n";
+  return s + WarningList(*r) + RunSummary(*r) + PassTable(r->passes) + TimingTable(r->timings) +
+         "</section>\n";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -350,11 +385,11 @@ std::string RasterizeCloud(const CloudSample& c,
   }
   // Palette: 0 transparent, 1..254 the colour map.
   constexpr int kLevels = 254;
-  std::vector<report::PaletteEntry> palette(1 + kLevels);
+  std::vector<detail::PaletteEntry> palette(1 + kLevels);
   palette[0] = {255, 255, 255, 0};
   for (int i = 0; i < kLevels; ++i) {
     const Rgb col =
-        report::MapColor(by_angle ? ColorMap::kCyclic : ColorMap::kViridis, (i + 0.5) / kLevels);
+        detail::MapColor(by_angle ? ColorMap::kCyclic : ColorMap::kViridis, (i + 0.5) / kLevels);
     palette[1 + i] = {col.r, col.g, col.b, 255};
   }
   std::vector<std::uint8_t> idx(n, 0);
@@ -363,15 +398,15 @@ std::string RasterizeCloud(const CloudSample& c,
     double t;
     if (by_angle) {
       double a = std::atan2(sum_sin[k], sum[k]);
-      if (a < 0) a += 2.0 * kPi;
-      t = a / (2.0 * kPi);
+      if (a < 0) a += kTwoPi;
+      t = a / kTwoPi;
     } else {
       t = (sum[k] / count[k] - zlo) / (zhi - zlo);
     }
     t = std::clamp(std::isfinite(t) ? t : 0.0, 0.0, 1.0);
     idx[k] = static_cast<std::uint8_t>(1 + std::min(kLevels - 1, static_cast<int>(t * kLevels)));
   }
-  return report::PngDataUri(report::EncodePngIndexed(w, h, idx, palette));
+  return detail::PngDataUri(detail::EncodePngIndexed(w, h, idx, palette));
 }
 
 std::string RenderCloudView(const CloudSample& c,
@@ -527,7 +562,7 @@ std::string RenderPlaneError(const ReportInput& in) {
     p.y.log = true;
     p.y.lo = vmin;
     p.y.hi = vmax;
-    report::NiceRange(&p.y.lo, &p.y.hi, true);
+    detail::NiceRange(&p.y.lo, &p.y.hi, true);
     p.y.label = "mse [m\u00b2]";
     std::vector<Rgb> colors;
     std::vector<LegendEntry> legend;
@@ -610,7 +645,7 @@ void FitY(Axis* a, const std::vector<double>& v, bool want_log) {
   a->log = want_log && any && positive;
   a->lo = any ? lo : 0.0;
   a->hi = any ? hi : 1.0;
-  report::NiceRange(&a->lo, &a->hi, a->log);
+  detail::NiceRange(&a->lo, &a->hi, a->log);
 }
 
 std::string RenderCost(const ReportInput& in) {
@@ -685,8 +720,8 @@ std::vector<double> BinNormals(const std::vector<Eigen::Vector3f>& normals) {
     if (!(len > 0.0)) continue;
     Eigen::Vector3d n = n0.cast<double>() / len;
     if (n.z() < 0.0) n = -n;
-    const double theta = std::acos(std::clamp(std::abs(n.z()), 0.0, 1.0)) * kDeg;
-    const double phi = std::atan2(n.y(), n.x()) * kDeg;
+    const double theta = std::acos(std::clamp(std::abs(n.z()), 0.0, 1.0)) * kRadToDeg;
+    const double phi = std::atan2(n.y(), n.x()) * kRadToDeg;
     const int t = std::clamp(static_cast<int>(theta / 10.0), 0, kThetaBins - 1);
     const int f = std::clamp(static_cast<int>(std::floor((phi + 180.0) / 10.0)), 0, kPhiBins - 1);
     counts[static_cast<std::size_t>(t * kPhiBins + f)] += 1.0;
@@ -793,7 +828,7 @@ std::string RenderResiduals(const ReportInput& in) {
   double range = Quantile(mags, 0.995);
   if (!(range > 0.0)) range = 1.0;
   double lo = -range, hi = range;
-  report::NiceRange(&lo, &hi, false);
+  detail::NiceRange(&lo, &hi, false);
   range = std::max(std::abs(lo), std::abs(hi));
   constexpr int kBins = 60;
   std::vector<double> edges;
@@ -835,7 +870,7 @@ std::string RenderResiduals(const ReportInput& in) {
   }
   p.y.lo = 0.0;
   p.y.hi = std::max(1.0, cmax);
-  report::NiceRange(&p.y.lo, &p.y.hi, false);
+  detail::NiceRange(&p.y.lo, &p.y.hi, false);
   for (std::size_t i = 0; i < counts.size(); ++i)
     p.Histogram(edges, counts[i], SeriesColor(i), 0.25);
   p.VLine(0.0, kBlack, true);
@@ -998,8 +1033,10 @@ std::string RenderStability(const ReportInput& in) {
     double (*get)(const Extrinsic&);
   };
   const Param params[] = {
-      {"stability-roll", "roll [deg]", [](const Extrinsic& e) { return e.roll_rad * kDeg; }},
-      {"stability-pitch", "pitch [deg]", [](const Extrinsic& e) { return e.pitch_rad * kDeg; }},
+      {"stability-roll", "roll [deg]", [](const Extrinsic& e) { return e.roll_rad * kRadToDeg; }},
+      {"stability-pitch",
+       "pitch [deg]",
+       [](const Extrinsic& e) { return e.pitch_rad * kRadToDeg; }},
       {"stability-x", "x [mm]", [](const Extrinsic& e) { return e.translation.x() * 1e3; }},
       {"stability-y", "y [mm]", [](const Extrinsic& e) { return e.translation.y() * 1e3; }},
   };

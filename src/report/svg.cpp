@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-namespace limo::report {
+namespace limo::detail {
 namespace {
 
 /// Strips the sign of a formatted zero ("-0.00" -> "0.00").
@@ -686,4 +686,4 @@ std::string Plot::Render() const {
   return s;
 }
 
-}  // namespace limo::report
+}  // namespace limo::detail

@@ -15,7 +15,7 @@
 #include <string_view>
 #include <vector>
 
-namespace limo::report {
+namespace limo::detail {
 
 /// @brief HTML/XML escaping of text and attribute values (& < > " ').
 std::string Escape(std::string_view s);
@@ -172,4 +172,4 @@ class Plot {
   void InkBox(double x0, double y0, double x1, double y1);
 };
 
-}  // namespace limo::report
+}  // namespace limo::detail

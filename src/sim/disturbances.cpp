@@ -10,12 +10,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "limo/core/units.hpp"
 #include "sim/internal.hpp"
 
-namespace limo::sim {
+namespace limo::detail {
 namespace {
-
-constexpr double kTwoPi = 6.283185307179586;
 
 // Robot body (a mid-sized quadruped, motor axis at the B origin above the body's centre).
 constexpr double kBodyHalfX = 0.45, kBodyHalfY = 0.2;      ///< [m] body half length and width
@@ -161,4 +160,4 @@ void Disturb(const SimulationConfig& c,
   }
 }
 
-}  // namespace limo::sim
+}  // namespace limo::detail

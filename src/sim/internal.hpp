@@ -13,9 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "limo/core/units.hpp"
 #include "limo/sim/simulate.hpp"
 
-namespace limo::sim {
+namespace limo::detail {
 
 // ------------------------------------------------------------------------------------------
 // Random numbers: counter-based seeding so results never depend on thread scheduling.
@@ -75,7 +76,6 @@ class Rng {
       has_spare_ = false;
       return spare_;
     }
-    constexpr double kTwoPi = 6.283185307179586;
     const double r = std::sqrt(-2.0 * std::log(1.0 - Uniform()));  // 1 - U in (0, 1]
     const double phi = kTwoPi * Uniform();
     spare_ = r * std::sin(phi);
@@ -344,4 +344,4 @@ void UniformGrid::Traverse(const Eigen::Vector3d& o,
   }
 }
 
-}  // namespace limo::sim
+}  // namespace limo::detail

@@ -11,13 +11,12 @@
 #include <sstream>
 
 #include "limo/core/error.hpp"
+#include "limo/core/units.hpp"
 #include "sim/internal.hpp"
 
-namespace limo::sim {
+namespace limo::detail {
 namespace {
 
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
 constexpr int kBeamColumns = 3;
 
 /// @brief Parses one floating field; false if it is not a complete finite number.
@@ -120,4 +119,4 @@ Eigen::Vector3d FiringPattern::Direction(std::uint64_t i) const {
   return {sin_zen_[row] * ca, sin_zen_[row] * sa, cos_zen_[row]};
 }
 
-}  // namespace limo::sim
+}  // namespace limo::detail

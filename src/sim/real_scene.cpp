@@ -18,7 +18,7 @@
 #include "limo/io/point_cloud.hpp"
 #include "sim/internal.hpp"
 
-namespace limo::sim {
+namespace limo::detail {
 namespace {
 
 constexpr std::size_t kMinScanPoints = 100;   ///< fewer usable points: not a scene
@@ -245,4 +245,4 @@ Scene MakeRealScene(const std::string& path, const RealSceneOptions& o) {
   return scene;
 }
 
-}  // namespace limo::sim
+}  // namespace limo::detail

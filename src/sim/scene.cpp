@@ -23,14 +23,12 @@
 #include <limits>
 
 #include "limo/core/error.hpp"
+#include "limo/core/units.hpp"
 #include "sim/internal.hpp"
 
-namespace limo::sim {
+namespace limo::detail {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kTwoPi = 2.0 * kPi;
-constexpr double kDeg = kPi / 180.0;
 constexpr double kParallelEps = 1e-12;
 
 // Acceleration structure.
@@ -704,7 +702,7 @@ std::vector<Footprint> AddFacades(const Ground& g, Rng& rng, Scene* s) {
   const int n = rng.UniformInt(1, 2);
   const double first_dir = rng.Uniform(0.0, kTwoPi);
   for (int k = 0; k < n; ++k) {
-    const double dir = k == 0 ? first_dir : first_dir + rng.Uniform(80.0, 280.0) * kDeg;
+    const double dir = k == 0 ? first_dir : first_dir + rng.Uniform(80.0, 280.0) * kDegToRad;
     const double dist = rng.Uniform(8.0, 20.0), depth = rng.Uniform(8.0, 15.0);
     const double length = rng.Uniform(15.0, 40.0), height = rng.Uniform(6.0, 15.0);
     constexpr double kSink = 2.0;  // [m] below the ground so slopes leave no gap
@@ -876,7 +874,7 @@ void AddOverhead(const Hall& h, Rng& rng, Scene* s) {
   const int n_racks = rng.UniformInt(2, 4);
   for (int k = 0; k < n_racks; ++k) {
     const double dir = rng.Uniform() < 0.7 ? h.layout.yaw + rng.UniformInt(0, 1) * 0.5 * kPi +
-                                                 rng.Uniform(-5.0, 5.0) * kDeg
+                                                 rng.Uniform(-5.0, 5.0) * kDegToRad
                                            : rng.Uniform(0.0, kPi);
     const double z = std::min(h.floor_z + rng.Uniform(2.5, 5.0), z_max);
     const Run run = DrawRun(rng, dir, z);
@@ -930,7 +928,7 @@ Scene MakeTreesScene(std::uint64_t seed) {
   Rng rng(DeriveSeed(seed, Stream::kScene, kTreesTag));
   Ground g;
   g.z0 = -rng.Uniform(0.5, 0.8);
-  const double slope = rng.Uniform(0.0, 3.0) * kDeg, slope_dir = rng.Uniform(0.0, kTwoPi);
+  const double slope = rng.Uniform(0.0, 3.0) * kDegToRad, slope_dir = rng.Uniform(0.0, kTwoPi);
   g.normal = {std::sin(slope) * std::cos(slope_dir),
               std::sin(slope) * std::sin(slope_dir),
               std::cos(slope)};
@@ -1032,4 +1030,4 @@ Scene BuildScene(const SimulationConfig& config) {
   return s;
 }
 
-}  // namespace limo::sim
+}  // namespace limo::detail

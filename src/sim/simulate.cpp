@@ -14,16 +14,23 @@
 #include <sstream>
 
 #include "limo/core/data_files.hpp"
+#include "limo/core/enum_names.hpp"
 #include "limo/core/error.hpp"
 #include "limo/core/problems.hpp"
+#include "limo/core/units.hpp"
 #include "sim/internal.hpp"
 
 namespace limo {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kTwoPi = 2.0 * kPi;
-constexpr double kDeg = kPi / 180.0;
+constexpr std::pair<const char*, SceneKind> kSceneNames[] = {
+    {"room", SceneKind::kRoom},
+    {"trees", SceneKind::kTrees},
+    {"pipes", SceneKind::kPipes},
+    {"real", SceneKind::kReal},
+    {"floor", SceneKind::kFloor},
+    {"corridor", SceneKind::kCorridor},
+};
 
 constexpr std::uint64_t kFiringsPerBlock = 4096;   ///< firings per deterministic work unit
 constexpr double kInitialReturnRatio = 1.0;        ///< first batch: as if every firing returned
@@ -120,7 +127,7 @@ class MotorTruth {
  public:
   explicit MotorTruth(const SimulationConfig& c)
       : speed_(c.motor_speed_rad_s), ripple_(c.speed_ripple) {
-    sim::Rng rng(sim::DeriveSeed(c.seed, sim::Stream::kMotor));
+    detail::Rng rng(detail::DeriveSeed(c.seed, detail::Stream::kMotor));
     theta0_ = rng.Uniform(0.0, kTwoPi);
     phase_ = rng.Uniform(0.0, kTwoPi);
     omega_ = kTwoPi * c.speed_ripple_hz;
@@ -183,8 +190,9 @@ EncoderSamples MakeEncoder(const SimulationConfig& c,
   enc.angles.reserve(enc.times.capacity());
   for (std::int64_t k = k0; k <= k1; ++k) {
     const std::uint64_t bits =
-        sim::DeriveSeed(c.seed, sim::Stream::kEncoder, static_cast<std::uint64_t>(k - k0));
-    const double tau = static_cast<double>(k) * period + jitter * (2.0 * sim::ToUnit(bits) - 1.0);
+        detail::DeriveSeed(c.seed, detail::Stream::kEncoder, static_cast<std::uint64_t>(k - k0));
+    const double tau =
+        static_cast<double>(k) * period + jitter * (2.0 * detail::ToUnit(bits) - 1.0);
     enc.times.push_back(c.start_time_s + tau + c.encoder_time_offset_s);
     enc.angles.push_back(
         RawAngle(truth.Theta(tau), motor, c.encoder_counts_per_rev, c.encoder_wraps));
@@ -194,8 +202,8 @@ EncoderSamples MakeEncoder(const SimulationConfig& c,
 
 /// @brief True extrinsic: roll, pitch, x, y drawn uniformly around nominal; yaw and z nominal.
 Extrinsic DrawTruth(const SimulationConfig& c) {
-  sim::Rng rng(sim::DeriveSeed(c.seed, sim::Stream::kTruth));
-  const double da = c.max_angle_offset_deg * kDeg, dt = c.max_translation_offset_m;
+  detail::Rng rng(detail::DeriveSeed(c.seed, detail::Stream::kTruth));
+  const double da = c.max_angle_offset_deg * kDegToRad, dt = c.max_translation_offset_m;
   Extrinsic e = c.nominal;
   e.roll_rad += rng.Uniform(-da, da);
   e.pitch_rad += rng.Uniform(-da, da);
@@ -215,9 +223,9 @@ class Vibration {
   };
 
   explicit Vibration(const SimulationConfig& c) {
-    sim::Rng rng(sim::DeriveSeed(c.seed, sim::Stream::kVibration));
-    const double sigma[kDof] = {c.vibration_deg * kDeg,
-                                c.vibration_deg * kDeg,
+    detail::Rng rng(detail::DeriveSeed(c.seed, detail::Stream::kVibration));
+    const double sigma[kDof] = {c.vibration_deg * kDegToRad,
+                                c.vibration_deg * kDegToRad,
                                 c.vibration_m,
                                 c.vibration_m,
                                 c.vibration_m};
@@ -279,12 +287,12 @@ class VibrationClock {
 
 struct Context {
   const SimulationConfig& config;
-  const sim::FiringPattern& pattern;
-  const sim::Scene& scene;
+  const detail::FiringPattern& pattern;
+  const detail::Scene& scene;
   const MotorTruth& motor;
   const Vibration& vibration;
   const Extrinsic& truth;
-  const std::vector<sim::Walker>& walkers;  ///< people, moving with the firing time
+  const std::vector<detail::Walker>& walkers;  ///< people, moving with the firing time
 };
 
 /// @brief Returns of one block of firings, times relative to the first firing.
@@ -294,7 +302,7 @@ struct Block {
   std::vector<float> intensity;
 };
 
-float Intensity(const sim::Hit& hit, const Eigen::Vector3d& dir) {
+float Intensity(const detail::Hit& hit, const Eigen::Vector3d& dir) {
   const double cos_inc = std::abs(hit.normal.dot(dir));
   const double i =
       kMaxIntensity * hit.reflectivity * ((1.0 - kDiffuseShare) + kDiffuseShare * cos_inc);
@@ -307,8 +315,8 @@ float Intensity(const sim::Hit& hit, const Eigen::Vector3d& dir) {
 /// error), so p_L = range * d_table.
 void SimulateBlock(const Context& ctx, std::uint64_t b, Block* out) {
   const SimulationConfig& c = ctx.config;
-  sim::Rng rng(sim::DeriveSeed(c.seed, sim::Stream::kFiring, b));
-  const double ang_sigma = c.angular_noise_deg * kDeg;
+  detail::Rng rng(detail::DeriveSeed(c.seed, detail::Stream::kFiring, b));
+  const double ang_sigma = c.angular_noise_deg * kDegToRad;
   const std::uint64_t first = b * kFiringsPerBlock;
   VibrationClock vibration(ctx.vibration, ctx.pattern.Time(first), 1.0 / c.point_rate_hz);
   Eigen::Matrix3d R = ctx.truth.Rotation();
@@ -332,11 +340,11 @@ void SimulateBlock(const Context& ctx, std::uint64_t b, Block* out) {
     const Eigen::Vector3d origin = Rz * t, dir = Rz * (R * d_cast);
     const std::uint64_t key = rng.Next();
     const double noise = rng.Normal(), u_outlier = rng.Uniform(), u_range = rng.Uniform();
-    sim::Hit hit;
+    detail::Hit hit;
     bool found = ctx.scene.Cast(origin, dir, c.min_range_m, c.max_range_m, key, &hit);
     if (!ctx.walkers.empty()) {
       const double tmax = found ? hit.range : c.max_range_m;
-      found = sim::CastWalkers(ctx.walkers, s, origin, dir, c.min_range_m, tmax, &hit) || found;
+      found = detail::CastWalkers(ctx.walkers, s, origin, dir, c.min_range_m, tmax, &hit) || found;
     }
     if (!found) continue;
     double range = hit.range + c.range_noise_m * noise;
@@ -345,7 +353,7 @@ void SimulateBlock(const Context& ctx, std::uint64_t b, Block* out) {
       range = c.min_range_m + (c.max_range_m - c.min_range_m) * u_range;
       intensity = kOutlierIntensity;
     } else if (c.dust_fraction > 0.0 || c.multipath_fraction > 0.0) {
-      sim::Disturb(c, key, hit.range, &range, &intensity);
+      detail::Disturb(c, key, hit.range, &range, &intensity);
     }
     out->points.push_back(std::max(range, kMinReportedRangeM) * d_table);
     out->times.push_back(s);
@@ -400,35 +408,13 @@ Scan Assemble(const std::vector<Block>& blocks, std::size_t n, double start_time
 
 }  // namespace
 
-const char* ToString(SceneKind k) {
-  switch (k) {
-    case SceneKind::kRoom:
-      return "room";
-    case SceneKind::kTrees:
-      return "trees";
-    case SceneKind::kPipes:
-      return "pipes";
-    case SceneKind::kReal:
-      return "real";
-    case SceneKind::kFloor:
-      return "floor";
-    case SceneKind::kCorridor:
-      return "corridor";
-  }
-  return "?";
-}
+const char* ToString(SceneKind k) { return detail::NameOf(kSceneNames, k); }
 
 SceneKind SceneKindFromString(const std::string& s) {
-  for (const SceneKind k : {SceneKind::kRoom,
-                            SceneKind::kTrees,
-                            SceneKind::kPipes,
-                            SceneKind::kReal,
-                            SceneKind::kFloor,
-                            SceneKind::kCorridor})
-    if (s == ToString(k)) return k;
-  throw Error(
-      ErrorCode::kInvalidConfig,
-      "unknown scene '" + s + "' (expected one of: room, trees, pipes, real, floor, corridor)");
+  SceneKind k{};
+  if (detail::ValueOf(kSceneNames, s, &k)) return k;
+  throw Error(ErrorCode::kInvalidConfig,
+              "unknown scene '" + s + "' (expected one of: " + detail::NamesOf(kSceneNames) + ")");
 }
 
 Simulation Simulate(const SimulationConfig& config) {
@@ -436,9 +422,9 @@ Simulation Simulate(const SimulationConfig& config) {
   const std::string table = config.beam_table_path.empty()
                                 ? FindDataFile("livox/mid360_first10000.csv")
                                 : config.beam_table_path;
-  const sim::FiringPattern pattern(
-      sim::ReadBeamTable(table), config.point_rate_hz, config.replay_azimuth_step_deg);
-  const sim::Scene scene = sim::BuildScene(config);
+  const detail::FiringPattern pattern(
+      detail::ReadBeamTable(table), config.point_rate_hz, config.replay_azimuth_step_deg);
+  const detail::Scene scene = detail::BuildScene(config);
   const MotorTruth motor(config);
   const Vibration vibration(config);
   Simulation sim;
@@ -448,13 +434,13 @@ Simulation Simulate(const SimulationConfig& config) {
   sim.initial.motor = sim.truth.motor;
   sim.initial.motor.time_offset_s = 0.0;
   // People walk for about the scan's duration (every firing returning).
-  const std::vector<sim::Walker> walkers =
+  const std::vector<detail::Walker> walkers =
       config.people > 0
-          ? sim::DrawWalkers(scene,
-                             config.people,
-                             static_cast<double>(config.num_points) / config.point_rate_hz,
-                             config.seed)
-          : std::vector<sim::Walker>{};
+          ? detail::DrawWalkers(scene,
+                                config.people,
+                                static_cast<double>(config.num_points) / config.point_rate_hz,
+                                config.seed)
+          : std::vector<detail::Walker>{};
   const Context ctx{config, pattern, scene, motor, vibration, sim.truth.extrinsic, walkers};
   sim.scan = Assemble(FireUntilEnough(ctx), config.num_points, config.start_time_s);
   const double s_last = sim.scan.times.back() - config.start_time_s;

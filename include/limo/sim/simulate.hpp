@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "limo/core/types.hpp"
+#include "limo/core/units.hpp"
 
 namespace limo {
 
@@ -98,7 +99,7 @@ struct SimulationConfig {
   MotorModel motor;
 
   // Mount: nominal rig and random truth offsets drawn uniformly in +-max.
-  Extrinsic nominal{0.0, -60.0 * 3.14159265358979323846 / 180.0, 0.0, Eigen::Vector3d::Zero()};
+  Extrinsic nominal{0.0, DegToRad(-60.0), 0.0, Eigen::Vector3d::Zero()};
   double max_angle_offset_deg = 3.0;       ///< [deg] roll and pitch offsets of the truth
   double max_translation_offset_m = 0.03;  ///< [m] x and y offsets of the truth
   double vibration_deg = 0.005;            ///< [deg] 1-sigma mount vibration (roll/pitch), 20-80 Hz

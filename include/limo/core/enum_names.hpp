@@ -2,7 +2,10 @@
 // Copyright (c) 2026 the limo-calib authors
 #pragma once
 
-// Private to the core layer: the name tables behind every enum's ToString / FromString.
+/// @file
+/// @brief The name tables behind the enums' ToString / FromString, in every layer: an enum's
+/// names are a constexpr array of {name, value} pairs, looked up both ways. Not part of the API
+/// (namespace detail); the layers' sources include it to define their enums' names.
 
 #include <cstddef>
 #include <string>
@@ -10,12 +13,12 @@
 
 namespace limo::detail {
 
-/// The name of `v` in `table` ("?" if absent).
+/// The name of `v` in `table` (`absent` if it has none).
 template <class E, std::size_t N>
-const char* NameOf(const std::pair<const char*, E> (&table)[N], E v) {
+const char* NameOf(const std::pair<const char*, E> (&table)[N], E v, const char* absent = "?") {
   for (const auto& [name, value] : table)
     if (value == v) return name;
-  return "?";
+  return absent;
 }
 
 /// The value named `s` in `table`. @return false if absent.

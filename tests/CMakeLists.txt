@@ -68,3 +68,31 @@ endif()
 if(TARGET limo_cli)
   limo_add_test(test_cli_determinism CLI)
 endif()
+
+# The README's C++ example ("From C++"), compiled from the README itself, so the README cannot
+# drift from the library: the ```cpp block after the marker comment, written to the build tree.
+set(readme_marker "<!-- The block below is compiled and run by the test suite")
+file(READ "${PROJECT_SOURCE_DIR}/README.md" readme_text)
+string(FIND "${readme_text}" "${readme_marker}" readme_at)
+if(readme_at LESS 0)
+  message(FATAL_ERROR "README.md: the C++ example's marker comment is missing")
+endif()
+string(SUBSTRING "${readme_text}" ${readme_at} -1 readme_text)
+string(FIND "${readme_text}" "```cpp\n" readme_open)
+math(EXPR readme_open "${readme_open} + 7")
+string(SUBSTRING "${readme_text}" ${readme_open} -1 readme_text)
+string(FIND "${readme_text}" "\n```" readme_close)
+string(SUBSTRING "${readme_text}" 0 ${readme_close} readme_example)
+file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp"
+     CONTENT "${readme_example}\n" @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/README.md")
+add_executable(readme_example "${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp")
+target_link_libraries(readme_example PRIVATE limo::limo)
+limo_set_warnings(readme_example)
+if(TARGET limo_cli)
+  # Runs the example on a simulated scan: the same result as `limo calibrate`, bit for bit.
+  limo_add_test(test_readme LINK limo::io CLI)
+  target_compile_definitions(test_readme PRIVATE
+                             LIMO_README_EXAMPLE="$<TARGET_FILE:readme_example>")
+  add_dependencies(test_readme readme_example)
+endif()

@@ -52,6 +52,8 @@ set(LIMO_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 # (limo::FindDataFile): in the build tree that is a link to the source's data/.
 file(MAKE_DIRECTORY "${PROJECT_BINARY_DIR}/share/limo_calib")
 file(CREATE_LINK "${LIMO_DATA_DIR}" "${PROJECT_BINARY_DIR}/share/limo_calib/data" SYMBOLIC)
+include(GNUInstallDirs)
+install(DIRECTORY "${LIMO_DATA_DIR}/livox" DESTINATION "${CMAKE_INSTALL_DATADIR}/limo_calib/data")
 
 add_subdirectory(src)
 # The HTML report (zlib for the PNG cloud views): a layer above the evaluation.

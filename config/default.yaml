@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 # limo-calib default configuration: LiMo-Calib as in the paper.
-# Mirrors limo::CalibrationConfig (include/limo/config.hpp) one to one: section = struct,
+# Mirrors limo::CalibrationConfig (include/limo/core/config.hpp) one to one: section = struct,
 # key = field. The structs' initialisers are the defaults; a test checks this file against them.
 # Units in brackets. Load with `--config`; keys left out keep their defaults, unknown keys fail.
 

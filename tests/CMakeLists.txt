@@ -96,3 +96,11 @@ if(TARGET limo_cli)
                              LIMO_README_EXAMPLE="$<TARGET_FILE:readme_example>")
   add_dependencies(test_readme readme_example)
 endif()
+
+# Each layer includes only itself and the layers below it; private headers stay in their layer.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME layers_include_only_the_layers_below
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_layers.py
+                   ${PROJECT_SOURCE_DIR})
+endif()

@@ -9,7 +9,7 @@
 
 #include "pipeline/residuals.hpp"
 
-namespace limo::internal {
+namespace limo::detail {
 namespace {
 
 // Residual as a function of the tangent step (dphi[3], dtrans[3], ddt[1]) around a state,
@@ -229,4 +229,4 @@ TEST(MotorRollPitchManifold, PlusMinusAndJacobians) {
 }
 
 }  // namespace
-}  // namespace limo::internal
+}  // namespace limo::detail

@@ -155,21 +155,21 @@ SolveState CeresReference(
   ceres::Problem problem;
   for (const std::uint32_t p : s.selected) {
     const Plane& plane = s.planes[p];
-    std::vector<internal::PointObservation> obs;
+    std::vector<detail::PointObservation> obs;
     for (std::uint32_t k = s.members.offsets[p]; k < s.members.offsets[p + 1]; ++k) {
       const std::uint32_t i = s.members.index[k];
-      obs.push_back(internal::MakeObservation(
+      obs.push_back(detail::MakeObservation(
           s.scan.p_lidar[i], s.scan.theta[i], s.scan.omega[i] - s.scan.mean_omega));
     }
     normals.push_back(plane.normal);
     problem.AddResidualBlock(
-        new internal::PointToPlaneResidual(
+        new detail::PointToPlaneResidual(
             std::move(obs), plane.planarity, config.huber_m, s.scan.time_offset_s),
         nullptr,
         {q, t, d, normals.back().data()});
     problem.SetManifold(normals.back().data(), new ceres::SphereManifold<3>);
   }
-  problem.SetManifold(q, new internal::MotorRollPitchManifold);
+  problem.SetManifold(q, new detail::MotorRollPitchManifold);
   problem.SetManifold(t, new ceres::SubsetManifold(3, {2}));
   if (dt) {
     problem.SetParameterLowerBound(d, 0, lo);

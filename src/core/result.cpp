@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "limo/core/units.hpp"
+
 namespace limo {
 
 int Uncertainty::Find(Parameter p) const {
@@ -19,13 +21,12 @@ NormalHistogram HistogramOfNormals(const std::vector<Eigen::Vector3f>& normals, 
   h.theta_bins = std::max(1, static_cast<int>(std::ceil(90.0 / h.bin_deg - 1e-9)));
   h.phi_bins = std::max(1, static_cast<int>(std::ceil(360.0 / h.bin_deg - 1e-9)));
   h.counts.assign(static_cast<std::size_t>(h.theta_bins * h.phi_bins), 0);
-  constexpr double kDeg = 180.0 / 3.14159265358979323846;
   for (const Eigen::Vector3f& raw : normals) {
     if (!raw.allFinite() || raw.squaredNorm() == 0.0f) continue;
     Eigen::Vector3d n = raw.cast<double>().normalized();
     if (n.z() < 0.0) n = -n;  // n and -n are one orientation
-    const double theta = std::acos(std::clamp(n.z(), -1.0, 1.0)) * kDeg;
-    const double phi = std::atan2(n.y() + 0.0, n.x() + 0.0) * kDeg;  // + 0.0: no -0 (phi -180)
+    const double theta = std::acos(std::clamp(n.z(), -1.0, 1.0)) * kRadToDeg;
+    const double phi = std::atan2(n.y() + 0.0, n.x() + 0.0) * kRadToDeg;  // + 0.0: no -0 (phi -180)
     const int t = std::clamp(static_cast<int>(theta / h.bin_deg), 0, h.theta_bins - 1);
     const int p = std::clamp(static_cast<int>((phi + 180.0) / h.bin_deg), 0, h.phi_bins - 1);
     ++h.counts[static_cast<std::size_t>(t * h.phi_bins + p)];

@@ -3,6 +3,7 @@
 #include "limo/core/types.hpp"
 
 #include "core/enum_names.hpp"
+#include "limo/core/units.hpp"
 
 #include <string>
 #include <utility>
@@ -17,9 +18,9 @@ double MotorModel::ToRadians(double raw) const {
     case AngleUnits::kRad:
       return raw;
     case AngleUnits::kDeg:
-      return raw * M_PI / 180.0;
+      return DegToRad(raw);
     case AngleUnits::kCounts:
-      return raw * 2.0 * M_PI / static_cast<double>(counts_per_rev);
+      return raw * 2.0 * kPi / static_cast<double>(counts_per_rev);
   }
   return raw;
 }

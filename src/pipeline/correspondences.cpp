@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "limo/core/units.hpp"
 #include "limo/pipeline/motor.hpp"
 
 namespace limo {
@@ -57,7 +58,7 @@ std::vector<PointPair> BuildPairs(const std::vector<Plane>& planes,
                                   const PreparedScan& scan,
                                   const CorrespondenceConfig& config,
                                   std::uint64_t seed) {
-  const double gap = config.min_angle_gap_deg * M_PI / 180.0;
+  const double gap = DegToRad(config.min_angle_gap_deg);
   std::mt19937_64 rng(seed);
   std::vector<PointPair> pairs;
   std::vector<PointPair> local;
@@ -82,7 +83,7 @@ std::vector<std::uint32_t> PlanesWithAngleSpread(const std::vector<Plane>& plane
                                                  const Neighborhoods& nb,
                                                  const PreparedScan& scan,
                                                  const CorrespondenceConfig& config) {
-  const double gap = config.min_angle_gap_deg * M_PI / 180.0;
+  const double gap = DegToRad(config.min_angle_gap_deg);
   std::vector<std::uint32_t> out;
   for (const std::uint32_t p : selected) {
     const std::uint32_t row = planes[p].neighborhood;

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <random>
 
+#include "limo/core/units.hpp"
+
 namespace limo {
 
 namespace {
@@ -24,10 +26,10 @@ int NormalBin(const Eigen::Vector3d& normal, double bin_deg) {
   if (flip) n = -n;
   const double theta = std::acos(std::clamp(n.z(), -1.0, 1.0));  // [0, pi/2] after the flip
   const double phi = std::atan2(n.y(), n.x());                   // [-pi, pi]
-  const double w = bin_deg * M_PI / 180.0;
+  const double w = DegToRad(bin_deg);
   const int nt = NumThetaBins(bin_deg), np = NumPhiBins(bin_deg);
   const int tb = std::min(nt - 1, static_cast<int>(theta / w));
-  const int pb = std::min(np - 1, static_cast<int>((phi + M_PI) / w));
+  const int pb = std::min(np - 1, static_cast<int>((phi + kPi) / w));
   return tb * np + pb;
 }
 

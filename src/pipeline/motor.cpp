@@ -7,6 +7,7 @@
 #include <string>
 
 #include "limo/core/error.hpp"
+#include "limo/core/units.hpp"
 
 namespace limo {
 
@@ -45,9 +46,9 @@ void CheckSamples(const EncoderSamples& s) {
 }  // namespace
 
 double WrapPi(double a) {
-  a = std::fmod(a + M_PI, 2.0 * M_PI);
-  if (a < 0.0) a += 2.0 * M_PI;
-  return a - M_PI;
+  a = std::fmod(a + kPi, kTwoPi);
+  if (a < 0.0) a += kTwoPi;
+  return a - kPi;
 }
 
 MotorTrajectory::MotorTrajectory(const EncoderSamples& s, const MotorModel& m) {

@@ -12,6 +12,8 @@
 #include <utility>
 
 #include "limo/core/error.hpp"
+#include "limo/core/format.hpp"
+#include "limo/core/units.hpp"
 
 namespace limo {
 
@@ -146,32 +148,29 @@ void CheckCoverage(const Scan& scan,
                    double max_uncovered_fraction) {
   const Coverage c = MeasureCoverage(scan, motor, time_offset_s);
   if (c.uncovered_fraction() <= max_uncovered_fraction) return;
-  char buf[640];
-  std::snprintf(buf,
-                sizeof(buf),
-                "the encoder does not cover the LiDAR's time span: points %.6f..%.6f s "
-                "(%.3f s), encoder samples %.6f..%.6f s (%.3f s, time offset %.4f s); %zu of "
-                "%zu points (%.1f %%) have no motor angle (%zu before the first sample, %zu "
-                "after the last). %s",
-                c.point_start,
-                c.point_end,
-                c.point_end - c.point_start,
-                motor.start_time(),
-                motor.end_time(),
-                motor.end_time() - motor.start_time(),
-                time_offset_s,
-                c.before + c.after,
-                c.points,
-                100.0 * c.uncovered_fraction(),
-                c.before,
-                c.after,
-                c.point_end < motor.start_time() || c.point_start > motor.end_time()
-                    ? "The spans do not overlap: the two streams are probably stamped by "
-                      "different clocks or in different units."
-                    : "Select a window the encoder covers (--start / --duration, "
-                      "input.start_s / input.duration_s) or raise "
-                      "input.max_uncovered_fraction.");
-  throw Error(ErrorCode::kInvalidInput, buf);
+  throw Error(ErrorCode::kInvalidInput,
+              Format("the encoder does not cover the LiDAR's time span: points %.6f..%.6f s "
+                     "(%.3f s), encoder samples %.6f..%.6f s (%.3f s, time offset %.4f s); %zu of "
+                     "%zu points (%.1f %%) have no motor angle (%zu before the first sample, %zu "
+                     "after the last). %s",
+                     c.point_start,
+                     c.point_end,
+                     c.point_end - c.point_start,
+                     motor.start_time(),
+                     motor.end_time(),
+                     motor.end_time() - motor.start_time(),
+                     time_offset_s,
+                     c.before + c.after,
+                     c.points,
+                     100.0 * c.uncovered_fraction(),
+                     c.before,
+                     c.after,
+                     c.point_end < motor.start_time() || c.point_start > motor.end_time()
+                         ? "The spans do not overlap: the two streams are probably stamped by "
+                           "different clocks or in different units."
+                         : "Select a window the encoder covers (--start / --duration, "
+                           "input.start_s / input.duration_s) or raise "
+                           "input.max_uncovered_fraction."));
 }
 
 void CheckPlausibility(const Scan& scan,
@@ -183,23 +182,20 @@ void CheckPlausibility(const Scan& scan,
   const double span = t.back() - t.front();
   const double travel = std::abs(motor.thetas().back() - motor.thetas().front());
   const double speed = span > 0.0 ? travel / span : 0.0;
-  char buf[640];
   if (speed > preprocess.max_plausible_speed_rad_s) {
     const char* cause = model.units == AngleUnits::kRad
                             ? "are the angles degrees declared as radians (motor.units: deg)?"
                         : model.units == AngleUnits::kCounts
                             ? "is motor.counts_per_rev right?"
                             : "are the angles in the units motor.units says?";
-    std::snprintf(buf,
-                  sizeof(buf),
-                  "implausible encoder: a mean speed of %.1f rad/s (%.0f rpm) over %.3f s; %s "
-                  "(limit preprocess.max_plausible_speed_rad_s = %.0f rad/s)",
-                  speed,
-                  speed * 60.0 / (2.0 * M_PI),
-                  span,
-                  cause,
-                  preprocess.max_plausible_speed_rad_s);
-    throw Error(ErrorCode::kInvalidInput, buf);
+    throw Error(ErrorCode::kInvalidInput,
+                Format("implausible encoder: a mean speed of %.1f rad/s (%.0f rpm) over %.3f s; %s "
+                       "(limit preprocess.max_plausible_speed_rad_s = %.0f rad/s)",
+                       speed,
+                       speed * 60.0 / kTwoPi,
+                       span,
+                       cause,
+                       preprocess.max_plausible_speed_rad_s));
   }
   // Time units: spans that differ by a power of 1000 with no overlap are a unit mix-up.
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -217,20 +213,19 @@ void CheckPlausibility(const Scan& scan,
       for (const bool encoder_bigger : {true, false}) {
         const double ratio = encoder_bigger ? mid_e / mid_p : mid_p / mid_e;
         if (!disjoint || !(ratio > 0.5 * factor && ratio < 2.0 * factor)) continue;
-        std::snprintf(buf,
-                      sizeof(buf),
-                      "the %s times look like %s read as seconds: points %.6g..%.6g, encoder "
-                      "%.6g..%.6g (a factor of about %.0e); %s",
-                      encoder_bigger ? "encoder" : "point",
-                      unit,
-                      lo,
-                      hi,
-                      t.front(),
-                      t.back(),
-                      factor,
-                      encoder_bigger ? "the encoder CSV's time column must be seconds"
-                                     : "set the point time unit (--time-unit, lidar.time_unit)");
-        throw Error(ErrorCode::kInvalidInput, buf);
+        throw Error(
+            ErrorCode::kInvalidInput,
+            Format("the %s times look like %s read as seconds: points %.6g..%.6g, encoder "
+                   "%.6g..%.6g (a factor of about %.0e); %s",
+                   encoder_bigger ? "encoder" : "point",
+                   unit,
+                   lo,
+                   hi,
+                   t.front(),
+                   t.back(),
+                   factor,
+                   encoder_bigger ? "the encoder CSV's time column must be seconds"
+                                  : "set the point time unit (--time-unit, lidar.time_unit)"));
       }
     }
   }
@@ -253,18 +248,17 @@ void CheckPlausibility(const Scan& scan,
   }
   if (finite > 0 &&
       static_cast<double>(in_gap) > input.max_uncovered_fraction * static_cast<double>(finite)) {
-    std::snprintf(buf,
-                  sizeof(buf),
-                  "the encoder has gaps: %zu of %zu points (%.1f %%) fall in gaps longer than "
-                  "preprocess.max_encoder_gap_s = %.3f s (the longest: %.3f s at %.3f s); check "
-                  "the encoder's connection and rate, or select a window without gaps",
-                  in_gap,
-                  finite,
-                  100.0 * static_cast<double>(in_gap) / static_cast<double>(finite),
-                  preprocess.max_encoder_gap_s,
-                  worst_gap,
-                  worst_at);
-    throw Error(ErrorCode::kInvalidInput, buf);
+    throw Error(
+        ErrorCode::kInvalidInput,
+        Format("the encoder has gaps: %zu of %zu points (%.1f %%) fall in gaps longer than "
+               "preprocess.max_encoder_gap_s = %.3f s (the longest: %.3f s at %.3f s); check "
+               "the encoder's connection and rate, or select a window without gaps",
+               in_gap,
+               finite,
+               100.0 * static_cast<double>(in_gap) / static_cast<double>(finite),
+               preprocess.max_encoder_gap_s,
+               worst_gap,
+               worst_at));
   }
 }
 

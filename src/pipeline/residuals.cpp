@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-namespace limo::internal {
+namespace limo::detail {
 
 Eigen::Quaterniond ExpQuaternion(const Eigen::Vector3d& w) {
   const double angle = w.norm();
@@ -186,4 +186,4 @@ bool PointToPlaneResidual::Evaluate(double const* const* parameters,
   return true;
 }
 
-}  // namespace limo::internal
+}  // namespace limo::detail

@@ -24,7 +24,7 @@
 
 #include "limo/pipeline/preprocess.hpp"
 
-namespace limo::internal {
+namespace limo::detail {
 
 /// Skew-symmetric matrix [v]x.
 inline Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
@@ -138,4 +138,4 @@ class PointToPlaneResidual final : public ceres::CostFunction {
   const double dt_ref_;
 };
 
-}  // namespace limo::internal
+}  // namespace limo::detail

@@ -13,8 +13,8 @@ namespace limo {
 
 namespace {
 
-using internal::Observe;
-using internal::PointObservation;
+using detail::Observe;
+using detail::PointObservation;
 
 // The paper's residual blocks: one per pair, Huber scaled by the primitive's planarity (eq. 9).
 std::size_t AddPairResiduals(const SolveProblem& sp,
@@ -36,10 +36,10 @@ std::size_t AddPairResiduals(const SolveProblem& sp,
           ceres::TAKE_OWNERSHIP));
       loss = losses->back().get();
     }
-    auto* cost = new internal::PointPairResidual(planes[pair.plane].normal,
-                                                 Observe(*sp.scan, pair.m),
-                                                 Observe(*sp.scan, pair.n),
-                                                 sp.scan->time_offset_s);
+    auto* cost = new detail::PointPairResidual(planes[pair.plane].normal,
+                                               Observe(*sp.scan, pair.m),
+                                               Observe(*sp.scan, pair.n),
+                                               sp.scan->time_offset_s);
     problem->AddResidualBlock(cost, loss, q, t, dt);  // the Problem owns `cost`
   }
   return sp.pairs->size();
@@ -67,10 +67,10 @@ std::size_t AddPlaneResiduals(const SolveProblem& sp,
     count += obs.size();
     normals->push_back(plane.normal);
     double* n = normals->back().data();
-    auto* cost = new internal::PointToPlaneResidual(std::move(obs),
-                                                    sp.planarity_weights ? plane.planarity : 1.0,
-                                                    config.huber_m,
-                                                    sp.scan->time_offset_s);
+    auto* cost = new detail::PointToPlaneResidual(std::move(obs),
+                                                  sp.planarity_weights ? plane.planarity : 1.0,
+                                                  config.huber_m,
+                                                  sp.scan->time_offset_s);
     problem->AddResidualBlock(cost, nullptr, {q, t, dt, n});  // the Problem owns `cost`
     problem->SetManifold(n, new ceres::SphereManifold<3>);    // and the manifold
   }
@@ -172,7 +172,7 @@ SolveReport Solve(const SolveProblem& sp,
     return report;
   }
   // Gauges: yaw is outside the rotation manifold's tangent space, z is held by a subset manifold.
-  problem.SetManifold(q, new internal::MotorRollPitchManifold);  // the Problem owns manifolds
+  problem.SetManifold(q, new detail::MotorRollPitchManifold);  // the Problem owns manifolds
   problem.SetManifold(t, new ceres::SubsetManifold(3, {2}));
   if (estimate_time_offset) {
     problem.SetParameterLowerBound(dt, 0, time_offset_lo);

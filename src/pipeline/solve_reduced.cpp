@@ -3,7 +3,7 @@
 //
 // The point-to-plane solve without Ceres (SolveReduced, limo/solve.hpp).
 //
-// Cost: exactly the one internal::PointToPlaneResidual gives the Ceres path. For every selected
+// Cost: exactly the one detail::PointToPlaneResidual gives the Ceres path. For every selected
 // primitive p with unit normal n_p and member points j,
 //   b_j = TransformPoint(obs_j; R, t, dt - dt_ref),  c_p = mean_j b_j,  e_j = n_p . (b_j - c_p),
 //   F = sum_p sum_j 1/2 w_p rho(e_j^2),  rho(s) = s (s <= h^2), 2 h sqrt(s) - h^2 (otherwise),
@@ -43,6 +43,7 @@
 #include <utility>
 #include <vector>
 
+#include "limo/core/format.hpp"
 #include "limo/pipeline/solve.hpp"
 #include "pipeline/residuals.hpp"
 
@@ -50,9 +51,9 @@ namespace limo {
 
 namespace {
 
-using internal::Observe;
-using internal::PointJacobian;
-using internal::PointObservation;
+using detail::Observe;
+using detail::PointJacobian;
+using detail::PointObservation;
 
 // Levenberg-Marquardt constants, as Ceres' defaults for the trust-region LM strategy.
 constexpr double kInitialLambda = 1e-4;        // 1 / initial_trust_region_radius
@@ -187,7 +188,7 @@ void LinearizePrimitive(const PointObservation* obs,
   VecK<K> a_mean = VecK<K>::Zero();
   PointJacobian J;
   for (std::size_t j = 0; j < count; ++j) {
-    s->b[j] = internal::TransformPoint(obs[j], x.R, x.t, ddt, &J);
+    s->b[j] = detail::TransformPoint(obs[j], x.R, x.t, ddt, &J);
     s->a[j] = CalibrationRow<K>(n, J);
     c += s->b[j];
     a_mean += s->a[j];
@@ -377,7 +378,7 @@ void ApplyStep(const Estimate& x,
                const Context& ctx,
                Estimate* out) {
   const VecK<K>& h = step.h_c;
-  out->q = (internal::ExpQuaternion(Eigen::Vector3d(h(0), h(1), 0.0)) * x.q).normalized();
+  out->q = (detail::ExpQuaternion(Eigen::Vector3d(h(0), h(1), 0.0)) * x.q).normalized();
   out->R = out->q.normalized().toRotationMatrix();
   out->t = x.t + Eigen::Vector3d(h(2), h(3), 0.0);
   out->dt = x.dt;
@@ -409,10 +410,7 @@ void Information(const Linearization<K>& lin, std::size_t rows, SolveReport* rep
 }
 
 std::string Message(const char* why, int iterations, double cost) {
-  char buf[160];
-  std::snprintf(
-      buf, sizeof(buf), "reduced LM: %s after %d iterations, cost %.6g", why, iterations, cost);
-  return buf;
+  return Format("reduced LM: %s after %d iterations, cost %.6g", why, iterations, cost);
 }
 
 // The Levenberg-Marquardt state: linearisations at x and at the candidate, the step buffers.

@@ -20,7 +20,7 @@ namespace {
 // step and the gauge fix.
 Eigen::VectorXd Reported(const SolveState& s0, const Eigen::VectorXd& d, double yaw, bool dt) {
   SolveState s = s0;
-  s.q_motor_lidar = internal::ExpQuaternion(Eigen::Vector3d(d(0), d(1), 0.0)) * s.q_motor_lidar;
+  s.q_motor_lidar = detail::ExpQuaternion(Eigen::Vector3d(d(0), d(1), 0.0)) * s.q_motor_lidar;
   s.t_motor_lidar.x() += d(2);
   s.t_motor_lidar.y() += d(3);
   FixYawGauge(yaw, &s);

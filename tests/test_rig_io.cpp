@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <random>
 #include <string>
 #include <vector>
@@ -539,6 +540,99 @@ TEST(ResultYaml, TheRigPartFollowsTheRigRules) {
   const std::string m = ErrorOf([&] { ReadResult(path); }, ErrorCode::kInvalidInput);
   EXPECT_EQ(m.rfind(path + ": 'extrinsic.pitch_deg', 'extrinsic.yaw_deg', 'extrinsic.y_m' and", 0),
             0u)
+      << m;
+  std::remove(path.c_str());
+}
+
+std::string FileText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// The writer and ReadResult walk the same tables: what is read back writes the same file again
+// (the covariance is not written, normals come back at their bins' centres and the starts' runs
+// rounded to 1e-9 deg and m).
+TEST(ResultYaml, WhatIsReadBackWritesTheSameFile) {
+  CalibrationResult r = SampleResult();
+  r.rig.motor.offset_rad = kPi / 4.0;  // 0.3 rad has no degrees that read back exactly
+  r.initial.motor.time_offset_s = -0.002;
+  r.dropped_crop = 7;
+  r.kernels = 300;
+  r.runtime_s = 2.5;
+  r.verdict = Verdict::kWeak;
+  r.hints = {"add a wall facing x", "a \"quoted\" hint"};
+  r.uncertainty.sensitivity = {0.5, 0.25, 1e-3, 2e-3, 7.0};
+  r.starts.total = 2;
+  r.starts.agreed = 1;
+  r.starts.chosen = 1;
+  r.starts.begin = {r.initial.extrinsic, r.rig.extrinsic};
+  r.starts.end = {r.rig.extrinsic, r.initial.extrinsic};
+  r.starts.cost = {0.125, std::nan("")};
+  r.passes[1].iteration_costs = {3.0, 2.0, 1.5};
+  r.passes[1].points = 5000;
+  r.diagnostics.kernels = 12;
+  r.diagnostics.normals_before = {{0.0f, 0.0f, 1.0f}, {0.6f, 0.0f, 0.8f}, {0.0f, -1.0f, 0.0f}};
+  r.diagnostics.normals_after = {{0.6f, 0.0f, 0.8f}};
+  const CalibrationConfig config = MakeVanillaConfig();
+  const std::string a = TempPath("again_a.yaml"), b = TempPath("again_b.yaml");
+  WriteResult(a, r, config);
+  const CalibrationResult back = ReadResult(a);
+  WriteResult(b, back, config);
+  EXPECT_EQ(FileText(b), FileText(a));
+
+  EXPECT_EQ(back.initial.motor.time_offset_s, -0.002);
+  EXPECT_EQ(back.dropped_crop, 7u);
+  EXPECT_EQ(back.runtime_s, 2.5);
+  EXPECT_EQ(back.verdict, Verdict::kWeak);
+  EXPECT_EQ(back.hints, r.hints);
+  EXPECT_EQ(back.time_offset_note, r.time_offset_note);
+  ASSERT_EQ(back.timings.size(), 2u);
+  EXPECT_EQ(back.timings[1].name, "solve");
+  EXPECT_EQ(back.timings[1].seconds, 1.25);
+  EXPECT_EQ(back.uncertainty.parameters, r.uncertainty.parameters);
+  EXPECT_EQ(back.uncertainty.verdict, r.uncertainty.verdict);
+  EXPECT_EQ(back.uncertainty.sensitivity, r.uncertainty.sensitivity);
+  EXPECT_EQ(back.uncertainty.information_eigenvalues, r.uncertainty.information_eigenvalues);
+  EXPECT_EQ(back.uncertainty.condition_number, 1e9);
+  ASSERT_EQ(back.starts.cost.size(), 2u);
+  EXPECT_EQ(back.starts.cost[0], 0.125);
+  EXPECT_TRUE(std::isnan(back.starts.cost[1]));
+  EXPECT_NEAR(back.starts.begin[1].pitch_rad, r.rig.extrinsic.pitch_rad, 1e-9);
+  EXPECT_NEAR(back.starts.end[0].translation.y(), -1e-7, 1e-9);
+  EXPECT_EQ(back.passes[1].iteration_costs, r.passes[1].iteration_costs);
+  EXPECT_EQ(back.passes[1].points, 5000u);
+  EXPECT_EQ(back.passes[1].time_offset_s, 0.004);
+  EXPECT_EQ(back.diagnostics.kernels, 12u);
+  EXPECT_EQ(back.diagnostics.normals_before.size(), 3u);
+  EXPECT_EQ(back.warnings, r.warnings);
+  std::remove(a.c_str());
+  std::remove(b.c_str());
+}
+
+// Names are read back into enums: an unknown one is a parse error naming the key and the line,
+// and so is a section or list of the wrong kind.
+TEST(ResultYaml, UnknownNamesAndWrongKindsNameTheKey) {
+  const std::string path = TempPath("names.yaml");
+  const auto error = [&](const std::string& calibration) {
+    std::ofstream(path) << WithMotor("{sign: 1, units: rad}") << "calibration:\n" << calibration;
+    return ErrorOf([&] { ReadResult(path); }, ErrorCode::kParse);
+  };
+  std::string m = error("  verdict: fine\n");
+  EXPECT_TRUE(Has(m, "calibration.verdict: unknown value 'fine' at line 4")) << m;
+  m = error("  uncertainty:\n    stddev: {roll_deg: 0.1, yaw_deg: 0.2}\n");
+  EXPECT_TRUE(Has(m, "calibration.uncertainty.stddev key: unknown value 'yaw_deg' at line 5")) << m;
+  m = error("  uncertainty:\n    verdict: {roll_deg: so-so}\n");
+  EXPECT_TRUE(Has(m, "calibration.uncertainty.verdict: unknown value 'so-so' at line 5")) << m;
+  m = error("  starts: 3\n");
+  EXPECT_TRUE(Has(m, "wrong type for 'calibration.starts' at line 4: expected a map, got '3'"))
+      << m;
+  m = error("  passes: {level: 1}\n");
+  EXPECT_TRUE(Has(m, "wrong type for 'calibration.passes' at line 4: expected a list, got a map"))
+      << m;
+  m = error("  passes: [7]\n");
+  EXPECT_TRUE(Has(m, "wrong type for 'calibration.passes[0]' at line 4: expected a map")) << m;
+  m = error("  starts:\n    runs: [{begin: [1, 2, 3]}]\n");
+  EXPECT_TRUE(Has(m, "'calibration.starts.runs[0].begin': expected [roll_deg, pitch_deg, x_m"))
       << m;
   std::remove(path.c_str());
 }

@@ -3,9 +3,9 @@
 //
 // The result YAML: a rig file (the rig document's sections first, so that --rig reads it), the
 // matrix, then the calibration section. The calibration is one table per struct (the Fields
-// overloads, an entry per key: v(key, member[, comment]) for a scalar or a list of scalars, a
-// typed entry such as v.List or v.PerParameter for the rest), walked by the writer (with the
-// comments) and by ReadResult. To add a field, add one line.
+// overloads, an entry per key: v(key, member[, comment]) for a number, bool or list of numbers,
+// v.Choice for an enum (by name), a typed entry such as v.Section, v.List or v.PerParameter for the
+// rest), walked by the writer (with the comments) and by ReadResult. To add a field, add one line.
 
 #include "limo/io/result_yaml.hpp"
 
@@ -66,7 +66,8 @@ IfIs<S, CalibrationResult> Fields(V& v, S& r) {
   v("solver_iterations", r.solver_iterations);
   v("runtime_s", r.runtime_s);
   v.Timings("timings", r.timings, "[s] per stage", "[s] per stage, summed over passes");
-  v("verdict", r.verdict, "ok | weak | degenerate (some parameter unconstrained: do not use)");
+  v.Choice(
+      "verdict", r.verdict, "ok | weak | degenerate (some parameter unconstrained: do not use)");
   v.List("hints", r.hints);
   v.Section("uncertainty", r.uncertainty);
   v.Section("starts", r.starts, "the first level from several guesses (starts.count)");
@@ -190,7 +191,13 @@ class ResultWriter {
     }
   }
   void operator()(const NumberKey& k, double value) { w_->Value(k.key, NumberText(k, value)); }
+  template <class E>
+  void Choice(const char* key, E value, const char* comment = "") {
+    w_->Value(key, ToYaml(value), comment);
+  }
+  /// A string always quoted (free text).
   void Quoted(const char* key, const std::string& text) { w_->Value(key, Quote(text)); }
+  /// Written only, not read back: a constant, the config's method and the whole config.
   void Fixed(const char* key, const char* text) { w_->Value(key, Quote(text)); }
   void Method(const char* key) { w_->Value(key, PlainOrQuoted(config_.method)); }
   void Config(const char* key, const char* comment) {
@@ -303,22 +310,30 @@ E NamedValue(const YAML::Node& n, const std::string& what) {
   return v;
 }
 
-/// The normals of a histogram, one per count at its bin's centre.
-std::vector<Eigen::Vector3f> NormalsOf(const NormalHistogram& h) {
-  const std::size_t nt = static_cast<std::size_t>(std::max(0, h.theta_bins));
-  const std::size_t np = static_cast<std::size_t>(std::max(0, h.phi_bins));
+/// A count of a histogram read from a file (negative counts are none).
+std::size_t CountOf(int c) { return static_cast<std::size_t>(std::max(0, c)); }
+
+/// The normals a histogram holds; throws unless its counts fill its bins and hold a sane number
+/// of normals (the counts come from the file: a few bytes must not ask for gigabytes of normals).
+std::size_t CheckedTotal(const NormalHistogram& h) {
+  const std::size_t nt = CountOf(h.theta_bins), np = CountOf(h.phi_bins);
   if (nt == 0 || np == 0 || h.counts.size() != nt * np)
     throw Error(ErrorCode::kParse, "diagnostics: a normal histogram does not fill its bins");
-  // The counts come from the file: a few bytes must not ask for gigabytes of normals.
   constexpr std::size_t kMaxNormals = std::size_t{1} << 24;
   std::size_t total = 0;
-  for (const int c : h.counts) total += static_cast<std::size_t>(std::max(0, c));
+  for (const int c : h.counts) total += CountOf(c);
   if (total > kMaxNormals)
     throw Error(ErrorCode::kParse,
                 "diagnostics: a normal histogram holds " + std::to_string(total) +
                     " normals (at most " + std::to_string(kMaxNormals) + ")");
+  return total;
+}
+
+/// The normals of a histogram, one per count at its bin's centre.
+std::vector<Eigen::Vector3f> NormalsOf(const NormalHistogram& h) {
   std::vector<Eigen::Vector3f> out;
-  out.reserve(total);
+  out.reserve(CheckedTotal(h));
+  const std::size_t nt = CountOf(h.theta_bins), np = CountOf(h.phi_bins);
   for (std::size_t t = 0; t < nt; ++t) {
     for (std::size_t p = 0; p < np; ++p) {
       const double theta = DegToRad((static_cast<double>(t) + 0.5) * h.bin_deg);
@@ -326,7 +341,7 @@ std::vector<Eigen::Vector3f> NormalsOf(const NormalHistogram& h) {
       const Eigen::Vector3f n(static_cast<float>(std::sin(theta) * std::cos(phi)),
                               static_cast<float>(std::sin(theta) * std::sin(phi)),
                               static_cast<float>(std::cos(theta)));
-      out.insert(out.end(), static_cast<std::size_t>(std::max(0, h.counts[t * np + p])), n);
+      out.insert(out.end(), CountOf(h.counts[t * np + p]), n);
     }
   }
   return out;
@@ -340,14 +355,14 @@ class ResultReader {
 
   template <class T>
   void operator()(const char* key, T& value, const char* /*comment*/ = "") {
-    if constexpr (std::is_enum_v<T>) {
-      const YAML::Node n = map_[key];
-      if (n && !n.IsNull()) value = NamedValue<T>(n, Join(path_, key));
-    } else {
-      value = Field<T>(map_, key, value);
-    }
+    value = Field<T>(map_, key, value);
   }
   void operator()(const NumberKey& k, double& value) { ReadNumber(map_, path_, k, false, &value); }
+  template <class E>
+  void Choice(const char* key, E& value, const char* /*comment*/ = "") {
+    const YAML::Node n = map_[key];
+    if (n && !n.IsNull()) value = NamedValue<E>(n, Join(path_, key));
+  }
   void Quoted(const char* key, std::string& text) { text = Field<std::string>(map_, key, text); }
   void Fixed(const char* /*key*/, const char* /*text*/) {}
   void Method(const char* /*key*/) {}

@@ -290,6 +290,7 @@ struct Located {
 
 template <class T>
 void ParseScalar(const Located& at, T* out) {
+  static_assert(!std::is_enum_v<T>, "an enum is a v.Choice entry");
   Decode(at.node, at.mark, at.path, ErrorCode::kInvalidConfig, out);
 }
 

@@ -355,6 +355,7 @@ class ResultReader {
 
   template <class T>
   void operator()(const char* key, T& value, const char* /*comment*/ = "") {
+    static_assert(!std::is_enum_v<T>, "an enum is a v.Choice entry");
     value = Field<T>(map_, key, value);
   }
   void operator()(const NumberKey& k, double& value) { ReadNumber(map_, path_, k, false, &value); }
@@ -417,6 +418,9 @@ class ResultReader {
   void Runs(const char* key, StartsReport& s, const char* comment) {
     std::vector<StartRun> runs;
     List(key, runs, comment);
+    s.begin.clear();
+    s.end.clear();
+    s.cost.clear();
     for (const StartRun& run : runs) {
       s.begin.push_back(run.begin);
       s.end.push_back(run.end);

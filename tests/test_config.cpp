@@ -188,7 +188,7 @@ TEST(ConfigYaml, VanillaFileIsMakeVanillaConfig) {
 }
 
 TEST(ConfigYaml, DumpCoversEveryField) {
-  // Fails when a field is added to config.hpp but not to the tables in src/rig_io.cpp.
+  // Fails when a field is added to config.hpp but not to the tables in src/io/config_yaml.cpp.
   const YAML::Node dump = YAML::Load(DumpConfig(CalibrationConfig{}));
   EXPECT_EQ(dump.size(), FieldCount<CalibrationConfig>());
   EXPECT_EQ(dump["preprocess"].size(), FieldCount<PreprocessConfig>());

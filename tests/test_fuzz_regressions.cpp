@@ -362,7 +362,7 @@ TEST(FuzzRegressionYaml, RegionParserMatchesTheFileReader) {
 }
 
 // fuzz_result: ReadResult let yaml-cpp's exceptions through (YAML::TypedBadConversion from
-// as<std::string>() on a map), which ended the program (src/rig_io.cpp ReadResult).
+// as<std::string>() on a map), which ended the program (src/io/result_yaml.cpp ReadResult).
 TEST(FuzzRegressionYaml, ResultValueOfTheWrongKind) {
   for (const char* text : {"calibration:\n  uncertainty:\n    verdict:\n      roll_deg: {a: 1}\n",
                            "calibration:\n  timings: {read: [1, 2]}\n",
@@ -375,7 +375,7 @@ TEST(FuzzRegressionYaml, ResultValueOfTheWrongKind) {
 }
 
 // A result's normal histogram: 65536 x 65536 bins overflowed int, and counts of 2^31 - 1 asked
-// for 25 GB of normals (src/rig_io.cpp NormalsFromHistogram).
+// for 25 GB of normals (src/io/result_yaml.cpp NormalsFromHistogram).
 TEST(FuzzRegressionYaml, ResultHistogramThatLies) {
   const std::string head = kRig + "calibration:\n  diagnostics:\n    normals_before: ";
   for (const char* h : {"{theta_bins: 65536, phi_bins: 65536, counts: []}",

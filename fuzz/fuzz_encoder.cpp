@@ -14,7 +14,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
     const limo::EncoderSamples s =
-        limo::io_detail::ParseEncoderCsv("fuzz.csv", limo::fuzz::AsText(data, size));
+        limo::detail::ParseEncoderCsv("fuzz.csv", limo::fuzz::AsText(data, size));
     LIMO_FUZZ_CHECK(s.times.size() == s.angles.size());
     LIMO_FUZZ_CHECK(s.times.size() >= 2);
     for (std::size_t i = 0; i < s.times.size(); ++i) {

@@ -56,12 +56,12 @@ ErrorCode CodeOf(const std::function<void()>& fn) {
 
 Scan ReadPcdText(const std::string& bytes, const PointReadOptions& options = {}) {
   PointReadInfo info;
-  return io_detail::ReadPcd("fuzz.pcd", bytes, options, &info);
+  return detail::ReadPcd("fuzz.pcd", bytes, options, &info);
 }
 
 Scan ReadPlyText(const std::string& bytes, const PointReadOptions& options = {}) {
   PointReadInfo info;
-  return io_detail::ReadPly("fuzz.ply", bytes, options, &info);
+  return detail::ReadPly("fuzz.ply", bytes, options, &info);
 }
 
 std::string TempFile(const std::string& name, const std::string& bytes) {
@@ -242,31 +242,31 @@ TEST(FuzzRegressionPly, HugeVertexAndListCounts) {
 // ---------------------------------------------------------------------------------------------
 
 TEST(FuzzRegressionEncoder, ExtremeNumbers) {
-  const EncoderSamples s = io_detail::ParseEncoderCsv(
+  const EncoderSamples s = detail::ParseEncoderCsv(
       "fuzz.csv", "time,angle\n1e308,0\n1.7976931348623157e308,-1e308\n");
   ASSERT_EQ(s.size(), 2u);
   EXPECT_EQ(s.times[1], std::numeric_limits<double>::max());
   EXPECT_EQ(s.angles[1], -1e308);
   // Out of range of a double, not finite, not a number.
-  EXPECT_EQ(CodeOf([] { io_detail::ParseEncoderCsv("f", "time,angle\n0,0\n1e309,1\n"); }),
+  EXPECT_EQ(CodeOf([] { detail::ParseEncoderCsv("f", "time,angle\n0,0\n1e309,1\n"); }),
             ErrorCode::kParse);
-  EXPECT_EQ(CodeOf([] { io_detail::ParseEncoderCsv("f", "time,angle\n0,0\ninf,1\n"); }),
+  EXPECT_EQ(CodeOf([] { detail::ParseEncoderCsv("f", "time,angle\n0,0\ninf,1\n"); }),
             ErrorCode::kInvalidInput);
-  EXPECT_EQ(CodeOf([] { io_detail::ParseEncoderCsv("f", "time,angle\n0,0\n1,nan\n"); }),
+  EXPECT_EQ(CodeOf([] { detail::ParseEncoderCsv("f", "time,angle\n0,0\n1,nan\n"); }),
             ErrorCode::kInvalidInput);
-  EXPECT_EQ(CodeOf([] { io_detail::ParseEncoderCsv("f", "time,angle\n0,0\n1,0x10\n"); }),
+  EXPECT_EQ(CodeOf([] { detail::ParseEncoderCsv("f", "time,angle\n0,0\n1,0x10\n"); }),
             ErrorCode::kParse);
   // NUL bytes and a header with no data.
-  EXPECT_EQ(CodeOf([] { io_detail::ParseEncoderCsv("f", std::string("time,angle\n0\0,1\n", 16)); }),
+  EXPECT_EQ(CodeOf([] { detail::ParseEncoderCsv("f", std::string("time,angle\n0\0,1\n", 16)); }),
             ErrorCode::kParse);
-  EXPECT_EQ(CodeOf([] { io_detail::ParseEncoderCsv("f", "time,angle,time\n"); }),
+  EXPECT_EQ(CodeOf([] { detail::ParseEncoderCsv("f", "time,angle,time\n"); }),
             ErrorCode::kParse);
-  EXPECT_EQ(CodeOf([] { io_detail::ParseEncoderCsv("f", ""); }), ErrorCode::kParse);
+  EXPECT_EQ(CodeOf([] { detail::ParseEncoderCsv("f", ""); }), ErrorCode::kParse);
 }
 
 TEST(FuzzRegressionEncoder, InMemoryParserMatchesTheFileReader) {
   const std::string text = "# dump\nangle, Time\n0.5,1\n1.5,2\n";
-  const EncoderSamples a = io_detail::ParseEncoderCsv("x.csv", text);
+  const EncoderSamples a = detail::ParseEncoderCsv("x.csv", text);
   const EncoderSamples b = ReadEncoderCsv(TempFile("x.csv", text));
   EXPECT_EQ(a.times, b.times);
   EXPECT_EQ(a.angles, b.angles);
@@ -277,7 +277,7 @@ TEST(FuzzRegressionEncoder, InMemoryParserMatchesTheFileReader) {
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
     try {
-      io_detail::ParseEncoderCsv(path, bad);
+      detail::ParseEncoderCsv(path, bad);
       ADD_FAILURE() << "no error";
     } catch (const Error& f) {
       EXPECT_STREQ(e.what(), f.what());

@@ -14,7 +14,7 @@
 namespace limo {
 namespace {
 
-using io_detail::ThrowParse;
+using detail::ThrowParse;
 
 std::string At(std::size_t line) { return "line " + std::to_string(line) + ": "; }
 
@@ -34,7 +34,7 @@ std::vector<std::string_view> SplitCells(std::string_view text) {
   while (true) {
     const std::size_t comma = text.find(',', start);
     const std::size_t end = comma == std::string_view::npos ? text.size() : comma;
-    cells.push_back(io_detail::Trim(text.substr(start, end - start)));
+    cells.push_back(detail::Trim(text.substr(start, end - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -68,7 +68,7 @@ CsvColumns ParseHeaderRow(const std::string& path,
   if (time < 0 || angle < 0) {
     ThrowParse(path,
                At(line) + "the header row must name the columns 'time' and 'angle' (e.g. " +
-                   "'time,angle'), found '" + io_detail::Printable(text) + "'");
+                   "'time,angle'), found '" + detail::Printable(text) + "'");
   }
   CsvColumns c;
   c.time = static_cast<std::size_t>(time);
@@ -82,9 +82,9 @@ double ParseCell(const std::string& path,
                  const char* column,
                  std::string_view cell) {
   double v = 0.0;
-  if (!io_detail::ParseDouble(cell, &v)) {
+  if (!detail::ParseDouble(cell, &v)) {
     ThrowParse(path,
-               At(line) + "column '" + column + "': cannot parse '" + io_detail::Printable(cell) +
+               At(line) + "column '" + column + "': cannot parse '" + detail::Printable(cell) +
                    "' as a number");
   }
   if (!std::isfinite(v)) {
@@ -121,7 +121,7 @@ void ParseDataRow(const std::string& path,
 
 }  // namespace
 
-namespace io_detail {
+namespace detail {
 
 EncoderSamples ParseEncoderCsv(const std::string& path, std::string_view view) {
   EncoderSamples out;
@@ -135,7 +135,7 @@ EncoderSamples ParseEncoderCsv(const std::string& path, std::string_view view) {
     std::size_t eol = view.find('\n', pos);
     if (eol == std::string_view::npos) eol = view.size();
     ++line;
-    const std::string_view text = io_detail::Trim(view.substr(pos, eol - pos));
+    const std::string_view text = detail::Trim(view.substr(pos, eol - pos));
     pos = eol + 1;
     if (text.empty() || text[0] == '#') continue;
     const std::vector<std::string_view> cells = SplitCells(text);
@@ -155,11 +155,11 @@ EncoderSamples ParseEncoderCsv(const std::string& path, std::string_view view) {
   return out;
 }
 
-}  // namespace io_detail
+}  // namespace detail
 
 EncoderSamples ReadEncoderCsv(const std::string& path) {
   const std::string bytes = ReadWholeFile(path);
-  return io_detail::ParseEncoderCsv(path, bytes);
+  return detail::ParseEncoderCsv(path, bytes);
 }
 
 void WriteEncoderCsv(const std::string& path, const EncoderSamples& samples) {

@@ -27,7 +27,7 @@
 #endif
 
 namespace limo {
-namespace io_detail {
+namespace detail {
 
 std::size_t ScalarSize(Scalar s) {
   switch (s) {
@@ -623,23 +623,23 @@ void AppendBinaryRecords(const Scan& scan, std::string* out) {
   }
 }
 
-}  // namespace io_detail
+}  // namespace detail
 
 Scan ReadPointCloud(const std::string& path, const PointReadOptions& options, PointReadInfo* info) {
   const std::string bytes = ReadWholeFile(path);
   const std::string_view view(bytes);
   PointReadInfo local;
   Scan scan;
-  if (io_detail::IsPcdMagic(view)) {
-    scan = io_detail::ReadPcd(path, view, options, &local);
-  } else if (io_detail::IsPlyMagic(view)) {
-    scan = io_detail::ReadPly(path, view, options, &local);
+  if (detail::IsPcdMagic(view)) {
+    scan = detail::ReadPcd(path, view, options, &local);
+  } else if (detail::IsPlyMagic(view)) {
+    scan = detail::ReadPly(path, view, options, &local);
   } else if (view.empty()) {
-    io_detail::ThrowParse(path, "empty file");
+    detail::ThrowParse(path, "empty file");
   } else {
-    io_detail::ThrowParse(
+    detail::ThrowParse(
         path,
-        "not a PCD or PLY file (starts with \"" + io_detail::Printable(view.substr(0, 16)) + "\")");
+        "not a PCD or PLY file (starts with \"" + detail::Printable(view.substr(0, 16)) + "\")");
   }
   if (info) *info = local;
   return scan;
@@ -680,11 +680,11 @@ const char* ToString(CloudFormat f) {
 }
 
 void WritePointCloud(const std::string& path, const Scan& scan, CloudFormat format) {
-  io_detail::CheckScanForWrite(path, scan);
+  detail::CheckScanForWrite(path, scan);
   const bool pcd = format == CloudFormat::kPcdAscii || format == CloudFormat::kPcdBinary ||
                    format == CloudFormat::kPcdBinaryCompressed;
   const std::string bytes =
-      pcd ? io_detail::EncodePcd(path, scan, format) : io_detail::EncodePly(path, scan, format);
+      pcd ? detail::EncodePcd(path, scan, format) : detail::EncodePly(path, scan, format);
   WriteFileAtomic(path, bytes);
 }
 

@@ -39,7 +39,7 @@ std::string MakeTempPath(const std::string& path) {
 
 }  // namespace
 
-namespace io_detail {
+namespace detail {
 
 void AdviseHugePages(const void* data, std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
@@ -57,7 +57,7 @@ void AdviseHugePages(const void* data, std::size_t bytes) {
 
 std::string TempPathFor(const std::string& path) { return MakeTempPath(path); }
 
-}  // namespace io_detail
+}  // namespace detail
 
 std::string ReadWholeFile(const std::string& path) {
   namespace fs = std::filesystem;
@@ -75,7 +75,7 @@ std::string ReadWholeFile(const std::string& path) {
   std::string bytes;
   try {
     bytes.reserve(static_cast<std::size_t>(size));
-    io_detail::AdviseHugePages(bytes.data(), static_cast<std::size_t>(size));
+    detail::AdviseHugePages(bytes.data(), static_cast<std::size_t>(size));
     bytes.resize(static_cast<std::size_t>(size));
   } catch (const std::bad_alloc&) {
     throw Error(ErrorCode::kIo,

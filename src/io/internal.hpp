@@ -18,7 +18,7 @@
 #include "limo/io/files.hpp"
 #include "limo/io/point_cloud.hpp"
 
-namespace limo::io_detail {
+namespace limo::detail {
 
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
               "the binary readers assume a little-endian host");
@@ -159,4 +159,4 @@ std::string EncodePcd(const std::string& path, const Scan& scan, CloudFormat for
 /// @brief Encodes a whole PLY file (format must be a kPly* value).
 std::string EncodePly(const std::string& path, const Scan& scan, CloudFormat format);
 
-}  // namespace limo::io_detail
+}  // namespace limo::detail

@@ -11,7 +11,7 @@
 
 #include "io/internal.hpp"
 
-namespace limo::io_detail {
+namespace limo::detail {
 namespace {
 
 /// LZF encodes at most 264 output bytes per 3 input bytes; anything claiming more is corrupt.
@@ -469,4 +469,4 @@ std::string EncodePcd(const std::string& path, const Scan& scan, CloudFormat for
   return out;
 }
 
-}  // namespace limo::io_detail
+}  // namespace limo::detail

@@ -5,7 +5,7 @@
 
 #include "io/internal.hpp"
 
-namespace limo::io_detail {
+namespace limo::detail {
 namespace {
 
 struct PlyProperty {
@@ -323,4 +323,4 @@ std::string EncodePly(const std::string& /*path*/, const Scan& scan, CloudFormat
   return out;
 }
 
-}  // namespace limo::io_detail
+}  // namespace limo::detail

@@ -20,7 +20,7 @@ std::string Errno() { return std::strerror(errno); }
 PointCloudWriter::PointCloudWriter(const std::string& path, CloudFormat format)
     : path_(path), format_(format) {
   if (format_ == CloudFormat::kPcdBinaryCompressed) return;
-  body_path_ = io_detail::TempPathFor(path_);
+  body_path_ = detail::TempPathFor(path_);
   body_ = std::fopen(body_path_.c_str(), "wb");
   if (!body_)
     throw Error(ErrorCode::kIo, path_ + ": cannot write (" + body_path_ + "): " + Errno());
@@ -52,9 +52,9 @@ void PointCloudWriter::Append(const Scan& chunk) {
   std::string bytes;
   const bool ascii = format_ == CloudFormat::kPcdAscii || format_ == CloudFormat::kPlyAscii;
   if (ascii) {
-    io_detail::AppendAsciiRows(*s, &bytes);
+    detail::AppendAsciiRows(*s, &bytes);
   } else {
-    io_detail::AppendBinaryRecords(*s, &bytes);
+    detail::AppendBinaryRecords(*s, &bytes);
   }
   if (std::fwrite(bytes.data(), 1, bytes.size(), body_) != bytes.size())
     throw Error(ErrorCode::kIo, path_ + ": write error: " + Errno());
@@ -75,20 +75,20 @@ void PointCloudWriter::Close() {
   std::string header;
   switch (format_) {
     case CloudFormat::kPcdAscii:
-      header = io_detail::PcdHeaderText(points_, true, true, "ascii");
+      header = detail::PcdHeaderText(points_, true, true, "ascii");
       break;
     case CloudFormat::kPcdBinary:
-      header = io_detail::PcdHeaderText(points_, true, true, "binary");
+      header = detail::PcdHeaderText(points_, true, true, "binary");
       break;
     case CloudFormat::kPlyAscii:
-      header = io_detail::PlyHeaderText(points_, true, true, "ascii");
+      header = detail::PlyHeaderText(points_, true, true, "ascii");
       break;
     default:
-      header = io_detail::PlyHeaderText(points_, true, true, "binary_little_endian");
+      header = detail::PlyHeaderText(points_, true, true, "binary_little_endian");
       break;
   }
   // header + body into a second temporary file, renamed over the target at the end
-  const std::string out_path = io_detail::TempPathFor(path_);
+  const std::string out_path = detail::TempPathFor(path_);
   std::FILE* out = std::fopen(out_path.c_str(), "wb");
   std::FILE* in = std::fopen(body_path_.c_str(), "rb");
   bool ok = out && in && std::fwrite(header.data(), 1, header.size(), out) == header.size();

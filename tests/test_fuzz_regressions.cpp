@@ -242,8 +242,8 @@ TEST(FuzzRegressionPly, HugeVertexAndListCounts) {
 // ---------------------------------------------------------------------------------------------
 
 TEST(FuzzRegressionEncoder, ExtremeNumbers) {
-  const EncoderSamples s = detail::ParseEncoderCsv(
-      "fuzz.csv", "time,angle\n1e308,0\n1.7976931348623157e308,-1e308\n");
+  const EncoderSamples s =
+      detail::ParseEncoderCsv("fuzz.csv", "time,angle\n1e308,0\n1.7976931348623157e308,-1e308\n");
   ASSERT_EQ(s.size(), 2u);
   EXPECT_EQ(s.times[1], std::numeric_limits<double>::max());
   EXPECT_EQ(s.angles[1], -1e308);
@@ -259,8 +259,7 @@ TEST(FuzzRegressionEncoder, ExtremeNumbers) {
   // NUL bytes and a header with no data.
   EXPECT_EQ(CodeOf([] { detail::ParseEncoderCsv("f", std::string("time,angle\n0\0,1\n", 16)); }),
             ErrorCode::kParse);
-  EXPECT_EQ(CodeOf([] { detail::ParseEncoderCsv("f", "time,angle,time\n"); }),
-            ErrorCode::kParse);
+  EXPECT_EQ(CodeOf([] { detail::ParseEncoderCsv("f", "time,angle,time\n"); }), ErrorCode::kParse);
   EXPECT_EQ(CodeOf([] { detail::ParseEncoderCsv("f", ""); }), ErrorCode::kParse);
 }
 

@@ -16,8 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const limo::PointReadOptions options = limo::fuzz::PointOptions(data[0]);
   limo::PointReadInfo info;
   try {
-    const limo::Scan scan = limo::detail::ReadPly(
-        "fuzz.ply", limo::fuzz::AsText(data + 1, size - 1), options, &info);
+    const limo::Scan scan =
+        limo::detail::ReadPly("fuzz.ply", limo::fuzz::AsText(data + 1, size - 1), options, &info);
     limo::fuzz::CheckScan(scan, info);
   } catch (const limo::Error& e) {
     limo::fuzz::Rejected(e);

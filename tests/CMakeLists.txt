@@ -1,13 +1,20 @@
 # SPDX-License-Identifier: Apache-2.0
 include(GoogleTest)
 
-# limo_add_test(<name> [SOURCES <extra files...>] LINK <targets...> [CLI])
+# limo_add_test(<name> [SOURCES <extra files...>] LINK <targets...> [CLI] [SLOW <patterns...>])
 # A GoogleTest program from <name>.cpp that links the layers it tests, and nothing more; tests
 # are white-box, so src/ (the layers' private headers) is on their private include path. CLI: the
-# test runs the built `limo` (LIMO_CLI is its path).
+# test runs the built `limo` (LIMO_CLI is its path). SLOW: the tests matching these GoogleTest
+# filter patterns (`Suite.Name`, `Suite.*`; `*` for all) get the ctest label `slow`. They are the
+# whole-calibration end-to-end runs; the Release suite runs them, the sanitizer suite
+# (scripts/test_sanitizers.sh, `ctest -LE slow`) leaves them out. A pattern that no longer
+# matches labels nothing, so a renamed test falls back into the sanitizer suite.
 function(limo_add_test name)
-  cmake_parse_arguments(T "CLI" "" "SOURCES;LINK" ${ARGN})
+  cmake_parse_arguments(T "CLI" "" "SOURCES;LINK;SLOW" ${ARGN})
   add_executable(${name} ${name}.cpp ${T_SOURCES})
+  # C++17 even with no layer to bring it (test_cli_determinism links none; Clang 14 defaults to
+  # C++14, GCC 12 to C++17).
+  target_compile_features(${name} PRIVATE cxx_std_17)
   target_link_libraries(${name} PRIVATE ${T_LINK} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE LIMO_DATA_DIR="${LIMO_DATA_DIR}"
@@ -17,7 +24,17 @@ function(limo_add_test name)
     add_dependencies(${name} limo_cli)
   endif()
   limo_set_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(T_SLOW)
+    # Discovered twice, once per side of the filter (GoogleTest.cmake allows several calls).
+    list(JOIN T_SLOW ":" slow)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${slow}"
+                         PROPERTIES LABELS slow)
+    if(NOT slow STREQUAL "*")
+      gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${slow}")
+    endif()
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 set(cli "")
@@ -27,6 +44,11 @@ endif()
 
 # core and io
 limo_add_test(test_config LINK limo::io yaml-cpp)
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  # It counts a struct's fields by brace-initialising it with 0, 1, 2, ... values in an
+  # unevaluated SFINAE probe; Clang (unlike GCC) warns there about every field a probe leaves out.
+  target_compile_options(test_config PRIVATE -Wno-missing-field-initializers)
+endif()
 limo_add_test(test_io LINK limo::io)
 limo_add_test(test_rig_io LINK limo::io limo::pipeline yaml-cpp ${cli})
 # the pipeline's stages (test_residuals: analytic Jacobians against Ceres' automatic

@@ -23,14 +23,15 @@ if(LIMO_SANITIZE)
   add_link_options(-fsanitize=${LIMO_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
 endif()
 if(LIMO_BUILD_FUZZERS)
-  # The fuzzers link the very layer targets the tests link, built with libFuzzer's coverage
-  # instrumentation (and the sanitizers of LIMO_SANITIZE); see fuzz/CMakeLists.txt.
+  # The fuzzers link the very layer targets the tests link (with the sanitizers of
+  # LIMO_SANITIZE); fuzz/CMakeLists.txt adds libFuzzer's coverage instrumentation to the layers
+  # whose parsers they run, and to those only (scripts/build_sanitize.sh: one build for the
+  # sanitizer suite and the fuzzers).
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "LIMO_BUILD_FUZZERS=ON needs Clang with libFuzzer (Debian: clang-14 and "
                         "libclang-rt-14-dev); configure with CC=clang CXX=clang++ (got "
                         "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER}), or run scripts/fuzz.sh")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

@@ -1,8 +1,15 @@
 # SPDX-License-Identifier: Apache-2.0
 # libFuzzer targets for the parsers (LIMO_BUILD_FUZZERS=ON; see fuzz/README.md and
 # scripts/fuzz.sh). Each links the layer that owns its parser -- the same targets the tests
-# link -- which the top-level CMakeLists.txt builds with -fsanitize=fuzzer-no-link and the
-# sanitizers of LIMO_SANITIZE (scripts/fuzz.sh: address,undefined).
+# link, with the sanitizers of LIMO_SANITIZE (scripts/build_sanitize.sh: address,undefined).
+
+# libFuzzer's coverage instrumentation (-fsanitize=fuzzer-no-link: edge counters and comparison
+# tracing) on the layers whose code the parsers are, and on no other: the tests share this build,
+# and on the pipeline and the simulator it made a whole calibration 4x slower (Clang 14, ASan +
+# UBSan) while telling the fuzzers nothing, as no parser reaches that code.
+foreach(layer limo_core limo_io limo_eval limo_bag_messages)
+  target_compile_options(${layer} PRIVATE -fsanitize=fuzzer-no-link)
+endforeach()
 
 # limo_fuzz_target(<name> <libraries...>): fuzz_<name> from fuzz_<name>.cpp.
 function(limo_fuzz_target name)

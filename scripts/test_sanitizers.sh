@@ -1,29 +1,53 @@
 #!/usr/bin/env bash
-# Builds the library, the CLI and the tests with AddressSanitizer + UndefinedBehaviorSanitizer
-# (LIMO_SANITIZE) and runs the whole test suite; any sanitizer report fails the test that hit it.
-# Needs the dependencies of scripts/install_deps.sh (run it first on a fresh machine).
+# Runs the test suite, but for the tests labelled `slow`, under AddressSanitizer +
+# UndefinedBehaviorSanitizer, in the Clang build that the fuzzers use too
+# (scripts/build_sanitize.sh: built first if it is not there or not up to date). Any sanitizer
+# report fails the test that hit it. Needs the dependencies of scripts/install_deps.sh.
+#
+# Left out: the 19 tests labelled `slow` (SLOW in tests/CMakeLists.txt; `ctest -L slow -N` lists
+# them). Each is a whole calibration run again -- or several -- on a path the kept tests already
+# run under the sanitizers, so the sanitizers would see nothing new, and together they were 3/4 of
+# the suite's time here (about 620 of 830 test-seconds). The Release suite (scripts/test.sh) runs
+# them all.
+#   test_trust       every test but Degenerate.AMotorThatDoesNotMoveIsAClearError (an error
+#                    path, kept): convergence basin, three starts from near and far, determinism,
+#                    degenerate scenes (the calibration of each is the same code under the
+#                    sanitizers; only the verdicts differ)
+#   test_calibrate   Calibrate.VanillaBaselineRunsOnTheSameData (the paper's one-level setup, a
+#                    subset of the default run), Calibrate.IsDeterministic (the same run twice)
+#   test_experiments Sweep.*, Stability.* (a calibration per grid point / batch)
+#   test_robustness  DisturbedSite.* (two calibrations, clean and disturbed; the disturbances'
+#                    simulation is kept in SimulatedDisturbances.*)
+#   test_report      Chromium.* (the browser's rendering; the report writer they run is in the
+#                    kept Report.* tests)
+#   test_eval_cli    EvalCli.EvaluateRanksTheRigsOnTheSameRegions,
+#                    EvalCli.SweepAndStabilityWriteTheirFilesAndReport (many calibrations through
+#                    the CLI; EvalCli.CalibrateWritesAReportAndReportRebuildsIt is kept)
+#   test_bag_cli     BagCli.EveryMessageTypeCalibratesLikeThePlainFiles (a calibration per
+#                    message type; the bag decoding itself is in test_bag and the other BagCli tests)
+#   test_cli_determinism  CliDeterminism.SameInputAndSeedGiveIdenticalFiles (the same CLI run
+#                    twice; CliDeterminism.WithoutTheFlagTheFilesCarryRunTimes is kept)
+# Kept: every layer's unit tests, the parsers and the fuzz regressions, the bad-input tests, the
+# CLI's error paths, and whole calibrations where they take a path of their own: the default
+# (Calibrate.RecoversTheTrueMountOfASimulatedRoom), the time offset, a floor-only scene, the Ceres
+# refinement (Diagnostics.*), the result file, the report fixture, one CLI run with and one without
+# the bag layer. Add SLOW to a new test only if it is such a repeat.
 #
 # Environment:
-#   BUILD_DIR              build directory (default build-asan)
-#   LIMO_SANITIZE          the -fsanitize= list (default address,undefined,float-cast-overflow)
+#   BUILD_DIR              build directory (default build-sanitize)
+#   LIMO_SANITIZE          the -fsanitize= list (default address,undefined; see build_sanitize.sh)
+#   LIMO_SANITIZE_ALL      1: run the slow tests too, the whole suite
 #   LIMO_SANITIZE_TIMEOUT  per-test timeout in seconds (default 900)
 #
-# On 2 cores with nothing else running: about 13 min to build from scratch, 7 min for the tests
-# (the slowest, EvalCli.SweepAndStabilityWriteTheirFilesAndReport, about 90 s).
+# On 2 cores (load about 2): about 5 min to build from scratch, 2 min for the tests; the whole
+# suite (LIMO_SANITIZE_ALL=1) takes about 7 min.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root="$PWD"
-build_dir="${BUILD_DIR:-build-asan}"
+build_dir="${BUILD_DIR:-build-sanitize}"
 start=$SECONDS
 
-# The ROS1 nodes (ros/) are left out: roscpp's own allocations at exit would be LeakSanitizer
-# reports in third-party code; the nodes are thin wrappers over the library tested here.
-# GCC's -fsanitize=undefined leaves out float-cast-overflow (a double out of range of the integer
-# it is cast to, or NaN cast to an integer): it is undefined behaviour all the same, so it is added.
-cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DLIMO_SANITIZE="${LIMO_SANITIZE:-address,undefined,float-cast-overflow}" \
-  -DLIMO_BUILD_TESTS=ON -DLIMO_BUILD_BENCHMARKS=OFF -DLIMO_WERROR=ON -DLIMO_WITH_ROS=OFF >/dev/null
-cmake --build "$build_dir" -j"$(nproc)"
+BUILD_DIR="$build_dir" ./scripts/build_sanitize.sh
 echo "test_sanitizers: build done after $((SECONDS - start)) s"
 
 # Every report is fatal: the compiler flags make UBSan stop (-fno-sanitize-recover=all), these
@@ -37,7 +61,16 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:abort_on_error=1:suppre
 # apps/limo.cpp re-executes itself with GLIBC_TUNABLES for huge pages: pointless under ASan
 # (which has its own allocator), and it doubles the start-up of every CLI run of the tests.
 export LIMO_NO_HUGEPAGES=1
+# The tests' temporary files in a directory of this run's own: some tests use fixed names in the
+# temporary directory (test_io: limo_test_io/), which a run in another checkout on the same
+# machine would overwrite under them.
+tmp="$(mktemp -d "${TMPDIR:-/tmp}/limo-sanitize.XXXXXX")"
+trap 'rm -rf "$tmp"' EXIT
+export TMPDIR="$tmp" TEST_TMPDIR="$tmp"
+labels=(-LE slow)
+[[ "${LIMO_SANITIZE_ALL:-0}" == 1 ]] && labels=()
 # The sanitized binaries are several times slower than a Release build: a generous per-test
 # timeout replaces the default of gtest_discover_tests.
-ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)" --timeout "${LIMO_SANITIZE_TIMEOUT:-900}"
+ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)" "${labels[@]}" \
+  --timeout "${LIMO_SANITIZE_TIMEOUT:-900}"
 echo "test_sanitizers: build and tests took $((SECONDS - start)) s"

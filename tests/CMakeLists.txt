@@ -60,18 +60,23 @@ limo_add_test(test_residuals LINK limo::pipeline Ceres::ceres)
 limo_add_test(test_solve_reduced LINK limo::pipeline Ceres::ceres TBB::tbb)
 # the simulator, and the whole calibration on simulated scenes
 limo_add_test(test_simulate LINK limo::sim)
-limo_add_test(test_calibrate LINK limo::pipeline limo::sim)
-limo_add_test(test_trust LINK limo::pipeline limo::sim)
-limo_add_test(test_robustness LINK limo::limo limo::sim)
+limo_add_test(test_calibrate LINK limo::pipeline limo::sim
+              SLOW Calibrate.VanillaBaselineRunsOnTheSameData Calibrate.IsDeterministic)
+limo_add_test(test_trust LINK limo::pipeline limo::sim
+              SLOW Determinism.* Starts.* Basin.* Degenerate.AWellConstrainedSceneIsOk
+                   Degenerate.GroundPlaneOnlyHoldsXYAndSaysSo
+                   Degenerate.LessThanAQuarterTurnIsWeakAndSaysWhy
+                   Degenerate.LongNarrowCorridorIsHonest)
+limo_add_test(test_robustness LINK limo::limo limo::sim SLOW DisturbedSite.*)
 limo_add_test(test_bad_input LINK limo::limo limo::sim)
 # the evaluation and the experiments
 limo_add_test(test_evaluate LINK limo::eval limo::sim)
-limo_add_test(test_experiments LINK limo::eval limo::io limo::sim)
+limo_add_test(test_experiments LINK limo::eval limo::io limo::sim SLOW Sweep.* Stability.*)
 # inputs the fuzzers found, replayed (the message decoders need no ROS library)
 limo_add_test(test_fuzz_regressions LINK limo::eval limo::io limo::bag_messages)
 # the HTML report, opened in headless Chromium (Debian `chromium`), which must show every plot
 # and log no console error
-limo_add_test(test_report LINK limo::report limo::sim)
+limo_add_test(test_report LINK limo::report limo::sim SLOW Chromium.*)
 
 # ROS1 bags: the bag layer (test_bag: bags written with the rosbag C++ writer, read back) and the
 # commands on bags (test_bag_cli: runs the built `limo`, and reads a bag written by Debian's
@@ -80,13 +85,16 @@ if(LIMO_HAVE_ROSBAG)
   limo_add_test(test_bag SOURCES bag_fixtures.cpp
                 LINK limo::bag limo::io limo::sim RosbagStorage::RosbagStorage)
   if(TARGET limo_cli)
-    limo_add_test(test_bag_cli LINK limo::io CLI)
-    limo_add_test(test_eval_cli LINK limo::io CLI)
+    limo_add_test(test_bag_cli LINK limo::io CLI
+                  SLOW BagCli.EveryMessageTypeCalibratesLikeThePlainFiles)
+    limo_add_test(test_eval_cli LINK limo::io CLI
+                  SLOW EvalCli.EvaluateRanksTheRigsOnTheSameRegions
+                       EvalCli.SweepAndStabilityWriteTheirFilesAndReport)
   endif()
 endif()
 
 # The command-line tool's output files are byte-identical for the same input and seed
 # (limo --reproducible); runs the built `limo`.
 if(TARGET limo_cli)
-  limo_add_test(test_cli_determinism CLI)
+  limo_add_test(test_cli_determinism CLI SLOW CliDeterminism.SameInputAndSeedGiveIdenticalFiles)
 endif()

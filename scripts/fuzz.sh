@@ -1,33 +1,32 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of fuzz/ with Clang (ASan + UBSan) in a separate build directory
-# and runs each for a bounded time on a copy of its seed corpus (fuzz/corpus/<name>/ is never
-# modified). Exits non-zero if any fuzzer finds a crash, a hang, a leak, an out-of-memory or a
-# sanitizer report, and prints the reproducer's path. No network is needed.
+# Runs the libFuzzer targets of fuzz/ for a bounded time each on a copy of its seed corpus
+# (fuzz/corpus/<name>/ is never modified), in the Clang ASan + UBSan build that
+# scripts/test_sanitizers.sh uses too (scripts/build_sanitize.sh; only the fuzzers and what they
+# link are built if it is not there yet). Exits non-zero if any fuzzer finds a crash, a hang, a
+# leak, an out-of-memory or a sanitizer report, and prints the reproducer's path. No network.
 #
 # Environment:
-#   FUZZ_SECONDS   seconds per target (default 30)
+#   FUZZ_SECONDS   seconds per target (default 20, see below)
 #   FUZZ_TARGETS   space-separated subset (default: every target, see fuzz/README.md)
 #   FUZZ_JOBS      targets run at the same time (default: the number of cores)
-#   BUILD_DIR      build directory (default build-fuzz)
+#   BUILD_DIR      build directory (default build-sanitize)
 #   FUZZ_ARTIFACTS where reproducers are kept (default $BUILD_DIR/fuzz-artifacts)
+#
+# FUZZ_SECONDS=20 by measurement (fuzz/README.md, "How long"): from the seed corpus, coverage
+# (libFuzzer's cov:/ft:) grows fast for the first seconds and has all but stopped by 15-20 s; the
+# longer runs found nothing more. With two targets at a time on 2 cores, fuzzing takes
+# 8 x 20 s / 2 = 80 s.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root="$PWD"
-build_dir="${BUILD_DIR:-build-fuzz}"
-seconds="${FUZZ_SECONDS:-30}"
+build_dir="${BUILD_DIR:-build-sanitize}"
+seconds="${FUZZ_SECONDS:-20}"
 targets="${FUZZ_TARGETS:-pcd ply encoder rig config result regions messages}"
 jobs="${FUZZ_JOBS:-$(nproc)}"
 artifacts="${FUZZ_ARTIFACTS:-$build_dir/fuzz-artifacts}"
 start=$SECONDS
 
-command -v clang++ >/dev/null || {
-  echo "fuzz.sh: clang++ not found (apt-get install clang libclang-rt-14-dev)" >&2
-  exit 2
-}
-CC=clang CXX=clang++ cmake -S . -B "$build_dir" -DLIMO_BUILD_FUZZERS=ON -DLIMO_BUILD_TESTS=OFF \
-  -DLIMO_BUILD_APPS=OFF -DLIMO_BUILD_BENCHMARKS=OFF -DLIMO_WITH_ROSBAG=OFF -DLIMO_WITH_ROS=OFF \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build "$build_dir" --target limo_fuzzers -j"$(nproc)"
+BUILD_DIR="$build_dir" ./scripts/build_sanitize.sh limo_fuzzers
 echo "fuzz.sh: build done after $((SECONDS - start)) s"
 
 work="$(mktemp -d "${TMPDIR:-/tmp}/limo-fuzz.XXXXXX")"

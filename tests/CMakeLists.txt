@@ -1,13 +1,20 @@
 # SPDX-License-Identifier: Apache-2.0
 include(GoogleTest)
 
-# limo_add_test(<name> [SOURCES <extra files...>] LINK <targets...> [CLI])
+# limo_add_test(<name> [SOURCES <extra files...>] LINK <targets...> [CLI] [SLOW <patterns...>])
 # A GoogleTest program from <name>.cpp that links the layers it tests, and nothing more; tests
 # are white-box, so src/ (the layers' private headers) is on their private include path. CLI: the
-# test runs the built `limo` (LIMO_CLI is its path).
+# test runs the built `limo` (LIMO_CLI is its path). SLOW: the tests matching these GoogleTest
+# filter patterns (`Suite.Name`, `Suite.*`; `*` for all) get the ctest label `slow`. They are the
+# whole-calibration end-to-end runs; the Release suite runs them, the sanitizer suite
+# (scripts/test_sanitizers.sh, `ctest -LE slow`) leaves them out. A pattern that no longer
+# matches labels nothing, so a renamed test falls back into the sanitizer suite.
 function(limo_add_test name)
-  cmake_parse_arguments(T "CLI" "" "SOURCES;LINK" ${ARGN})
+  cmake_parse_arguments(T "CLI" "" "SOURCES;LINK;SLOW" ${ARGN})
   add_executable(${name} ${name}.cpp ${T_SOURCES})
+  # C++17 even with no layer to bring it (test_cli_determinism links none; Clang 14 defaults to
+  # C++14, GCC 12 to C++17).
+  target_compile_features(${name} PRIVATE cxx_std_17)
   target_link_libraries(${name} PRIVATE ${T_LINK} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE LIMO_DATA_DIR="${LIMO_DATA_DIR}"
@@ -17,7 +24,17 @@ function(limo_add_test name)
     add_dependencies(${name} limo_cli)
   endif()
   limo_set_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(T_SLOW)
+    # Discovered twice, once per side of the filter (GoogleTest.cmake allows several calls).
+    list(JOIN T_SLOW ":" slow)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${slow}"
+                         PROPERTIES LABELS slow)
+    if(NOT slow STREQUAL "*")
+      gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${slow}")
+    endif()
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 set(cli "")
@@ -27,6 +44,11 @@ endif()
 
 # core and io
 limo_add_test(test_config LINK limo::io yaml-cpp)
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  # It counts a struct's fields by brace-initialising it with 0, 1, 2, ... values in an
+  # unevaluated SFINAE probe; Clang (unlike GCC) warns there about every field a probe leaves out.
+  target_compile_options(test_config PRIVATE -Wno-missing-field-initializers)
+endif()
 limo_add_test(test_io LINK limo::io)
 limo_add_test(test_rig_io LINK limo::io limo::pipeline yaml-cpp ${cli})
 # the pipeline's stages (test_residuals: analytic Jacobians against Ceres' automatic
@@ -38,20 +60,25 @@ limo_add_test(test_residuals LINK limo::pipeline Ceres::ceres)
 limo_add_test(test_solve_reduced LINK limo::pipeline Ceres::ceres TBB::tbb)
 # the simulator, and the whole calibration on simulated scenes
 limo_add_test(test_simulate LINK limo::sim)
-limo_add_test(test_calibrate LINK limo::pipeline limo::sim)
-limo_add_test(test_trust LINK limo::pipeline limo::sim)
-limo_add_test(test_robustness LINK limo::limo limo::sim)
+limo_add_test(test_calibrate LINK limo::pipeline limo::sim
+              SLOW Calibrate.VanillaBaselineRunsOnTheSameData Calibrate.IsDeterministic)
+limo_add_test(test_trust LINK limo::pipeline limo::sim
+              SLOW Determinism.* Starts.* Basin.* Degenerate.AWellConstrainedSceneIsOk
+                   Degenerate.GroundPlaneOnlyHoldsXYAndSaysSo
+                   Degenerate.LessThanAQuarterTurnIsWeakAndSaysWhy
+                   Degenerate.LongNarrowCorridorIsHonest)
+limo_add_test(test_robustness LINK limo::limo limo::sim SLOW DisturbedSite.*)
 limo_add_test(test_bad_input LINK limo::limo limo::sim)
 # the evaluation and the experiments
 limo_add_test(test_evaluate LINK limo::eval limo::sim)
-limo_add_test(test_experiments LINK limo::eval limo::io limo::sim)
+limo_add_test(test_experiments LINK limo::eval limo::io limo::sim SLOW Sweep.* Stability.*)
 # their files: one JSON and CSV writer (escaping, NaN as null), written atomically
 limo_add_test(test_eval_writers LINK limo::eval yaml-cpp)
 # inputs the fuzzers found, replayed (the message decoders need no ROS library)
 limo_add_test(test_fuzz_regressions LINK limo::eval limo::io limo::bag_messages)
 # the HTML report, opened in headless Chromium (Debian `chromium`), which must show every plot
 # and log no console error
-limo_add_test(test_report LINK limo::report limo::sim)
+limo_add_test(test_report LINK limo::report limo::sim SLOW Chromium.*)
 
 # ROS1 bags: the bag layer (test_bag: bags written with the rosbag C++ writer, read back) and the
 # commands on bags (test_bag_cli: runs the built `limo`, and reads a bag written by Debian's
@@ -60,15 +87,18 @@ if(LIMO_HAVE_ROSBAG)
   limo_add_test(test_bag SOURCES bag_fixtures.cpp
                 LINK limo::bag limo::io limo::sim RosbagStorage::RosbagStorage)
   if(TARGET limo_cli)
-    limo_add_test(test_bag_cli LINK limo::io CLI)
-    limo_add_test(test_eval_cli LINK limo::io CLI)
+    limo_add_test(test_bag_cli LINK limo::io CLI
+                  SLOW BagCli.EveryMessageTypeCalibratesLikeThePlainFiles)
+    limo_add_test(test_eval_cli LINK limo::io CLI
+                  SLOW EvalCli.EvaluateRanksTheRigsOnTheSameRegions
+                       EvalCli.SweepAndStabilityWriteTheirFilesAndReport)
   endif()
 endif()
 
 # The command-line tool's output files are byte-identical for the same input and seed
 # (limo --reproducible); runs the built `limo`.
 if(TARGET limo_cli)
-  limo_add_test(test_cli_determinism CLI)
+  limo_add_test(test_cli_determinism CLI SLOW CliDeterminism.SameInputAndSeedGiveIdenticalFiles)
 endif()
 
 # The README's C++ example ("From C++"), compiled from the README itself, so the README cannot
@@ -93,7 +123,7 @@ target_link_libraries(readme_example PRIVATE limo::limo)
 limo_set_warnings(readme_example)
 if(TARGET limo_cli)
   # Runs the example on a simulated scan: the same result as `limo calibrate`, bit for bit.
-  limo_add_test(test_readme LINK limo::io CLI)
+  limo_add_test(test_readme LINK limo::io CLI SLOW Readme.*)
   target_compile_definitions(test_readme PRIVATE
                              LIMO_README_EXAMPLE="$<TARGET_FILE:readme_example>")
   add_dependencies(test_readme readme_example)

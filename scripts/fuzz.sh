@@ -1,33 +1,43 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of fuzz/ with Clang (ASan + UBSan) in a separate build directory
-# and runs each for a bounded time on a copy of its seed corpus (fuzz/corpus/<name>/ is never
-# modified). Exits non-zero if any fuzzer finds a crash, a hang, a leak, an out-of-memory or a
-# sanitizer report, and prints the reproducer's path. No network is needed.
+# Runs the libFuzzer targets of fuzz/ for a bounded time each on a copy of its seed corpus
+# (fuzz/corpus/<name>/ is never modified), in the Clang ASan + UBSan build that
+# scripts/test_sanitizers.sh uses too (scripts/build_sanitize.sh; only the fuzzers and what they
+# link are built if it is not there yet). Exits non-zero if any fuzzer finds a crash, a hang, a
+# leak, an out-of-memory or a sanitizer report, and prints the reproducer's path. No network.
 #
 # Environment:
-#   FUZZ_SECONDS   seconds per target (default 30)
+#   FUZZ_SECONDS   seconds for every target (default: 60 for pcd and ply, 20 for the others)
 #   FUZZ_TARGETS   space-separated subset (default: every target, see fuzz/README.md)
 #   FUZZ_JOBS      targets run at the same time (default: the number of cores)
-#   BUILD_DIR      build directory (default build-fuzz)
+#   BUILD_DIR      build directory (default build-sanitize)
 #   FUZZ_ARTIFACTS where reproducers are kept (default $BUILD_DIR/fuzz-artifacts)
+#
+# The default times follow what the fuzzers find (measured from the seed corpus, fuzz/README.md
+# "How long"): the YAML readers, the encoder CSV, the regions and the message decoders reach by
+# 20 s most of the coverage (libFuzzer's cov:) that 90 s reach, while the PCD and PLY readers
+# (binary, compressed, many header variants) still gain fast at 20 s and keep gaining past 300 s.
+# So the point readers get 60 s and the rest 20 s: on 2 cores 2 minutes in all, as 30 s for
+# every target took, spent where new code is still reached.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root="$PWD"
-build_dir="${BUILD_DIR:-build-fuzz}"
-seconds="${FUZZ_SECONDS:-30}"
+build_dir="${BUILD_DIR:-build-sanitize}"
+seconds_of() {
+  if [[ -n "${FUZZ_SECONDS:-}" ]]; then
+    echo "$FUZZ_SECONDS"
+  else
+    case "$1" in
+      pcd | ply) echo 60 ;;
+      *) echo 20 ;;
+    esac
+  fi
+}
 targets="${FUZZ_TARGETS:-pcd ply encoder rig config result regions messages}"
 jobs="${FUZZ_JOBS:-$(nproc)}"
 artifacts="${FUZZ_ARTIFACTS:-$build_dir/fuzz-artifacts}"
 start=$SECONDS
 
-command -v clang++ >/dev/null || {
-  echo "fuzz.sh: clang++ not found (apt-get install clang libclang-rt-14-dev)" >&2
-  exit 2
-}
-CC=clang CXX=clang++ cmake -S . -B "$build_dir" -DLIMO_BUILD_FUZZERS=ON -DLIMO_BUILD_TESTS=OFF \
-  -DLIMO_BUILD_APPS=OFF -DLIMO_BUILD_BENCHMARKS=OFF -DLIMO_WITH_ROSBAG=OFF -DLIMO_WITH_ROS=OFF \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build "$build_dir" --target limo_fuzzers -j"$(nproc)"
+BUILD_DIR="$build_dir" ./scripts/build_sanitize.sh limo_fuzzers
 echo "fuzz.sh: build done after $((SECONDS - start)) s"
 
 work="$(mktemp -d "${TMPDIR:-/tmp}/limo-fuzz.XXXXXX")"
@@ -56,7 +66,7 @@ run_one() {
   dict="$(dict_of "$t")"
   [[ -n "$dict" ]] && args+=("-dict=$dict")
   local rc=0
-  "$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  "$bin" -max_total_time="$(seconds_of "$t")" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$artifacts/$t/" "${args[@]}" "$corpus" >"$log" 2>&1 || rc=$?
   echo "$rc" >"$work/$t.rc"
 }
@@ -76,11 +86,13 @@ done
 wait
 
 failed=0
-printf '%-10s %10s %10s %8s %8s %s\n' target runs exec/s corpus rss_mb result
+# cov: libFuzzer's covered edges at the start (the seed corpus) and at the end.
+printf '%-10s %7s %9s %8s %11s %7s %7s %s\n' target seconds runs exec/s cov corpus rss_mb result
 for t in $targets; do
   log="$work/$t.log"
   rc="$(cat "$work/$t.rc")"
   stat_of() { sed -n "s/^stat::$1: *//p" "$log" | tail -1; }
+  cov_of() { sed -n "s/.*$1 *cov: \([0-9]*\).*/\1/p" "$log" | tail -1; }
   result=ok
   reproducers="$(find "$artifacts/$t" -type f \( -name 'crash-*' -o -name 'timeout-*' \
     -o -name 'oom-*' -o -name 'leak-*' \) 2>/dev/null || true)"
@@ -88,8 +100,9 @@ for t in $targets; do
     result="FAILED (exit $rc)"
     failed=1
   fi
-  printf '%-10s %10s %10s %8s %8s %s\n' "$t" "$(stat_of number_of_executed_units)" \
-    "$(stat_of average_exec_per_sec)" "$(find "$work/corpus/$t" -type f | wc -l)" \
+  printf '%-10s %7s %9s %8s %11s %7s %7s %s\n' "$t" "$(seconds_of "$t")" \
+    "$(stat_of number_of_executed_units)" "$(stat_of average_exec_per_sec)" \
+    "$(cov_of INITED)->$(cov_of DONE)" "$(find "$work/corpus/$t" -type f | wc -l)" \
     "$(stat_of peak_rss_mb)" "$result"
   if [[ "$result" != ok ]]; then
     grep -E -m 20 'ERROR|SUMMARY|runtime error|invariant failed|Test unit written' "$log" |
@@ -101,5 +114,5 @@ for t in $targets; do
     echo "    full log: $artifacts/$t/fuzz.log"
   fi
 done
-echo "fuzz.sh: $((SECONDS - start)) s in total (${seconds} s per target)"
+echo "fuzz.sh: $((SECONDS - start)) s in total"
 exit "$failed"

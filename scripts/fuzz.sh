@@ -75,7 +75,7 @@ run_one() {
 running=0
 for t in $targets; do
   [[ -x "$build_dir/fuzz/fuzz_$t" ]] || { echo "fuzz.sh: no target fuzz_$t" >&2; exit 2; }
-  rm -rf "$artifacts/$t"
+  rm -rf "${artifacts:?}/$t"
   run_one "$t" &
   running=$((running + 1))
   if ((running >= jobs)); then

@@ -11,6 +11,7 @@
 #include <iostream>
 
 #include "input.hpp"
+#include "limo/core/units.hpp"
 #include "limo/pipeline/assemble.hpp"
 #ifdef LIMO_HAVE_ROSBAG
 #include "limo/bag/bag.hpp"
@@ -23,8 +24,6 @@
 namespace limo::cli {
 
 namespace {
-
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 CalibrationConfig BuildConfig(const CalibrateOptions& o) {
   if (o.method != "limo" && o.method != "vanilla")
@@ -73,7 +72,9 @@ void PrintResult(const CalibrationResult& r, const Rig* truth_rig) {
   if (truth_rig) t = TruthInGauge(truth_rig->extrinsic, i);
   const auto& u = r.uncertainty;
   const auto sd = [&](std::size_t k) { return k < u.stddev.size() ? u.stddev[k] : NAN; };
-  const auto vd = [&](std::size_t k) { return k < u.verdict.size() ? u.verdict[k] : "n/a"; };
+  const auto vd = [&](std::size_t k) {
+    return k < u.verdict.size() ? ToString(u.verdict[k]) : "n/a";
+  };
   std::printf("\n  %-15s %12s %12s %10s  %-13s",
               "parameter",
               "initial",
@@ -142,7 +143,7 @@ void PrintResult(const CalibrationResult& r, const Rig* truth_rig) {
         r.starts.total,
         r.starts.total - 1,
         r.starts.chosen + 1);
-  std::printf("  verdict: %s\n", r.verdict.c_str());
+  std::printf("  verdict: %s\n", ToString(r.verdict));
   for (const auto& h : r.hints) std::printf("  hint: %s\n", h.c_str());
   for (const auto& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
 }
@@ -155,7 +156,7 @@ void WriteDeskewed(const std::string& path,
   WritePointCloud(path, AssembleScan(scan, motor, rig, HUGE_VAL), CloudFormat::kPcdBinary);
 }
 
-bool Unconstrained(const CalibrationResult& r) { return r.verdict == "degenerate"; }
+bool Unconstrained(const CalibrationResult& r) { return r.verdict == Verdict::kDegenerate; }
 
 }  // namespace
 
@@ -238,8 +239,9 @@ int RunCalibrate(const CalibrateOptions& o) {
     if (o.verbose) {
       std::printf("  sensitivity (information per residual):");
       for (std::size_t i = 0; i < result.uncertainty.sensitivity.size(); ++i)
-        std::printf(
-            " %s %.3g;", result.uncertainty.names[i].c_str(), result.uncertainty.sensitivity[i]);
+        std::printf(" %s %.3g;",
+                    ToString(result.uncertainty.parameters[i]),
+                    result.uncertainty.sensitivity[i]);
       std::printf("\n");
       std::printf("  stage times:");
       for (const auto& s : result.timings) std::printf(" %s %.3f s;", s.name.c_str(), s.seconds);
@@ -361,7 +363,7 @@ struct SimulatedFiles {
 SimulatedFiles WriteSimulation(const SimulateOptions& o) {
   SimulationConfig sc = o.config;
   sc.scene = SceneKindFromString(o.scene);
-  if (o.speed_rpm >= 0.0) sc.motor_speed_rad_s = o.speed_rpm * 2.0 * M_PI / 60.0;
+  if (o.speed_rpm >= 0.0) sc.motor_speed_rad_s = o.speed_rpm * 2.0 * kPi / 60.0;
   std::string units = o.units;
   if (!o.bag.empty()) {
 #ifndef LIMO_HAVE_ROSBAG

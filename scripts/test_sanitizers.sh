@@ -4,7 +4,7 @@
 # (scripts/build_sanitize.sh: built first if it is not there or not up to date). Any sanitizer
 # report fails the test that hit it. Needs the dependencies of scripts/install_deps.sh.
 #
-# Left out: the 19 tests labelled `slow` (SLOW in tests/CMakeLists.txt; `ctest -L slow -N` lists
+# Left out: the 20 tests labelled `slow` (SLOW in tests/CMakeLists.txt; `ctest -L slow -N` lists
 # them). Each is a whole calibration run again -- or several -- on a path the kept tests already
 # run under the sanitizers, so the sanitizers would see nothing new, and together they were 3/4 of
 # the suite's time here (about 620 of 830 test-seconds). The Release suite (scripts/test.sh) runs
@@ -27,6 +27,8 @@
 #                    message type; the bag decoding itself is in test_bag and the other BagCli tests)
 #   test_cli_determinism  CliDeterminism.SameInputAndSeedGiveIdenticalFiles (the same CLI run
 #                    twice; CliDeterminism.WithoutTheFlagTheFilesCarryRunTimes is kept)
+#   test_readme      Readme.* (the README's example and the CLI on one scan: the default
+#                    calibration twice; the example is compiled in every build)
 # Kept: every layer's unit tests, the parsers and the fuzz regressions, the bad-input tests, the
 # CLI's error paths, and whole calibrations where they take a path of their own: the default
 # (Calibrate.RecoversTheTrueMountOfASimulatedRoom), the time offset, a floor-only scene, the Ceres

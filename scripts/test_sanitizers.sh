@@ -12,7 +12,11 @@
 #   test_trust       every test but Degenerate.AMotorThatDoesNotMoveIsAClearError (an error
 #                    path, kept): convergence basin, three starts from near and far, determinism,
 #                    degenerate scenes (the calibration of each is the same code under the
-#                    sanitizers; only the verdicts differ)
+#                    sanitizers; only the verdicts differ). With LIMO_SANITIZE_ALL=1,
+#                    Degenerate.LessThanAQuarterTurnIsWeakAndSaysWhy fails: it fails in any Clang
+#                    build, sanitized or not, as the simulator's scenes depend on the order in
+#                    which the compiler evaluates function arguments that draw random numbers
+#                    (src/sim/scene.cpp, simulate.cpp; GCC and Clang draw them in opposite orders)
 #   test_calibrate   Calibrate.VanillaBaselineRunsOnTheSameData (the paper's one-level setup, a
 #                    subset of the default run), Calibrate.IsDeterministic (the same run twice)
 #   test_experiments Sweep.*, Stability.* (a calibration per grid point / batch)
@@ -41,8 +45,9 @@
 #   LIMO_SANITIZE_ALL      1: run the slow tests too, the whole suite
 #   LIMO_SANITIZE_TIMEOUT  per-test timeout in seconds (default 900)
 #
-# On 2 cores (load about 2): about 5 min to build from scratch, 2 min for the tests; the whole
-# suite (LIMO_SANITIZE_ALL=1) takes about 7 min.
+# On 2 cores with nothing else running: about 6.5 min to build from scratch, 2.5 min for the
+# tests (CI on a fresh clone: 388 s and 159 s); the whole suite (LIMO_SANITIZE_ALL=1) took about
+# 7 min. The longest kept tests take 10-30 s here (Diagnostics.* 31 s).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root="$PWD"

@@ -6,21 +6,32 @@
 # leak, an out-of-memory or a sanitizer report, and prints the reproducer's path. No network.
 #
 # Environment:
-#   FUZZ_SECONDS   seconds per target (default 20, see below)
+#   FUZZ_SECONDS   seconds for every target (default: 60 for pcd and ply, 20 for the others)
 #   FUZZ_TARGETS   space-separated subset (default: every target, see fuzz/README.md)
 #   FUZZ_JOBS      targets run at the same time (default: the number of cores)
 #   BUILD_DIR      build directory (default build-sanitize)
 #   FUZZ_ARTIFACTS where reproducers are kept (default $BUILD_DIR/fuzz-artifacts)
 #
-# FUZZ_SECONDS=20 by measurement (fuzz/README.md, "How long"): from the seed corpus, coverage
-# (libFuzzer's cov:/ft:) grows fast for the first seconds and has all but stopped by 15-20 s; the
-# longer runs found nothing more. With two targets at a time on 2 cores, fuzzing takes
-# 8 x 20 s / 2 = 80 s.
+# The default times follow what the fuzzers find (measured from the seed corpus, fuzz/README.md
+# "How long"): the YAML readers, the encoder CSV, the regions and the message decoders reach by
+# 20 s most of the coverage (libFuzzer's cov:) that 90 s reach, while the PCD and PLY readers
+# (binary, compressed, many header variants) still gain fast at 20 s and keep gaining past 300 s.
+# So the point readers get 60 s and the rest 20 s: on 2 cores 2 minutes in all, as 30 s for
+# every target took, spent where new code is still reached.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root="$PWD"
 build_dir="${BUILD_DIR:-build-sanitize}"
-seconds="${FUZZ_SECONDS:-20}"
+seconds_of() {
+  if [[ -n "${FUZZ_SECONDS:-}" ]]; then
+    echo "$FUZZ_SECONDS"
+  else
+    case "$1" in
+      pcd | ply) echo 60 ;;
+      *) echo 20 ;;
+    esac
+  fi
+}
 targets="${FUZZ_TARGETS:-pcd ply encoder rig config result regions messages}"
 jobs="${FUZZ_JOBS:-$(nproc)}"
 artifacts="${FUZZ_ARTIFACTS:-$build_dir/fuzz-artifacts}"
@@ -55,7 +66,7 @@ run_one() {
   dict="$(dict_of "$t")"
   [[ -n "$dict" ]] && args+=("-dict=$dict")
   local rc=0
-  "$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  "$bin" -max_total_time="$(seconds_of "$t")" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$artifacts/$t/" "${args[@]}" "$corpus" >"$log" 2>&1 || rc=$?
   echo "$rc" >"$work/$t.rc"
 }
@@ -64,7 +75,7 @@ run_one() {
 running=0
 for t in $targets; do
   [[ -x "$build_dir/fuzz/fuzz_$t" ]] || { echo "fuzz.sh: no target fuzz_$t" >&2; exit 2; }
-  rm -rf "$artifacts/$t"
+  rm -rf "${artifacts:?}/$t"
   run_one "$t" &
   running=$((running + 1))
   if ((running >= jobs)); then
@@ -75,11 +86,13 @@ done
 wait
 
 failed=0
-printf '%-10s %10s %10s %8s %8s %s\n' target runs exec/s corpus rss_mb result
+# cov: libFuzzer's covered edges at the start (the seed corpus) and at the end.
+printf '%-10s %7s %9s %8s %11s %7s %7s %s\n' target seconds runs exec/s cov corpus rss_mb result
 for t in $targets; do
   log="$work/$t.log"
   rc="$(cat "$work/$t.rc")"
   stat_of() { sed -n "s/^stat::$1: *//p" "$log" | tail -1; }
+  cov_of() { sed -n "s/.*$1 *cov: \([0-9]*\).*/\1/p" "$log" | tail -1; }
   result=ok
   reproducers="$(find "$artifacts/$t" -type f \( -name 'crash-*' -o -name 'timeout-*' \
     -o -name 'oom-*' -o -name 'leak-*' \) 2>/dev/null || true)"
@@ -87,8 +100,9 @@ for t in $targets; do
     result="FAILED (exit $rc)"
     failed=1
   fi
-  printf '%-10s %10s %10s %8s %8s %s\n' "$t" "$(stat_of number_of_executed_units)" \
-    "$(stat_of average_exec_per_sec)" "$(find "$work/corpus/$t" -type f | wc -l)" \
+  printf '%-10s %7s %9s %8s %11s %7s %7s %s\n' "$t" "$(seconds_of "$t")" \
+    "$(stat_of number_of_executed_units)" "$(stat_of average_exec_per_sec)" \
+    "$(cov_of INITED)->$(cov_of DONE)" "$(find "$work/corpus/$t" -type f | wc -l)" \
     "$(stat_of peak_rss_mb)" "$result"
   if [[ "$result" != ok ]]; then
     grep -E -m 20 'ERROR|SUMMARY|runtime error|invariant failed|Test unit written' "$log" |
@@ -100,5 +114,5 @@ for t in $targets; do
     echo "    full log: $artifacts/$t/fuzz.log"
   fi
 done
-echo "fuzz.sh: $((SECONDS - start)) s in total (${seconds} s per target)"
+echo "fuzz.sh: $((SECONDS - start)) s in total"
 exit "$failed"

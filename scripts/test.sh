@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds (tests and benchmarks included) and runs the whole test suite.
 # Prints how long each step took; with LIMO_PHASE_LOG set (.ci/run) it also appends one
-# "<step><TAB><seconds>" line per step to that file.
+# "<step><TAB><seconds><TAB><load average>" line per step to that file.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 t0=$SECONDS
 step() { # <name> <start>: records the step that began at <start>
   local s=$((SECONDS - $2))
   steps+="  $1 ${s} s"
-  [[ -z "${LIMO_PHASE_LOG:-}" ]] || printf '%s\t%s\n' "$1" "$s" >>"$LIMO_PHASE_LOG"
+  [[ -z "${LIMO_PHASE_LOG:-}" ]] ||
+    printf '%s\t%s\t%s\n' "$1" "$s" "$(cut -d' ' -f1 /proc/loadavg)" >>"$LIMO_PHASE_LOG"
 }
 steps=""
 ./scripts/install_deps.sh

@@ -47,6 +47,17 @@ limo_require(Ceres 2.1 libceres-dev)
 limo_require(TBB "" libtbb-dev)
 limo_require(yaml-cpp "" libyaml-cpp-dev)
 limo_require(liblzf "" liblzf-dev)
+# ROS 2 bags: MCAP chunks (zstd, LZ4 frames) and rosbag2's sqlite3 storage.
+limo_require(zstd "" libzstd-dev)
+limo_require(SQLite3 "" libsqlite3-dev)
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(LZ4 QUIET IMPORTED_TARGET liblz4)
+endif()
+if(NOT TARGET PkgConfig::LZ4)
+  message(FATAL_ERROR "limo-calib needs LZ4: apt-get install liblz4-dev pkg-config "
+                      "(or run scripts/install_deps.sh)")
+endif()
 
 set(LIMO_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 # Programs find the data at run time in <an ancestor of their directory>/share/limo_calib/data

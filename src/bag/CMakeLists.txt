@@ -1,15 +1,34 @@
 # SPDX-License-Identifier: Apache-2.0
-# The bag layer in two targets:
-# - limo::bag_messages (always built): the ROS1 message decoders and encoders on bytes
-#   (messages.cpp); no ROS library, so they are fuzzed on their own and shared with the ROS nodes.
+# The bag layer in three targets:
+# - limo::bag_messages (always built): the message decoders and encoders on bytes, ROS 1
+#   serialisation and CDR (messages.cpp, cdr.cpp); no ROS library, so they are fuzzed on their
+#   own and shared with the ROS nodes.
+# - limo::bag_storage (always built): stored messages whatever the format (storage.hpp): MCAP
+#   (mcap.cpp, libzstd + liblz4), rosbag2 sqlite3 (sqlite3_storage.cpp, libsqlite3), rosbag2
+#   directories and metadata.yaml (rosbag2.cpp, yaml-cpp), and ROS 1 bags through Debian's
+#   rosbag_storage (ros1_storage.cpp, when found).
 # - limo::bag (needs Debian's rosbag_storage, no ROS master): reading, inspecting and writing
 #   bags, and the assembled PointCloud2 frames.
 limo_add_layer(bag_messages
-  SOURCES messages.cpp
+  SOURCES messages.cpp cdr.cpp
   PUBLIC limo::core)
+
+set(limo_bag_storage_sources storage.cpp mcap.cpp sqlite3_storage.cpp rosbag2.cpp)
+if(LIMO_HAVE_ROSBAG)
+  list(APPEND limo_bag_storage_sources ros1_storage.cpp)
+endif()
+limo_add_layer(bag_storage
+  SOURCES ${limo_bag_storage_sources}
+  PUBLIC limo::core
+  PRIVATE zstd::libzstd_shared PkgConfig::LZ4 SQLite::SQLite3 yaml-cpp)
+if(LIMO_HAVE_ROSBAG)
+  target_link_libraries(limo_bag_storage PRIVATE RosbagStorage::RosbagStorage)
+  target_compile_definitions(limo_bag_storage PRIVATE LIMO_HAVE_ROSBAG)
+endif()
+
 if(LIMO_HAVE_ROSBAG)
   limo_add_layer(bag
     SOURCES bag_reader.cpp bag_inspect.cpp bag_write.cpp assemble_frame.cpp
-    PUBLIC limo::bag_messages limo::pipeline
+    PUBLIC limo::bag_messages limo::bag_storage limo::pipeline
     PRIVATE RosbagStorage::RosbagStorage TBB::tbb)
 endif()

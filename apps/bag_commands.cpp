@@ -68,13 +68,17 @@ int RunInspect(const InspectOptions& o) {
   const BagInspection r = InspectBag(o.bag, rig, !o.rig.empty(), bar.Callback());
   bar.Clear();
   const BagSummary& s = r.summary;
-  std::printf("bag %s: %.1f MB, %zu messages, %.3f s (%.3f to %.3f)\n",
+  std::printf("bag %s (%s): %.1f MB, %zu messages, %.3f s (%.3f to %.3f)\n",
               s.path.c_str(),
+              s.format == bag::StorageFormat::kRos1  ? "ROS 1"
+              : s.format == bag::StorageFormat::kMcap ? "ROS 2, MCAP"
+                                                      : "ROS 2, sqlite3",
               static_cast<double>(s.file_bytes) / 1e6,
               s.messages,
               s.duration_s(),
               s.start_s,
               s.end_s);
+  for (const std::string& w : s.warnings) std::printf("  warning: %s\n", w.c_str());
   std::printf("\n  %-28s %-36s %9s %9s  %s\n", "topic", "type", "messages", "rate Hz", "use");
   for (const BagTopic& t : s.topics) {
     const double span = t.last_s - t.first_s;
@@ -181,8 +185,7 @@ int RunExtract(const ExtractOptions& o) {
   const BagReader reader(o.in.bag);
   const BagSummary& s = reader.summary();
   const BagStreams streams = reader.Resolve(rig.lidar, rig.motor_stream);
-  const double begin = s.start_s + window.start_s;
-  const double end = window.duration_s > 0.0 ? begin + window.duration_s : HUGE_VAL;
+  const auto [begin, end] = reader.Window(window.start_s, window.duration_s);
   PointCloudWriter writer(points_path, format);
   ProgressBar bar("extracting " + o.in.bag, StderrIsTerminal() && !o.quiet);
   std::size_t messages = 0, zero = 0, nonfinite = 0;
@@ -338,8 +341,7 @@ int RunAssemble(const AssembleOptions& o) {
     const EncoderSamples encoder = ToEncoderSamples(
         reader.ReadMotor(streams, rig.motor_stream, -HUGE_VAL, HUGE_VAL), streams.motor_stamp);
     const MotorTrajectory motor(encoder, rig.motor);
-    const double begin = reader.summary().start_s + window.start_s;
-    const double end = window.duration_s > 0.0 ? begin + window.duration_s : HUGE_VAL;
+    const auto [begin, end] = reader.Window(window.start_s, window.duration_s);
     ProgressBar bar("assembling " + o.in.bag, progress);
     reader.ForEachLidarFrame(
         streams,

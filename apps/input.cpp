@@ -103,6 +103,7 @@ LoadedInput LoadInput(const InputOptions& o,
     BagData data = ReadBag(o.bag, rig, input, bar.Callback());
     bar.Clear();
     const BagReadInfo& i = data.info;
+    for (const std::string& w : i.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     d << "read " << i.points << " points from " << i.lidar_messages << " " << i.streams.lidar_topic
       << " messages (" << i.streams.lidar_datatype << ", time " << i.time.field << " "
       << i.time.datatype << " in " << i.time.unit << ", " << i.time.reference << "; "
@@ -138,7 +139,7 @@ LoadedInput LoadInput(const InputOptions& o,
 void InputOptions::Add(CLI::App* c) {
   c->add_option("--points", points, "scan: PCD (ascii/binary/binary_compressed) or PLY");
   c->add_option("--encoder", encoder, "encoder CSV with header time,angle");
-  c->add_option("--bag", bag, "ROS1 bag with the LiDAR and motor topics (instead of files)");
+  c->add_option("--bag", bag, "bag with the LiDAR and motor topics (instead of files): a ROS 1 .bag, a rosbag2 directory, or an .mcap or .db3 file");
   c->add_option(
       "--lidar-topic", lidar_topic, "bag LiDAR topic (default: rig lidar.topic, or the only one)");
   c->add_option(

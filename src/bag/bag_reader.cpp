@@ -1,14 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // Copyright (c) 2026 the limo-calib authors
 //
-// Reading ROS1 bags with Debian's rosbag_storage (no ROS master): the index gives the topics,
-// rosbag::View streams the messages in bag order, and the bytes of each message go to the
-// decoders of messages.cpp. The standard message types are recognised by the MD5 sums of
-// Debian's sensor_msgs / std_msgs headers.
-#include <rosbag/bag.h>
-#include <rosbag/exceptions.h>
-#include <rosbag/query.h>
-#include <rosbag/view.h>
+// Reading bags of any format through bag::MessageSource (storage.hpp): the topics and their
+// types from the index or summary, the LiDAR and motor streams resolved from the rig or by type,
+// and the bytes of each message handed to the decoders of messages.cpp. ROS 1 topics are
+// recognised by their MD5 sums, ROS 2 topics by their type names (and definitions).
 #include <sensor_msgs/JointState.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <std_msgs/Float32.h>
@@ -70,35 +66,22 @@ std::optional<MotorMessageType> MotorTypeOf(const std::string& md5, const std::s
   return std::nullopt;
 }
 
+std::optional<LidarMessageType> LidarTypeOf(const StoredTopic& t) {
+  if (t.encoding == MessageEncoding::kRos1) return LidarTypeOf(t.md5sum);
+  return std::nullopt;  // CDR: by type name (pending)
+}
+
+std::optional<MotorMessageType> MotorTypeOf(const StoredTopic& t) {
+  if (t.encoding == MessageEncoding::kRos1) return MotorTypeOf(t.md5sum, t.definition);
+  return std::nullopt;  // CDR: by type name (pending)
+}
+
 }  // namespace bag
 
 namespace detail {
 
-ros::Time ToRosTime(double s) {
-  if (!(s > 0.0)) return ros::TIME_MIN;
-  if (s >= 4294967295.0) return ros::TIME_MAX;
-  return ros::Time(s);
-}
-
 std::string Where(const std::string& path, const std::string& what) {
   return "bag " + path + ": " + what;
-}
-
-[[noreturn]] void Rethrow(const std::string& path) {
-  try {
-    throw;
-  } catch (const Error&) {
-    throw;
-  } catch (const rosbag::BagUnindexedException&) {
-    throw Error(ErrorCode::kParse,
-                Where(path,
-                      "the bag is not indexed (its recording was interrupted); run "
-                      "`rosbag reindex " +
-                          path + "` and try again"));
-  } catch (const std::exception& e) {
-    throw Error(ErrorCode::kParse,
-                Where(path, std::string("truncated or corrupt (") + e.what() + ")"));
-  }
 }
 
 }  // namespace detail
@@ -106,54 +89,62 @@ std::string Where(const std::string& path, const std::string& what) {
 // ---------------------------------------------------------------------------------------------
 
 BagReader::BagReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
-  impl_->path = path;
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw Error(
-        ErrorCode::kIo,
-        detail::Where(path,
-                      std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
-  }
+  impl_->source = bag::OpenMessageSource(path);
+  const bag::MessageSource& source = *impl_->source;
   BagSummary& s = impl_->summary;
   s.path = path;
-  s.file_bytes = std::filesystem::file_size(path, ec);
-  try {
-    impl_->bag.open(path, rosbag::bagmode::Read);
-    rosbag::View all(impl_->bag);
-    s.messages = all.size();
-    if (s.messages > 0) {
-      s.start_s = all.getBeginTime().toSec();
-      s.end_s = all.getEndTime().toSec();
+  s.format = source.format();
+  s.file_bytes = source.file_bytes();
+  s.warnings = source.warnings();
+  bool any = false;
+  std::int64_t first = 0, last = 0;
+  for (std::size_t i = 0; i < source.topics().size(); ++i) {
+    const bag::StoredTopic& st = source.topics()[i];
+    impl_->index.emplace(st.name, i);
+    BagTopic t;
+    t.name = st.name;
+    t.datatype = st.type;
+    t.md5sum = st.md5sum;
+    t.encoding = st.encoding;
+    t.messages = st.messages;
+    s.messages += st.messages;
+    if (t.messages > 0) {
+      t.first_s = bag::NsToSeconds(st.first_ns);
+      t.last_s = bag::NsToSeconds(st.last_ns);
+      first = any ? std::min(first, st.first_ns) : st.first_ns;
+      last = any ? std::max(last, st.last_ns) : st.last_ns;
+      any = true;
     }
-    std::set<std::string> seen;
-    for (const rosbag::ConnectionInfo* c : all.getConnections()) {
-      if (!seen.insert(c->topic).second) continue;
-      BagTopic t;
-      t.name = c->topic;
-      t.datatype = c->datatype;
-      t.md5sum = c->md5sum;
-      rosbag::View one(impl_->bag, rosbag::TopicQuery(c->topic));
-      t.messages = one.size();
-      if (t.messages > 0) {
-        t.first_s = one.getBeginTime().toSec();
-        t.last_s = one.getEndTime().toSec();
-      }
-      t.lidar = bag::LidarTypeOf(c->md5sum);
-      t.motor = bag::MotorTypeOf(c->md5sum, c->msg_def);
-      impl_->definitions[c->topic] = c->msg_def;
-      s.topics.push_back(std::move(t));
-    }
-  } catch (...) {
-    detail::Rethrow(path);
+    t.lidar = bag::LidarTypeOf(st);
+    t.motor = bag::MotorTypeOf(st);
+    s.topics.push_back(std::move(t));
+  }
+  if (any) {
+    s.start_s = bag::NsToSeconds(first);
+    s.end_s = bag::NsToSeconds(last);
   }
   std::sort(s.topics.begin(), s.topics.end(), [](const BagTopic& a, const BagTopic& b) {
     return a.name < b.name;
   });
 }
 
+const bag::StoredTopic& BagReader::Impl::Topic(const std::string& name, std::size_t* at) const {
+  const auto it = index.find(name);
+  if (it == index.end())
+    throw Error(ErrorCode::kInvalidInput, detail::Where(summary.path, "no topic " + name));
+  if (at) *at = it->second;
+  return source->topics()[it->second];
+}
+
 BagReader::~BagReader() = default;
 
 const BagSummary& BagReader::summary() const { return impl_->summary; }
+
+std::pair<double, double> BagReader::Window(double start_s, double duration_s) const {
+  const double begin = impl_->summary.start_s + start_s;
+  const double end = duration_s > 0.0 ? begin + duration_s : HUGE_VAL;
+  return {start_s > 0.0 ? begin : -HUGE_VAL, end};
+}
 
 namespace {
 
@@ -279,39 +270,32 @@ void BagReader::ForEachLidarFrame(const BagStreams& streams,
                                   const std::function<bool(LidarFrame&)>& frame,
                                   TimeInterpretation* time,
                                   const ProgressCallback& progress) const {
+  std::size_t topic = 0;
+  const bag::StoredTopic& stored = impl_->Topic(streams.lidar_topic, &topic);
+  const std::int64_t begin = bag::SecondsToNs(begin_s), end = bag::SecondsToNs(end_s);
   bag::LidarDecodeState state;
   LidarFrame f;
-  std::vector<std::uint8_t> buffer;
   std::size_t index = 0;
-  try {
-    rosbag::View view(impl_->bag,
-                      rosbag::TopicQuery(streams.lidar_topic),
-                      detail::ToRosTime(begin_s),
-                      detail::ToRosTime(end_s));
-    const ProgressTicker ticker(progress, view.size());
-    for (const rosbag::MessageInstance& m : view) {
-      ++index;
-      f.receive_s = m.getTime().toSec();
-      impl_->ReadBytes(m, &buffer);
-      try {
-        if (streams.lidar_type == LidarMessageType::kLivoxCustom) {
-          bag::DecodeLivoxCustom(buffer.data(), buffer.size(), lidar, &state, &f);
-        } else {
-          bag::DecodePointCloud2(buffer.data(), buffer.size(), lidar, &state, &f);
-        }
-      } catch (const Error& e) {
-        throw Error(e.code(),
-                    detail::Where(impl_->path,
-                                  streams.lidar_topic + " message " + std::to_string(index) +
-                                      " at " + std::to_string(f.receive_s) + " s: " + e.what()));
+  const ProgressTicker ticker(progress, progress ? impl_->source->Count({topic}, begin, end) : 0);
+  impl_->source->Read({topic}, begin, end, [&](const bag::StoredMessage& m) {
+    ++index;
+    f.receive_s = bag::NsToSeconds(m.log_ns);
+    try {
+      if (streams.lidar_type == LidarMessageType::kLivoxCustom) {
+        bag::DecodeLivoxCustom(m.data, m.size, stored.encoding, lidar, &state, &f);
+      } else {
+        bag::DecodePointCloud2(m.data, m.size, stored.encoding, lidar, &state, &f);
       }
-      ticker.Tick(index);
-      if (!frame(f)) break;
+    } catch (const Error& e) {
+      throw Error(e.code(),
+                  detail::Where(impl_->summary.path,
+                                streams.lidar_topic + " message " + std::to_string(index) +
+                                    " at " + std::to_string(f.receive_s) + " s: " + e.what()));
     }
-    ticker.Done();
-  } catch (...) {
-    detail::Rethrow(impl_->path);
-  }
+    ticker.Tick(index);
+    return frame(f);
+  });
+  ticker.Done();
   if (time) *time = state.time;
 }
 
@@ -319,44 +303,30 @@ std::vector<MotorMessage> BagReader::ReadMotor(const BagStreams& streams,
                                                const MotorStream& motor,
                                                double begin_s,
                                                double end_s) const {
+  std::size_t topic = 0;
+  const bag::StoredTopic& stored = impl_->Topic(streams.motor_topic, &topic);
+  const std::int64_t begin = bag::SecondsToNs(begin_s), end = bag::SecondsToNs(end_s);
   std::vector<MotorMessage> out;
-  std::vector<std::uint8_t> buffer;
-  const bag::StampedIntLayout layout =
-      bag::ParseStampedIntDefinition(impl_->definitions[streams.motor_topic]);
+  const bag::StampedIntLayout layout = bag::ParseStampedIntDefinition(stored.definition);
+  out.reserve(impl_->source->Count({topic}, begin, end));
   std::size_t index = 0;
-  try {
-    rosbag::View view(impl_->bag,
-                      rosbag::TopicQuery(streams.motor_topic),
-                      detail::ToRosTime(begin_s),
-                      detail::ToRosTime(end_s));
-    out.reserve(view.size());
-    for (const rosbag::MessageInstance& m : view) {
-      ++index;
-      MotorMessage mm;
-      mm.receive_s = m.getTime().toSec();
-      impl_->ReadBytes(m, &buffer);
-      try {
-        bag::DecodeMotor(
-            streams.motor_type, layout, buffer.data(), buffer.size(), motor.joint, &mm);
-      } catch (const Error& e) {
-        throw Error(e.code(),
-                    detail::Where(impl_->path,
-                                  streams.motor_topic + " message " + std::to_string(index) +
-                                      " at " + std::to_string(mm.receive_s) + " s: " + e.what()));
-      }
-      out.push_back(mm);
+  impl_->source->Read({topic}, begin, end, [&](const bag::StoredMessage& m) {
+    ++index;
+    MotorMessage mm;
+    mm.receive_s = bag::NsToSeconds(m.log_ns);
+    try {
+      bag::DecodeMotor(
+          streams.motor_type, layout, stored.encoding, m.data, m.size, motor.joint, &mm);
+    } catch (const Error& e) {
+      throw Error(e.code(),
+                  detail::Where(impl_->summary.path,
+                                streams.motor_topic + " message " + std::to_string(index) +
+                                    " at " + std::to_string(mm.receive_s) + " s: " + e.what()));
     }
-  } catch (...) {
-    detail::Rethrow(impl_->path);
-  }
+    out.push_back(mm);
+    return true;
+  });
   return out;
-}
-
-void BagReader::Impl::ReadBytes(const rosbag::MessageInstance& m,
-                                std::vector<std::uint8_t>* buffer) const {
-  buffer->resize(m.size());
-  ros::serialization::OStream stream(buffer->data(), static_cast<std::uint32_t>(buffer->size()));
-  m.write(stream);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -409,9 +379,7 @@ BagData ReadBag(const std::string& path,
   BagData data;
   BagReadInfo& info = data.info;
   info.streams = reader.Resolve(rig.lidar, rig.motor_stream);
-  const double begin = s.start_s + input.start_s;
-  const double end =
-      input.duration_s > 0.0 ? begin + input.duration_s : std::numeric_limits<double>::infinity();
+  const auto [begin, end] = reader.Window(input.start_s, input.duration_s);
   if (begin > s.end_s) {
     throw Error(ErrorCode::kInvalidInput,
                 detail::Where(path,
@@ -496,6 +464,7 @@ BagData ReadBag(const std::string& path,
                                   std::to_string(info.window_end_s) +
                                   " s); it must cover the LiDAR's time span"));
   }
+  info.warnings = reader.summary().warnings;
   if (progress) progress(1.0);
   return data;
 }

@@ -2,36 +2,30 @@
 // Copyright (c) 2026 the limo-calib authors
 #pragma once
 
-// Shared by the bag layer's files; includes rosbag and must stay out of the public headers.
-
-#include <rosbag/bag.h>
-#include <rosbag/message_instance.h>
+// Shared by the bag layer's reading and writing files (private).
 
 #include <map>
-#include <optional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "limo/bag/bag.hpp"
 #include "limo/bag/messages.hpp"
+#include "limo/bag/storage.hpp"
 
 namespace limo {
 
 struct BagReader::Impl {
-  std::string path;
-  rosbag::Bag bag;
+  std::unique_ptr<bag::MessageSource> source;
   BagSummary summary;
-  mutable std::map<std::string, std::string> definitions;  ///< topic -> message definition
-  /// The serialised bytes of one message.
-  void ReadBytes(const rosbag::MessageInstance& m, std::vector<std::uint8_t>* buffer) const;
+  std::map<std::string, std::size_t> index;  ///< topic name -> index in source->topics()
+  /// The stored topic named `name` (throws kInvalidInput if there is none).
+  const bag::StoredTopic& Topic(const std::string& name, std::size_t* at = nullptr) const;
 };
 
 namespace detail {
 
-ros::Time ToRosTime(double s);
 std::string Where(const std::string& path, const std::string& what);
-/// Inside a catch block: rethrows limo::Error as is, anything from rosbag as kParse.
-[[noreturn]] void Rethrow(const std::string& path);
 
 }  // namespace detail
 }  // namespace limo

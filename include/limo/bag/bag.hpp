@@ -3,7 +3,7 @@
 #pragma once
 
 /// @file
-/// @brief ROS1 bags without a ROS master: what a bag holds, its LiDAR and motor streams, the
+/// @brief Bags without ROS (ROS 1 `.bag`, rosbag2 MCAP or sqlite3): what a bag holds, its LiDAR and motor streams, the
 /// calibration window, and the assembled (motor-compensated) cloud written back as a bag.
 ///
 /// Built when CMake finds Debian's librosbag-storage-dev (target limo::bag). This header
@@ -20,8 +20,10 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "limo/bag/storage.hpp"
 #include "limo/core/config.hpp"
 #include "limo/core/types.hpp"
 
@@ -53,7 +55,8 @@ const char* ToString(MotorMessageType v);
 struct BagTopic {
   std::string name;
   std::string datatype;
-  std::string md5sum;
+  std::string md5sum;  ///< ROS 1 only
+  bag::MessageEncoding encoding = bag::MessageEncoding::kRos1;
   std::size_t messages = 0;
   double first_s = 0.0;                   ///< [s] receive time of the first message
   double last_s = 0.0;                    ///< [s] receive time of the last message
@@ -64,11 +67,13 @@ struct BagTopic {
 /// @brief What a bag holds, from its index (no message is decoded).
 struct BagSummary {
   std::string path;
+  bag::StorageFormat format = bag::StorageFormat::kRos1;
   std::uint64_t file_bytes = 0;
   double start_s = 0.0;  ///< [s] receive time of the first message
   double end_s = 0.0;    ///< [s] receive time of the last message
   std::size_t messages = 0;
   std::vector<BagTopic> topics;  ///< sorted by name
+  std::vector<std::string> warnings;  ///< from the storage (a missing summary or metadata.yaml)
   double duration_s() const { return end_s - start_s; }
 };
 
@@ -121,6 +126,11 @@ class BagReader {
 
   const BagSummary& summary() const;
 
+  /// @brief The bag times [begin, end] of the window that starts `start_s` after the bag's
+  /// first message and lasts `duration_s` (0: to the end). A window at 0 starts before the first
+  /// message (its time converted to seconds and back may round past it).
+  std::pair<double, double> Window(double start_s, double duration_s) const;
+
   /// @brief The LiDAR and motor streams: the rig's topic names when set, otherwise the only
   /// topic of a decodable type. Throws kInvalidInput naming the candidates when there is none,
   /// more than one, a named topic is missing, or it has a type we cannot decode.
@@ -171,6 +181,7 @@ struct BagReadInfo {
   double window_begin_s = 0.0;        ///< [s] bag time of the first LiDAR message read
   double window_end_s = 0.0;          ///< [s] bag time of the last LiDAR message read
   bool stopped_at_max_points = false;
+  std::vector<std::string> warnings;  ///< from the storage (a missing summary or metadata.yaml)
 };
 
 /// @brief A calibration's input read from a bag.
@@ -284,6 +295,10 @@ std::optional<LidarMessageType> LidarTypeOf(const std::string& md5);
 /// @brief The motor message type from its MD5 sum and, for header + integer types, its message
 /// definition (nullopt: not one limo reads).
 std::optional<MotorMessageType> MotorTypeOf(const std::string& md5, const std::string& definition);
+/// The LiDAR / motor message type of a stored topic: ROS 1 by MD5, ROS 2 by type name (and, for
+/// header + integer types, the definition).
+std::optional<LidarMessageType> LidarTypeOf(const StoredTopic& topic);
+std::optional<MotorMessageType> MotorTypeOf(const StoredTopic& topic);
 
 }  // namespace bag
 }  // namespace limo

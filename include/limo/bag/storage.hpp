@@ -45,6 +45,8 @@ struct StoredTopic {
   std::string definition;  ///< ROS 1 message_definition or ROS 2 `ros2msg` schema text;
                            ///< empty when the bag stores none (Humble's sqlite3)
   std::string qos;         ///< rosbag2 offered_qos_profiles as recorded (YAML text); may be empty
+  bool latched = false;    ///< ROS 1 `latching=1` (ROS 2: durability transient_local in qos)
+  std::string callerid;    ///< ROS 1 only: the recording node's name; may be empty
   std::size_t messages = 0;
   std::int64_t first_ns = 0;  ///< log (receive) time of the first message
   std::int64_t last_ns = 0;   ///< log (receive) time of the last message

@@ -278,16 +278,32 @@ void AddAssemble(CLI::App* app, AssembleOptions* o) {
       "assemble",
       "the motor-compensated cloud in the base frame, as PCD/PLY and/or a new bag for odometry");
   o->in.Add(c);
+  // assemble reads the whole window, not input.max_points (RunAssemble sets max_points 0).
+  c->get_option("--max-points")
+      ->description("stop after N points (default 0: all points of the window)");
   c->add_option("--rig", o->rig, "rig YAML (a calibration result)")->required();
   c->add_option("--cloud", o->cloud, "write the whole cloud here (.pcd or .ply, binary)");
   c->add_option("--out-bag",
                 o->out_bag,
-                "write a bag: every topic copied plus the base-frame "
-                "PointCloud2 per LiDAR frame (needs --bag)");
+                "write a bag: every topic copied plus the base-frame PointCloud2 per LiDAR "
+                "frame (needs --bag); .bag: ROS 1, .mcap / .db3: one rosbag2 storage file, "
+                "otherwise a rosbag2 directory (or as --out-format says)");
+  c->add_option("--out-format",
+                o->out_format,
+                "auto | ros1 | mcap | sqlite3 (auto: from the --out-bag name, else as the input: "
+                "ROS 1 for a ROS 1 bag, a rosbag2 MCAP directory for ROS 2)")
+      ->check(CLI::IsMember({"auto", "ros1", "mcap", "sqlite3"}))
+      ->capture_default_str();
   c->add_option("--topic", o->topic, "topic of the base-frame clouds")->capture_default_str();
   c->add_option("--frame", o->frame, "frame_id of the base-frame clouds")->capture_default_str();
-  c->add_option("--compression", o->compression, "output bag compression: none | lz4 | bz2")
-      ->check(CLI::IsMember({"none", "lz4", "bz2"}))
+  c->add_option("--compression",
+                o->compression,
+                "output bag compression: ROS 1 none | lz4 | bz2 (default none); MCAP zstd | lz4 "
+                "| none (default zstd)")
+      ->check(CLI::IsMember({"none", "lz4", "bz2", "zstd"}));
+  c->add_option("--min-range", o->min_range, "[m] drop closer points (0: keep all)")
+      ->capture_default_str();
+  c->add_option("--max-range", o->max_range, "[m] drop farther points (0: keep all)")
       ->capture_default_str();
   c->add_flag("--no-lidar-copy", o->no_lidar_copy, "do not copy the original LiDAR topic");
   c->add_option("--max-gap", o->max_gap, "[s] drop points in longer encoder gaps")
@@ -310,7 +326,14 @@ int RunAssemble(const AssembleOptions& o) {
     ao.frame_id = o.frame;
     ao.copy_lidar = !o.no_lidar_copy;
     ao.compression = o.compression;
+    if (o.out_format != "auto") {
+      bag::StorageFormat f{};
+      bag::StorageFormatFromString(o.out_format, &f);
+      ao.format = f;
+    }
     ao.max_encoder_gap_s = o.max_gap;
+    ao.min_range_m = o.min_range;
+    ao.max_range_m = o.max_range;
     ProgressBar bar("assembling " + o.in.bag, progress);
     const AssembleBagReport r = WriteAssembledBag(o.in.bag, o.out_bag, rig, ao, bar.Callback());
     bar.Clear();

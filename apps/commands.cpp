@@ -309,7 +309,13 @@ void AddSimulate(CLI::App* app, SimulateOptions* o) {
   c->add_option(
        "--max-translation-offset", o->config.max_translation_offset_m, "truth x/y offset bound [m]")
       ->capture_default_str();
-  c->add_option("--bag", o->bag, "also write the recording as a ROS1 bag (this path)");
+  c->add_option("--bag",
+                o->bag,
+                "also write the recording as a bag: .bag ROS 1, .mcap / .db3 one rosbag2 storage "
+                "file, any other name a rosbag2 directory (MCAP unless --bag-format says)");
+  c->add_option("--bag-format", o->bag_format, "auto | ros1 | mcap | sqlite3 (auto: from the name)")
+      ->check(CLI::IsMember({"auto", "ros1", "mcap", "sqlite3"}))
+      ->capture_default_str();
   c->add_option(
        "--bag-lidar", o->bag_lidar, "bag LiDAR type: livox (driver2) | livox1 | pointcloud2")
       ->check(CLI::IsMember({"livox", "livox1", "pointcloud2"}))
@@ -351,6 +357,11 @@ SimulatedBagOptions BagOptions(const SimulateOptions& o) {
       b.motor = spec.first;
       b.motor_topic = spec.second;
     }
+  }
+  if (o.bag_format != "auto") {
+    bag::StorageFormat f{};
+    bag::StorageFormatFromString(o.bag_format, &f);
+    b.format = f;
   }
   return b;
 }

@@ -66,16 +66,18 @@ struct ExtractOptions {
 };
 struct AssembleOptions {
   InputOptions in;
-  std::string rig, cloud, out_bag, topic = "/limo/points", frame = "base", compression = "none";
+  std::string rig, cloud, out_bag, topic = "/limo/points", frame = "base", compression;
+  std::string out_format = "auto";
   bool no_lidar_copy = false, quiet = false;
-  double max_gap = 0.1;
+  double max_gap = 0.1, min_range = 0.0, max_range = 0.0;
 };
 struct SimulateOptions {
   std::string out = "sim", scene = "room", real_scan, format = "pcd-binary";
   SimulationConfig config;
   double speed_rpm = -1.0;  // < 0: keep config.motor_speed_rad_s; 0: a motor that stands still
   std::string units = "rad";
-  std::string bag, bag_lidar = "livox", bag_motor = "string";  // --bag: also write a ROS1 bag
+  // --bag: also write the recording as a bag (ROS 1, MCAP or sqlite3: --bag-format)
+  std::string bag, bag_lidar = "livox", bag_motor = "string", bag_format = "auto";
   bool quiet = false;
 };
 struct DemoOptions {

@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <cstring>
+#include <numeric>
 
+#include "limo/bag/messages.hpp"
 #include "limo/pipeline/assemble.hpp"
 
 namespace limo::bag {
@@ -19,27 +21,28 @@ void Put(std::uint8_t* p, T v) {
 }
 
 /// The assembled frame as FAST-LIO's Velodyne input reads it: x y z intensity time ring.
-sensor_msgs::PointCloud2 MakeBaseCloud(const Scan& base,
-                                       const std::vector<float>& time,
-                                       const std::vector<std::uint16_t>& ring,
-                                       double stamp_s,
-                                       std::uint32_t seq,
-                                       const std::string& frame_id) {
+PointCloud2 MakeBaseCloud(const Scan& base,
+                          const std::vector<float>& time,
+                          const std::vector<std::uint16_t>& ring,
+                          const std::vector<std::uint32_t>& order,
+                          double stamp_s,
+                          std::uint32_t seq,
+                          const std::string& frame_id) {
   constexpr std::uint32_t kStep = 22;
-  using PF = sensor_msgs::PointField;
-  sensor_msgs::PointCloud2 c = EmptyCloud(seq,
+  using PF = PointField;
+  PointCloud2 c = EmptyCloud(seq,
                                           stamp_s,
                                           frame_id,
                                           base.size(),
-                                          {CloudField("x", 0, PF::FLOAT32),
-                                           CloudField("y", 4, PF::FLOAT32),
-                                           CloudField("z", 8, PF::FLOAT32),
-                                           CloudField("intensity", 12, PF::FLOAT32),
-                                           CloudField("time", 16, PF::FLOAT32),
-                                           CloudField("ring", 20, PF::UINT16)},
+                                          {CloudField("x", 0, PF::kFloat32),
+                                           CloudField("y", 4, PF::kFloat32),
+                                           CloudField("z", 8, PF::kFloat32),
+                                           CloudField("intensity", 12, PF::kFloat32),
+                                           CloudField("time", 16, PF::kFloat32),
+                                           CloudField("ring", 20, PF::kUint16)},
                                           kStep);
   std::uint8_t* d = c.data.data();
-  for (std::size_t i = 0; i < base.size(); ++i, d += kStep) {
+  for (const std::uint32_t i : order) {
     const Eigen::Vector3f p = base.points[i].cast<float>();
     Put(d, p.x());
     Put(d + 4, p.y());
@@ -47,14 +50,15 @@ sensor_msgs::PointCloud2 MakeBaseCloud(const Scan& base,
     Put(d + 12, base.intensity[i]);
     Put(d + 16, time[i]);
     Put(d + 20, ring[i]);
+    d += kStep;
   }
   return c;
 }
 
 }  // namespace
 
-sensor_msgs::PointField CloudField(const char* name, std::uint32_t offset, std::uint8_t type) {
-  sensor_msgs::PointField f;
+PointField CloudField(const char* name, std::uint32_t offset, std::uint8_t type) {
+  PointField f;
   f.name = name;
   f.offset = offset;
   f.datatype = type;
@@ -62,16 +66,16 @@ sensor_msgs::PointField CloudField(const char* name, std::uint32_t offset, std::
   return f;
 }
 
-sensor_msgs::PointCloud2 EmptyCloud(std::uint32_t seq,
-                                    double stamp_s,
-                                    const std::string& frame_id,
-                                    std::size_t width,
-                                    std::vector<sensor_msgs::PointField> fields,
-                                    std::uint32_t step) {
-  sensor_msgs::PointCloud2 c;
-  c.header.seq = seq;
-  c.header.stamp = ros::Time(stamp_s);
-  c.header.frame_id = frame_id;
+PointCloud2 EmptyCloud(std::uint32_t seq,
+                       double stamp_s,
+                       const std::string& frame_id,
+                       std::size_t width,
+                       std::vector<PointField> fields,
+                       std::uint32_t step) {
+  PointCloud2 c;
+  c.seq = seq;
+  SplitStamp(stamp_s, &c.sec, &c.nsec);
+  c.frame_id = frame_id;
   c.height = 1;
   c.width = static_cast<std::uint32_t>(width);
   c.fields = std::move(fields);
@@ -88,7 +92,7 @@ bool AssembleFrame(const LidarFrame& frame,
                    const Rig& rig,
                    const AssembleBagOptions& options,
                    std::uint32_t seq,
-                   sensor_msgs::PointCloud2* cloud,
+                   PointCloud2* cloud,
                    AssembleBagReport* report,
                    FrameAssemblyScratch* scratch) {
   FrameAssemblyScratch local;
@@ -122,12 +126,22 @@ bool AssembleFrame(const LidarFrame& frame,
   if (base.size() == 0) return false;
   s.ring.clear();
   for (std::size_t k = 0; k < base.size(); ++k) s.ring.push_back(s.ring_in[s.kept[k]]);
-  // Times relative to the header stamp: the earliest point, as ros::Time holds it (ns).
+  // Times relative to the header stamp: the earliest point, as the header holds it (ns).
   const double first = *std::min_element(base.times.begin(), base.times.end());
-  const double stamp = ros::Time(first).toSec();
+  std::uint32_t sec = 0, nsec = 0;
+  SplitStamp(first, &sec, &nsec);
+  const double stamp = ToSeconds(sec, nsec);
   s.rel_time.clear();
   for (double t : base.times) s.rel_time.push_back(static_cast<float>(t - stamp));
-  *cloud = MakeBaseCloud(base, s.rel_time, s.ring, first, seq, options.frame_id);
+  // In time order: the input's when it is (Livox), else sorted stably.
+  s.order.resize(base.size());
+  std::iota(s.order.begin(), s.order.end(), 0u);
+  if (!std::is_sorted(base.times.begin(), base.times.end())) {
+    std::stable_sort(s.order.begin(), s.order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return base.times[a] < base.times[b];
+    });
+  }
+  *cloud = MakeBaseCloud(base, s.rel_time, s.ring, s.order, first, seq, options.frame_id);
   return true;
 }
 

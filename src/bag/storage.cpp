@@ -64,6 +64,31 @@ std::string BagPath(const std::string& path) {
 const char* ToString(StorageFormat v) { return limo::detail::NameOf(kStorageFormatNames, v); }
 const char* ToString(MessageEncoding v) { return limo::detail::NameOf(kMessageEncodingNames, v); }
 
+bool StorageFormatFromString(const std::string& s, StorageFormat* v) {
+  return limo::detail::ValueOf(kStorageFormatNames, s, v);
+}
+
+BagOutput ChooseBagOutput(const std::string& path,
+                          const std::optional<StorageFormat>& requested,
+                          StorageFormat fallback) {
+  const std::string ext = fs::path(path).extension().string();
+  StorageFormat format = fallback;
+  if (requested) {
+    format = *requested;
+  } else if (ext == ".bag") {
+    format = StorageFormat::kRos1;
+  } else if (ext == ".mcap") {
+    format = StorageFormat::kMcap;
+  } else if (ext == ".db3") {
+    format = StorageFormat::kSqlite3;
+  }
+  BagOutput out;
+  out.format = format;
+  out.rosbag2_directory = (format == StorageFormat::kMcap && ext != ".mcap") ||
+                          (format == StorageFormat::kSqlite3 && ext != ".db3");
+  return out;
+}
+
 double NsToSeconds(std::int64_t ns) {
   // As ROS 1's Time::toSec: whole seconds plus 1e-9 * nanoseconds (floor division, so that a
   // negative time keeps 0 <= nsec < 1e9 as ROS 1's normalisation does).

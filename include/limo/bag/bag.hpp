@@ -242,7 +242,11 @@ struct AssembleBagOptions {
   std::string topic = "/limo/points";  ///< topic of the assembled sensor_msgs/PointCloud2
   std::string frame_id = "base";       ///< frame of the assembled clouds
   bool copy_lidar = true;              ///< also copy the original LiDAR topic through
-  std::string compression = "none";    ///< none | lz4 | bz2
+  /// The output's storage; empty: from the name (bag::ChooseBagOutput), else as the input (ROS 1
+  /// for a ROS 1 bag, a rosbag2 MCAP directory for ROS 2).
+  std::optional<bag::StorageFormat> format;
+  /// ROS 1: none | lz4 | bz2; MCAP: zstd | lz4 | none; empty: the format's default (none, zstd)
+  std::string compression;
   double max_encoder_gap_s = 0.1;      ///< [s] drop points in longer encoder gaps
   double min_range_m = 0.0;            ///< [m] drop closer points (0: keep all)
   double max_range_m = 0.0;            ///< [m] drop farther points (0: keep all)
@@ -277,6 +281,9 @@ struct SimulatedBagOptions {
   MotorMessageType motor = MotorMessageType::kString;
   std::string motor_topic = "/rotorpos";
   double frame_s = 0.1;  ///< [s] LiDAR message period
+  /// The storage; empty: from the name (bag::ChooseBagOutput), else a rosbag2 MCAP directory.
+  std::optional<bag::StorageFormat> format;
+  std::string compression;  ///< as AssembleBagOptions::compression
 };
 
 /// @brief Writes a simulated scan and encoder stream as a bag (messages stamped at their last

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,8 @@ enum class StorageFormat {
   kSqlite3,  ///< rosbag2 sqlite3 (`.db3`, Humble's default)
 };
 const char* ToString(StorageFormat v);
+/// "ros1", "mcap" or "sqlite3". @return false for any other text.
+bool StorageFormatFromString(const std::string& s, StorageFormat* v);
 
 /// How a stored message is serialised.
 enum class MessageEncoding {
@@ -133,6 +136,19 @@ struct SinkOptions {
 std::unique_ptr<MessageSink> OpenMessageSink(const std::string& path,
                                              StorageFormat format,
                                              const SinkOptions& options = {});
+
+/// Where and how a bag is written.
+struct BagOutput {
+  StorageFormat format = StorageFormat::kMcap;
+  bool rosbag2_directory = true;  ///< MCAP / sqlite3: a rosbag2 directory, else one file
+};
+/// The output for `path`: `requested` when given, else from the name (`.bag` ROS 1, `.mcap` one
+/// MCAP file, `.db3` one sqlite3 file), else `fallback` (ROS 1: one file; MCAP / sqlite3: a
+/// rosbag2 directory). MCAP and sqlite3 are written as one file when the name ends in `.mcap` /
+/// `.db3`, as a rosbag2 directory otherwise.
+BagOutput ChooseBagOutput(const std::string& path,
+                          const std::optional<StorageFormat>& requested,
+                          StorageFormat fallback);
 
 /// Seconds on a ROS clock from nanoseconds, computed as ROS 1's Time::toSec does
 /// (sec + 1e-9 * nsec), so both formats give the same doubles for the same stamps.

@@ -1,5 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 // Copyright (c) 2026 the limo-calib authors
+//
+// The message decoders and encoders on bytes, for ROS 1 serialisation and ROS 2 CDR: each
+// message is written once, as a template over the reader (ByteReader or CdrReader) or the
+// writer, whose Align() is a no-op in ROS 1 and whose ReadHeader/WriteHeader overloads know
+// each ROS's std_msgs/Header. Also the ROS 2 type recognition and the table of the types limo
+// writes (MD5s, ROS 1 definitions, ROS 2 schemas).
 #include "limo/bag/messages.hpp"
 
 #include <algorithm>
@@ -8,7 +14,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
+#include <type_traits>
+#include <utility>
 
+#include "limo/bag/point_cloud2.hpp"
 #include "limo/core/error.hpp"
 
 namespace limo::bag {
@@ -32,6 +41,32 @@ T Load(const std::uint8_t* p) {
   T v;
   std::memcpy(&v, p, sizeof(T));  // x86-64 and aarch64 are little-endian, as ROS1 is
   return v;
+}
+
+/// Load, byte-swapped when kSwap (big-endian data).
+template <bool kSwap, class T>
+T LoadAs(const std::uint8_t* p) {
+  if constexpr (!kSwap) {
+    return Load<T>(p);
+  } else {
+    std::uint8_t b[sizeof(T)];
+    for (std::size_t i = 0; i < sizeof(T); ++i) b[i] = p[sizeof(T) - 1 - i];
+    return Load<T>(b);
+  }
+}
+
+/// True for the CDR reader and writer.
+template <class T>
+constexpr bool kIsCdr = std::is_same_v<T, CdrReader> || std::is_same_v<T, CdrWriter>;
+
+/// Calls f(std::integral_constant<bool, swap>) so that hot loops are compiled per byte order.
+template <class F>
+void WithByteOrder(bool swap, F&& f) {
+  if (swap) {
+    f(std::true_type{});
+  } else {
+    f(std::false_type{});
+  }
 }
 
 }  // namespace
@@ -81,6 +116,15 @@ Header ReadHeader(ByteReader* r) {
   const std::uint32_t sec = r->U32();
   const std::uint32_t nsec = r->U32();
   h.stamp_s = ToSeconds(sec, nsec);
+  h.frame_id = r->String();
+  return h;
+}
+
+Header ReadHeader(CdrReader* r) {
+  Header h;
+  const std::int32_t sec = r->I32();
+  const std::uint32_t nsec = r->U32();
+  h.stamp_s = static_cast<double>(sec) + 1e-9 * static_cast<double>(nsec);
   h.frame_id = r->String();
   return h;
 }
@@ -148,13 +192,12 @@ const char* UnitName(double scale) {
 
 }  // namespace
 
-void DecodeLivoxCustom(const std::uint8_t* data,
-                       std::size_t size,
-                       const LidarStream& lidar,
-                       LidarDecodeState* state,
-                       LidarFrame* frame) {
-  ResetFrame(frame);
-  ByteReader r(data, size);
+namespace {
+
+template <class Reader>
+void LivoxCustom(Reader& r, const LidarStream& lidar, LidarDecodeState* state, LidarFrame* frame) {
+  // CDR aligns each point's offset_time to 4: 19 bytes and one of padding, none after the last.
+  constexpr std::size_t kStride = kIsCdr<Reader> ? 20 : kLivoxPointBytes;
   const Header h = ReadHeader(&r);
   const std::uint64_t timebase_ns = r.U64();
   r.U32();    // point_num: the array's own length is authoritative
@@ -175,16 +218,47 @@ void DecodeLivoxCustom(const std::uint8_t* data,
                    use_timebase ? "relative to timebase" : "relative to header.stamp"};
   }
   Reserve(frame, n);
-  const std::uint8_t* p = r.Take(static_cast<std::size_t>(n) * kLivoxPointBytes);
-  for (std::uint32_t i = 0; i < n; ++i, p += kLivoxPointBytes) {
-    const auto offset_ns = Load<std::uint32_t>(p);
-    AddPoint(frame,
-             Load<float>(p + 4),
-             Load<float>(p + 8),
-             Load<float>(p + 12),
-             base + 1e-9 * static_cast<double>(offset_ns),
-             static_cast<float>(p[16]),
-             p[18]);
+  const std::uint8_t* const points =
+      r.Take(n == 0 ? 0 : (static_cast<std::size_t>(n) - 1) * kStride + kLivoxPointBytes);
+  WithByteOrder(r.swapped(), [&](auto swap) {
+    constexpr bool kSwap = decltype(swap)::value;
+    const std::uint8_t* p = points;
+    for (std::uint32_t i = 0; i < n; ++i, p += kStride) {
+      const auto offset_ns = LoadAs<kSwap, std::uint32_t>(p);
+      AddPoint(frame,
+               LoadAs<kSwap, float>(p + 4),
+               LoadAs<kSwap, float>(p + 8),
+               LoadAs<kSwap, float>(p + 12),
+               base + 1e-9 * static_cast<double>(offset_ns),
+               static_cast<float>(p[16]),
+               p[18]);
+    }
+  });
+}
+
+}  // namespace
+
+void DecodeLivoxCustom(const std::uint8_t* data,
+                       std::size_t size,
+                       const LidarStream& lidar,
+                       LidarDecodeState* state,
+                       LidarFrame* frame) {
+  DecodeLivoxCustom(data, size, MessageEncoding::kRos1, lidar, state, frame);
+}
+
+void DecodeLivoxCustom(const std::uint8_t* data,
+                       std::size_t size,
+                       MessageEncoding encoding,
+                       const LidarStream& lidar,
+                       LidarDecodeState* state,
+                       LidarFrame* frame) {
+  ResetFrame(frame);
+  if (encoding == MessageEncoding::kCdr) {
+    CdrReader r(data, size);
+    LivoxCustom(r, lidar, state, frame);
+  } else {
+    ByteReader r(data, size);
+    LivoxCustom(r, lidar, state, frame);
   }
 }
 
@@ -224,6 +298,7 @@ struct Field {
   std::uint8_t type = 0;
 };
 
+template <bool kSwap>
 double ReadAs(const std::uint8_t* p, std::uint8_t type) {
   switch (type) {
     case kI8:
@@ -231,17 +306,17 @@ double ReadAs(const std::uint8_t* p, std::uint8_t type) {
     case kU8:
       return *p;
     case kI16:
-      return Load<std::int16_t>(p);
+      return LoadAs<kSwap, std::int16_t>(p);
     case kU16:
-      return Load<std::uint16_t>(p);
+      return LoadAs<kSwap, std::uint16_t>(p);
     case kI32:
-      return Load<std::int32_t>(p);
+      return LoadAs<kSwap, std::int32_t>(p);
     case kU32:
-      return Load<std::uint32_t>(p);
+      return LoadAs<kSwap, std::uint32_t>(p);
     case kF32:
-      return Load<float>(p);
+      return LoadAs<kSwap, float>(p);
     case kF64:
-      return Load<double>(p);
+      return LoadAs<kSwap, double>(p);
     default:
       return 0.0;
   }
@@ -288,15 +363,11 @@ void DecideTime(const Field& tf,
                  relative ? "relative to header.stamp" : "absolute"};
 }
 
-}  // namespace
-
-void DecodePointCloud2(const std::uint8_t* data,
-                       std::size_t size,
+template <class Reader>
+void PointCloud2Points(Reader& r,
                        const LidarStream& lidar,
                        LidarDecodeState* state,
                        LidarFrame* frame) {
-  ResetFrame(frame);
-  ByteReader r(data, size);
   const Header h = ReadHeader(&r);
   frame->stamp_s = h.stamp_s;
   const std::uint32_t height = r.U32();
@@ -309,13 +380,15 @@ void DecodePointCloud2(const std::uint8_t* data,
     f.type = r.U8();
     r.U32();  // count
   }
-  const bool big_endian = r.U8() != 0;
+  const bool big_endian = r.Bool();
   const std::uint32_t point_step = r.U32();
   const std::uint32_t row_step = r.U32();
   const std::uint32_t data_bytes = r.Count(1);
   const std::uint8_t* cloud = r.Take(data_bytes);
   r.U8();  // is_dense: the message must be complete
-  if (big_endian) throw Error(ErrorCode::kParse, "PointCloud2 is big-endian (not supported)");
+  // ROS 1 keeps rejecting big-endian point data as it always did (no ROS 1 writer makes it).
+  if (big_endian && !kIsCdr<Reader>)
+    throw Error(ErrorCode::kParse, "PointCloud2 is big-endian (not supported)");
   const auto usable = [&](const Field* f) {
     // 64-bit sum: an offset near 2^32 must not wrap around to a small one.
     return f && FieldBytes(f->type) > 0 &&
@@ -370,26 +443,30 @@ void DecodePointCloud2(const std::uint8_t* data,
   if (!usable(fr)) fr = nullptr;
 
   Reserve(frame, count);
-  // No rows for width 0: 2^32 - 1 empty rows would be a hang (and row_step 0 passes the check).
-  for (std::uint32_t row = 0; count > 0 && row < height; ++row) {
-    const std::uint8_t* p = cloud + static_cast<std::size_t>(row) * row_step;
-    for (std::uint32_t col = 0; col < width; ++col, p += point_step) {
-      const double tv = ReadAs(p + ft->offset, ft->type);
-      const auto x = static_cast<float>(ReadAs(p + fx->offset, fx->type));
-      const auto y = static_cast<float>(ReadAs(p + fy->offset, fy->type));
-      const auto z = static_cast<float>(ReadAs(p + fz->offset, fz->type));
-      if (!state->decided && std::isfinite(tv) && (x != 0.0f || y != 0.0f || z != 0.0f))
-        DecideTime(*ft, tv, h.stamp_s, lidar, state);
-      const double t = state->time_scale * tv + (state->time_relative ? h.stamp_s : 0.0);
-      AddPoint(frame,
-               x,
-               y,
-               z,
-               t,
-               fi ? static_cast<float>(ReadAs(p + fi->offset, fi->type)) : 0.0f,
-               fr ? ToRing(ReadAs(p + fr->offset, fr->type)) : 0);
+  WithByteOrder(big_endian, [&](auto swap) {
+    constexpr bool kSwap = decltype(swap)::value;
+    // No rows for width 0: 2^32 - 1 empty rows would be a hang (and row_step 0 passes the
+    // check).
+    for (std::uint32_t row = 0; count > 0 && row < height; ++row) {
+      const std::uint8_t* p = cloud + static_cast<std::size_t>(row) * row_step;
+      for (std::uint32_t col = 0; col < width; ++col, p += point_step) {
+        const double tv = ReadAs<kSwap>(p + ft->offset, ft->type);
+        const auto x = static_cast<float>(ReadAs<kSwap>(p + fx->offset, fx->type));
+        const auto y = static_cast<float>(ReadAs<kSwap>(p + fy->offset, fy->type));
+        const auto z = static_cast<float>(ReadAs<kSwap>(p + fz->offset, fz->type));
+        if (!state->decided && std::isfinite(tv) && (x != 0.0f || y != 0.0f || z != 0.0f))
+          DecideTime(*ft, tv, h.stamp_s, lidar, state);
+        const double t = state->time_scale * tv + (state->time_relative ? h.stamp_s : 0.0);
+        AddPoint(frame,
+                 x,
+                 y,
+                 z,
+                 t,
+                 fi ? static_cast<float>(ReadAs<kSwap>(p + fi->offset, fi->type)) : 0.0f,
+                 fr ? ToRing(ReadAs<kSwap>(p + fr->offset, fr->type)) : 0);
+      }
     }
-  }
+  });
   if (!state->decided) {
     // No valid point yet: nothing was kept (every point was zero or non-finite).
     const std::size_t zero = frame->dropped_zero, nonfinite = frame->dropped_nonfinite;
@@ -399,11 +476,41 @@ void DecodePointCloud2(const std::uint8_t* data,
   }
 }
 
+}  // namespace
+
+void DecodePointCloud2(const std::uint8_t* data,
+                       std::size_t size,
+                       const LidarStream& lidar,
+                       LidarDecodeState* state,
+                       LidarFrame* frame) {
+  DecodePointCloud2(data, size, MessageEncoding::kRos1, lidar, state, frame);
+}
+
+void DecodePointCloud2(const std::uint8_t* data,
+                       std::size_t size,
+                       MessageEncoding encoding,
+                       const LidarStream& lidar,
+                       LidarDecodeState* state,
+                       LidarFrame* frame) {
+  ResetFrame(frame);
+  if (encoding == MessageEncoding::kCdr) {
+    CdrReader r(data, size);
+    PointCloud2Points(r, lidar, state, frame);
+  } else {
+    ByteReader r(data, size);
+    PointCloud2Points(r, lidar, state, frame);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Motor.
 // ---------------------------------------------------------------------------------------------
 
-StampedIntLayout ParseStampedIntDefinition(const std::string& definition) {
+namespace {
+
+/// The (type, name) of the fields of a message definition's own section (constants, comments
+/// and the dependency sections after the first `===` line left out).
+std::vector<std::pair<std::string, std::string>> OwnFields(const std::string& definition) {
   std::istringstream in(definition);
   std::string line;
   std::vector<std::pair<std::string, std::string>> fields;
@@ -417,9 +524,20 @@ StampedIntLayout ParseStampedIntDefinition(const std::string& definition) {
     if (name.find('=') != std::string::npos || line.find('=') != std::string::npos) continue;
     fields.emplace_back(type, name);
   }
+  return fields;
+}
+
+bool IsHeaderType(const std::string& type) {
+  return type == "Header" || type == "std_msgs/Header" || type == "std_msgs/msg/Header";
+}
+
+}  // namespace
+
+StampedIntLayout ParseStampedIntDefinition(const std::string& definition) {
+  const std::vector<std::pair<std::string, std::string>> fields = OwnFields(definition);
   StampedIntLayout layout;
   if (fields.size() != 2) return layout;
-  if (fields[0].first != "Header" && fields[0].first != "std_msgs/Header") return layout;
+  if (!IsHeaderType(fields[0].first)) return layout;
   static const std::pair<const char*, std::pair<int, bool>> kInts[] = {{"int8", {1, true}},
                                                                        {"uint8", {1, false}},
                                                                        {"int16", {2, true}},
@@ -456,7 +574,8 @@ bool ParsePositionString(const std::string& text, double* value) {
 
 namespace {
 
-double ReadInteger(ByteReader* r, const StampedIntLayout& layout) {
+template <class Reader>
+double ReadInteger(Reader* r, const StampedIntLayout& layout) {
   switch (layout.bytes) {
     case 1: {
       const std::uint8_t v = r->U8();
@@ -478,15 +597,12 @@ double ReadInteger(ByteReader* r, const StampedIntLayout& layout) {
   }
 }
 
-}  // namespace
-
-void DecodeMotor(MotorMessageType type,
-                 const StampedIntLayout& layout,
-                 const std::uint8_t* data,
-                 std::size_t size,
-                 const std::string& joint,
-                 MotorMessage* out) {
-  ByteReader r(data, size);
+template <class Reader>
+void Motor(MotorMessageType type,
+           const StampedIntLayout& layout,
+           Reader& r,
+           const std::string& joint,
+           MotorMessage* out) {
   switch (type) {
     case MotorMessageType::kString: {
       const std::string text = r.String();
@@ -521,8 +637,9 @@ void DecodeMotor(MotorMessageType type,
                         "for joint " + std::to_string(index) +
                         (joint.empty() ? "" : " ('" + joint + "')"));
       }
+      r.Align(8);  // CDR: the doubles of a non-empty sequence are 8-aligned
       const std::uint8_t* p = r.Take(static_cast<std::size_t>(positions) * 8);
-      out->raw = Load<double>(p + index * 8);
+      out->raw = r.swapped() ? LoadAs<true, double>(p + index * 8) : Load<double>(p + index * 8);
       // velocity and effort are often empty and never needed
       return;
     }
@@ -539,60 +656,231 @@ void DecodeMotor(MotorMessageType type,
   }
 }
 
+}  // namespace
+
+void DecodeMotor(MotorMessageType type,
+                 const StampedIntLayout& layout,
+                 const std::uint8_t* data,
+                 std::size_t size,
+                 const std::string& joint,
+                 MotorMessage* out) {
+  DecodeMotor(type, layout, data, size, MessageEncoding::kRos1, joint, out);
+}
+
+void DecodeMotor(MotorMessageType type,
+                 const StampedIntLayout& layout,
+                 const std::uint8_t* data,
+                 std::size_t size,
+                 MessageEncoding encoding,
+                 const std::string& joint,
+                 MotorMessage* out) {
+  if (encoding == MessageEncoding::kCdr) {
+    CdrReader r(data, size);
+    Motor(type, layout, r, joint, out);
+  } else {
+    ByteReader r(data, size);
+    Motor(type, layout, r, joint, out);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Encoders (the messages limo writes without a generated type).
 // ---------------------------------------------------------------------------------------------
 
-void WriteHeader(ByteWriter* w, std::uint32_t seq, double stamp_s, const std::string& frame_id) {
+void SplitStamp(double stamp_s, std::uint32_t* sec, std::uint32_t* nsec) {
   const double whole = std::floor(stamp_s);
-  auto sec = static_cast<std::uint32_t>(whole);
-  auto nsec = static_cast<std::uint32_t>(std::llround((stamp_s - whole) * 1e9));
-  if (nsec >= 1000000000u) {
-    ++sec;
-    nsec -= 1000000000u;
+  *sec = static_cast<std::uint32_t>(whole);
+  *nsec = static_cast<std::uint32_t>(std::llround((stamp_s - whole) * 1e9));
+  if (*nsec >= 1000000000u) {
+    ++*sec;
+    *nsec -= 1000000000u;
   }
+}
+
+namespace {
+
+void PutHeader(ByteWriter* w,
+               std::uint32_t seq,
+               std::uint32_t sec,
+               std::uint32_t nsec,
+               const std::string& frame_id) {
   w->U32(seq);
   w->U32(sec);
   w->U32(nsec);
   w->String(frame_id);
 }
 
+void PutHeader(CdrWriter* w,
+               std::uint32_t /*seq*/,
+               std::uint32_t sec,
+               std::uint32_t nsec,
+               const std::string& frame_id) {
+  w->I32(static_cast<std::int32_t>(sec));
+  w->U32(nsec);
+  w->String(frame_id);
+}
+
+/// Runs `write(writer)` with the writer of `encoding` and returns its bytes.
+template <class F>
+std::vector<std::uint8_t> Serialise(MessageEncoding encoding, F&& write) {
+  if (encoding == MessageEncoding::kCdr) {
+    CdrWriter w;
+    write(w);
+    return std::move(w.bytes());
+  }
+  ByteWriter w;
+  write(w);
+  return std::move(w.bytes());
+}
+
+}  // namespace
+
+void WriteHeader(ByteWriter* w, std::uint32_t seq, double stamp_s, const std::string& frame_id) {
+  std::uint32_t sec = 0, nsec = 0;
+  SplitStamp(stamp_s, &sec, &nsec);
+  PutHeader(w, seq, sec, nsec, frame_id);
+}
+
+void WriteHeader(CdrWriter* w, double stamp_s, const std::string& frame_id) {
+  std::uint32_t sec = 0, nsec = 0;
+  SplitStamp(stamp_s, &sec, &nsec);
+  PutHeader(w, 0, sec, nsec, frame_id);
+}
+
 std::vector<std::uint8_t> EncodeLivoxCustom(std::uint32_t seq,
                                             std::uint64_t timebase_ns,
                                             const std::string& frame_id,
-                                            const std::vector<LivoxPoint>& points) {
-  ByteWriter w;
-  w.U32(seq);
-  w.U32(static_cast<std::uint32_t>(timebase_ns / 1000000000ULL));
-  w.U32(static_cast<std::uint32_t>(timebase_ns % 1000000000ULL));
-  w.String(frame_id);
-  w.U64(timebase_ns);
-  w.U32(static_cast<std::uint32_t>(points.size()));
-  w.U8(0);  // lidar_id
-  w.U8(0);  // rsvd[3]
-  w.U8(0);
-  w.U8(0);
-  w.U32(static_cast<std::uint32_t>(points.size()));
-  for (const LivoxPoint& p : points) {
-    w.U32(p.offset_time);
-    w.F32(p.x);
-    w.F32(p.y);
-    w.F32(p.z);
-    w.U8(p.reflectivity);
-    w.U8(p.tag);
-    w.U8(p.line);
-  }
-  return std::move(w.bytes());
+                                            const std::vector<LivoxPoint>& points,
+                                            MessageEncoding encoding) {
+  return Serialise(encoding, [&](auto& w) {
+    PutHeader(&w,
+              seq,
+              static_cast<std::uint32_t>(timebase_ns / 1000000000ULL),
+              static_cast<std::uint32_t>(timebase_ns % 1000000000ULL),
+              frame_id);
+    w.U64(timebase_ns);
+    w.U32(static_cast<std::uint32_t>(points.size()));
+    w.U8(0);  // lidar_id
+    w.U8(0);  // rsvd[3]
+    w.U8(0);
+    w.U8(0);
+    w.U32(static_cast<std::uint32_t>(points.size()));
+    for (const LivoxPoint& p : points) {
+      w.U32(p.offset_time);  // CDR: after one byte of padding, from the second point on
+      w.F32(p.x);
+      w.F32(p.y);
+      w.F32(p.z);
+      w.U8(p.reflectivity);
+      w.U8(p.tag);
+      w.U8(p.line);
+    }
+  });
 }
 
 std::vector<std::uint8_t> EncodeStampedInt32(std::uint32_t seq,
                                              double stamp_s,
                                              const std::string& frame_id,
-                                             std::int32_t value) {
-  ByteWriter w;
-  WriteHeader(&w, seq, stamp_s, frame_id);
-  w.I32(value);
-  return std::move(w.bytes());
+                                             std::int32_t value,
+                                             MessageEncoding encoding) {
+  std::uint32_t sec = 0, nsec = 0;
+  SplitStamp(stamp_s, &sec, &nsec);
+  return Serialise(encoding, [&](auto& w) {
+    PutHeader(&w, seq, sec, nsec, frame_id);
+    w.I32(value);
+  });
+}
+
+std::vector<std::uint8_t> EncodeJointState(std::uint32_t seq,
+                                           double stamp_s,
+                                           const std::string& frame_id,
+                                           const std::vector<std::string>& names,
+                                           const std::vector<double>& positions,
+                                           MessageEncoding encoding) {
+  std::uint32_t sec = 0, nsec = 0;
+  SplitStamp(stamp_s, &sec, &nsec);
+  return Serialise(encoding, [&](auto& w) {
+    PutHeader(&w, seq, sec, nsec, frame_id);
+    w.U32(static_cast<std::uint32_t>(names.size()));
+    for (const std::string& n : names) w.String(n);
+    w.U32(static_cast<std::uint32_t>(positions.size()));
+    for (const double v : positions) w.F64(v);
+    w.U32(0);  // velocity
+    w.U32(0);  // effort
+  });
+}
+
+std::vector<std::uint8_t> EncodeString(const std::string& data, MessageEncoding encoding) {
+  return Serialise(encoding, [&](auto& w) { w.String(data); });
+}
+
+std::vector<std::uint8_t> EncodeFloat64(double data, MessageEncoding encoding) {
+  return Serialise(encoding, [&](auto& w) { w.F64(data); });
+}
+
+std::vector<std::uint8_t> EncodeFloat32(float data, MessageEncoding encoding) {
+  return Serialise(encoding, [&](auto& w) { w.F32(data); });
+}
+
+std::vector<std::uint8_t> Encode(const PointCloud2& cloud, MessageEncoding encoding) {
+  return Serialise(encoding, [&](auto& w) {
+    PutHeader(&w, cloud.seq, cloud.sec, cloud.nsec, cloud.frame_id);
+    w.U32(cloud.height);
+    w.U32(cloud.width);
+    w.U32(static_cast<std::uint32_t>(cloud.fields.size()));
+    for (const PointField& f : cloud.fields) {
+      w.String(f.name);
+      w.U32(f.offset);
+      w.U8(f.datatype);
+      w.U32(f.count);
+    }
+    w.Bool(cloud.is_bigendian);
+    w.U32(cloud.point_step);
+    w.U32(cloud.row_step);
+    w.U32(static_cast<std::uint32_t>(cloud.data.size()));
+    w.Put(cloud.data.data(), cloud.data.size());
+    w.Bool(cloud.is_dense);
+  });
+}
+
+namespace {
+
+template <class Reader>
+PointCloud2 ReadPointCloud2(Reader& r) {
+  PointCloud2 c;
+  if constexpr (!kIsCdr<Reader>) c.seq = r.U32();
+  c.sec = r.U32();
+  c.nsec = r.U32();
+  c.frame_id = r.String();
+  c.height = r.U32();
+  c.width = r.U32();
+  c.fields.resize(r.Count(13));
+  for (PointField& f : c.fields) {
+    f.name = r.String();
+    f.offset = r.U32();
+    f.datatype = r.U8();
+    f.count = r.U32();
+  }
+  c.is_bigendian = r.Bool();
+  c.point_step = r.U32();
+  c.row_step = r.U32();
+  const std::uint32_t n = r.Count(1);
+  const std::uint8_t* p = r.Take(n);
+  c.data.assign(p, p + n);
+  c.is_dense = r.Bool();
+  return c;
+}
+
+}  // namespace
+
+PointCloud2 DecodePointCloud2Message(const std::uint8_t* data,
+                                     std::size_t size,
+                                     MessageEncoding encoding) {
+  if (encoding == MessageEncoding::kCdr) {
+    CdrReader r(data, size);
+    return ReadPointCloud2(r);
+  }
+  ByteReader r(data, size);
+  return ReadPointCloud2(r);
 }
 
 namespace {
@@ -647,5 +935,436 @@ const char* const kStampedInt32Definition =
     "\n" LIMO_HEADER_DEFINITION;
 
 #undef LIMO_HEADER_DEFINITION
+
+// ---------------------------------------------------------------------------------------------
+// The types limo writes, and ROS 2 type recognition.
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+// ROS 1 message definitions, as ros::message_traits::Definition of Debian's generated headers
+// gives them (checked by tests/test_cdr.cpp against those headers).
+const char* const kRos1PointCloud2Definition =
+    "# This message holds a collection of N-dimensional points, which may\n"
+    "# contain additional information such as normals, intensity, etc. The\n"
+    "# point data is stored as a binary blob, its layout described by the\n"
+    "# contents of the \"fields\" array.\n"
+    "\n"
+    "# The point cloud data may be organized 2d (image-like) or 1d\n"
+    "# (unordered). Point clouds organized as 2d images may be produced by\n"
+    "# camera depth sensors such as stereo or time-of-flight.\n"
+    "\n"
+    "# Time of sensor data acquisition, and the coordinate frame ID (for 3d\n"
+    "# points).\n"
+    "Header header\n"
+    "\n"
+    "# 2D structure of the point cloud. If the cloud is unordered, height is\n"
+    "# 1 and width is the length of the point cloud.\n"
+    "uint32 height\n"
+    "uint32 width\n"
+    "\n"
+    "# Describes the channels and their layout in the binary data blob.\n"
+    "PointField[] fields\n"
+    "\n"
+    "bool    is_bigendian # Is this data bigendian?\n"
+    "uint32  point_step   # Length of a point in bytes\n"
+    "uint32  row_step     # Length of a row in bytes\n"
+    "uint8[] data         # Actual point data, size is (row_step*height)\n"
+    "\n"
+    "bool is_dense        # True if there are no invalid points\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: std_msgs/Header\n"
+    "# Standard metadata for higher-level stamped data types.\n"
+    "# This is generally used to communicate timestamped data \n"
+    "# in a particular coordinate frame.\n"
+    "# \n"
+    "# sequence ID: consecutively increasing ID \n"
+    "uint32 seq\n"
+    "#Two-integer timestamp that is expressed as:\n"
+    "# * stamp.sec: seconds (stamp_secs) since epoch (in Python the variable is called 'secs')\n"
+    "# * stamp.nsec: nanoseconds since stamp_secs (in Python the variable is called 'nsecs')\n"
+    "# time-handling sugar is provided by the client library\n"
+    "time stamp\n"
+    "#Frame this data is associated with\n"
+    "string frame_id\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: sensor_msgs/PointField\n"
+    "# This message holds the description of one point entry in the\n"
+    "# PointCloud2 message format.\n"
+    "uint8 INT8    = 1\n"
+    "uint8 UINT8   = 2\n"
+    "uint8 INT16   = 3\n"
+    "uint8 UINT16  = 4\n"
+    "uint8 INT32   = 5\n"
+    "uint8 UINT32  = 6\n"
+    "uint8 FLOAT32 = 7\n"
+    "uint8 FLOAT64 = 8\n"
+    "\n"
+    "string name      # Name of field\n"
+    "uint32 offset    # Offset from start of point struct\n"
+    "uint8  datatype  # Datatype enumeration, see above\n"
+    "uint32 count     # How many elements in the field\n";
+
+const char* const kRos1JointStateDefinition =
+    "# This is a message that holds data to describe the state of a set of torque controlled "
+    "joints. \n"
+    "#\n"
+    "# The state of each joint (revolute or prismatic) is defined by:\n"
+    "#  * the position of the joint (rad or m),\n"
+    "#  * the velocity of the joint (rad/s or m/s) and \n"
+    "#  * the effort that is applied in the joint (Nm or N).\n"
+    "#\n"
+    "# Each joint is uniquely identified by its name\n"
+    "# The header specifies the time at which the joint states were recorded. All the joint "
+    "states\n"
+    "# in one message have to be recorded at the same time.\n"
+    "#\n"
+    "# This message consists of a multiple arrays, one for each part of the joint state. \n"
+    "# The goal is to make each of the fields optional. When e.g. your joints have no\n"
+    "# effort associated with them, you can leave the effort array empty. \n"
+    "#\n"
+    "# All arrays in this message should have the same size, or be empty.\n"
+    "# This is the only way to uniquely associate the joint name with the correct\n"
+    "# states.\n"
+    "\n"
+    "\n"
+    "Header header\n"
+    "\n"
+    "string[] name\n"
+    "float64[] position\n"
+    "float64[] velocity\n"
+    "float64[] effort\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: std_msgs/Header\n"
+    "# Standard metadata for higher-level stamped data types.\n"
+    "# This is generally used to communicate timestamped data \n"
+    "# in a particular coordinate frame.\n"
+    "# \n"
+    "# sequence ID: consecutively increasing ID \n"
+    "uint32 seq\n"
+    "#Two-integer timestamp that is expressed as:\n"
+    "# * stamp.sec: seconds (stamp_secs) since epoch (in Python the variable is called 'secs')\n"
+    "# * stamp.nsec: nanoseconds since stamp_secs (in Python the variable is called 'nsecs')\n"
+    "# time-handling sugar is provided by the client library\n"
+    "time stamp\n"
+    "#Frame this data is associated with\n"
+    "string frame_id\n";
+
+const char* const kRos1StringDefinition = "string data\n";
+
+const char* const kRos1Float64Definition = "float64 data\n";
+
+const char* const kRos1Float32Definition = "float32 data\n";
+
+// ROS 2 ros2msg schemas: the .msg files of ROS 2 Jazzy (common_interfaces, rcl_interfaces,
+// livox_ros_driver2), dependencies appended as rosbag2 does.
+const char* const kRos2LivoxCustomMsgDefinition =
+    "# Livox publish pointcloud msg format.\n"
+    "\n"
+    "std_msgs/Header header    # ROS standard message header\n"
+    "uint64 timebase           # The time of first point\n"
+    "uint32 point_num          # Total number of pointclouds\n"
+    "uint8  lidar_id           # Lidar device id number\n"
+    "uint8[3]  rsvd            # Reserved use\n"
+    "CustomPoint[] points      # Pointcloud data\n"
+    "\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: livox_ros_driver2/CustomPoint\n"
+    "# Livox costom pointcloud format.\n"
+    "\n"
+    "uint32 offset_time      # offset time relative to the base time\n"
+    "float32 x               # X axis, unit:m\n"
+    "float32 y               # Y axis, unit:m\n"
+    "float32 z               # Z axis, unit:m\n"
+    "uint8 reflectivity      # reflectivity, 0~255\n"
+    "uint8 tag               # livox tag\n"
+    "uint8 line              # laser number in lidar\n"
+    "\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: std_msgs/Header\n"
+    "# Standard metadata for higher-level stamped data types.\n"
+    "# This is generally used to communicate timestamped data\n"
+    "# in a particular coordinate frame.\n"
+    "\n"
+    "# Two-integer timestamp that is expressed as seconds and nanoseconds.\n"
+    "builtin_interfaces/Time stamp\n"
+    "\n"
+    "# Transform frame with which this data is associated.\n"
+    "string frame_id\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: builtin_interfaces/Time\n"
+    "# This message communicates ROS Time defined here:\n"
+    "# https://design.ros2.org/articles/clock_and_time.html\n"
+    "\n"
+    "# The seconds component, valid over all int32 values.\n"
+    "int32 sec\n"
+    "\n"
+    "# The nanoseconds component, valid in the range [0, 1e9).\n"
+    "uint32 nanosec\n";
+
+const char* const kRos2PointCloud2Definition =
+    "# This message holds a collection of N-dimensional points, which may\n"
+    "# contain additional information such as normals, intensity, etc. The\n"
+    "# point data is stored as a binary blob, its layout described by the\n"
+    "# contents of the \"fields\" array.\n"
+    "#\n"
+    "# The point cloud data may be organized 2d (image-like) or 1d (unordered).\n"
+    "# Point clouds organized as 2d images may be produced by camera depth sensors\n"
+    "# such as stereo or time-of-flight.\n"
+    "\n"
+    "# Time of sensor data acquisition, and the coordinate frame ID (for 3d points).\n"
+    "std_msgs/Header header\n"
+    "\n"
+    "# 2D structure of the point cloud. If the cloud is unordered, height is\n"
+    "# 1 and width is the length of the point cloud.\n"
+    "uint32 height\n"
+    "uint32 width\n"
+    "\n"
+    "# Describes the channels and their layout in the binary data blob.\n"
+    "PointField[] fields\n"
+    "\n"
+    "bool    is_bigendian # Is this data bigendian?\n"
+    "uint32  point_step   # Length of a point in bytes\n"
+    "uint32  row_step     # Length of a row in bytes\n"
+    "uint8[] data         # Actual point data, size is (row_step*height)\n"
+    "\n"
+    "bool is_dense        # True if there are no invalid points\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: sensor_msgs/PointField\n"
+    "# This message holds the description of one point entry in the\n"
+    "# PointCloud2 message format.\n"
+    "uint8 INT8    = 1\n"
+    "uint8 UINT8   = 2\n"
+    "uint8 INT16   = 3\n"
+    "uint8 UINT16  = 4\n"
+    "uint8 INT32   = 5\n"
+    "uint8 UINT32  = 6\n"
+    "uint8 FLOAT32 = 7\n"
+    "uint8 FLOAT64 = 8\n"
+    "\n"
+    "# Common PointField names are x, y, z, intensity, rgb, rgba\n"
+    "string name      # Name of field\n"
+    "uint32 offset    # Offset from start of point struct\n"
+    "uint8  datatype  # Datatype enumeration, see above\n"
+    "uint32 count     # How many elements in the field\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: std_msgs/Header\n"
+    "# Standard metadata for higher-level stamped data types.\n"
+    "# This is generally used to communicate timestamped data\n"
+    "# in a particular coordinate frame.\n"
+    "\n"
+    "# Two-integer timestamp that is expressed as seconds and nanoseconds.\n"
+    "builtin_interfaces/Time stamp\n"
+    "\n"
+    "# Transform frame with which this data is associated.\n"
+    "string frame_id\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: builtin_interfaces/Time\n"
+    "# This message communicates ROS Time defined here:\n"
+    "# https://design.ros2.org/articles/clock_and_time.html\n"
+    "\n"
+    "# The seconds component, valid over all int32 values.\n"
+    "int32 sec\n"
+    "\n"
+    "# The nanoseconds component, valid in the range [0, 1e9).\n"
+    "uint32 nanosec\n";
+
+const char* const kRos2JointStateDefinition =
+    "# This is a message that holds data to describe the state of a set of torque controlled "
+    "joints.\n"
+    "#\n"
+    "# The state of each joint (revolute or prismatic) is defined by:\n"
+    "#  * the position of the joint (rad or m),\n"
+    "#  * the velocity of the joint (rad/s or m/s) and\n"
+    "#  * the effort that is applied in the joint (Nm or N).\n"
+    "#\n"
+    "# Each joint is uniquely identified by its name\n"
+    "# The header specifies the time at which the joint states were recorded. All the joint "
+    "states\n"
+    "# in one message have to be recorded at the same time.\n"
+    "#\n"
+    "# This message consists of a multiple arrays, one for each part of the joint state.\n"
+    "# The goal is to make each of the fields optional. When e.g. your joints have no\n"
+    "# effort associated with them, you can leave the effort array empty.\n"
+    "#\n"
+    "# All arrays in this message should have the same size, or be empty.\n"
+    "# This is the only way to uniquely associate the joint name with the correct\n"
+    "# states.\n"
+    "\n"
+    "std_msgs/Header header\n"
+    "\n"
+    "string[] name\n"
+    "float64[] position\n"
+    "float64[] velocity\n"
+    "float64[] effort\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: std_msgs/Header\n"
+    "# Standard metadata for higher-level stamped data types.\n"
+    "# This is generally used to communicate timestamped data\n"
+    "# in a particular coordinate frame.\n"
+    "\n"
+    "# Two-integer timestamp that is expressed as seconds and nanoseconds.\n"
+    "builtin_interfaces/Time stamp\n"
+    "\n"
+    "# Transform frame with which this data is associated.\n"
+    "string frame_id\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: builtin_interfaces/Time\n"
+    "# This message communicates ROS Time defined here:\n"
+    "# https://design.ros2.org/articles/clock_and_time.html\n"
+    "\n"
+    "# The seconds component, valid over all int32 values.\n"
+    "int32 sec\n"
+    "\n"
+    "# The nanoseconds component, valid in the range [0, 1e9).\n"
+    "uint32 nanosec\n";
+
+const char* const kRos2StringDefinition =
+    "# This was originally provided as an example message.\n"
+    "# It is deprecated as of Foxy\n"
+    "# It is recommended to create your own semantically meaningful message.\n"
+    "# However if you would like to continue using this please use the equivalent in "
+    "example_msgs.\n"
+    "\n"
+    "string data\n";
+
+const char* const kRos2Float64Definition =
+    "# This was originally provided as an example message.\n"
+    "# It is deprecated as of Foxy\n"
+    "# It is recommended to create your own semantically meaningful message.\n"
+    "# However if you would like to continue using this please use the equivalent in "
+    "example_msgs.\n"
+    "\n"
+    "float64 data\n";
+
+const char* const kRos2Float32Definition =
+    "# This was originally provided as an example message.\n"
+    "# It is deprecated as of Foxy\n"
+    "# It is recommended to create your own semantically meaningful message.\n"
+    "# However if you would like to continue using this please use the equivalent in "
+    "example_msgs.\n"
+    "\n"
+    "float32 data\n";
+
+const char* const kRos2StampedInt32Definition =
+    "# A motor angle in encoder counts with its time stamp (written by limo).\n"
+    "std_msgs/Header header\n"
+    "int32 data\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: std_msgs/Header\n"
+    "# Standard metadata for higher-level stamped data types.\n"
+    "# This is generally used to communicate timestamped data\n"
+    "# in a particular coordinate frame.\n"
+    "\n"
+    "# Two-integer timestamp that is expressed as seconds and nanoseconds.\n"
+    "builtin_interfaces/Time stamp\n"
+    "\n"
+    "# Transform frame with which this data is associated.\n"
+    "string frame_id\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: builtin_interfaces/Time\n"
+    "# This message communicates ROS Time defined here:\n"
+    "# https://design.ros2.org/articles/clock_and_time.html\n"
+    "\n"
+    "# The seconds component, valid over all int32 values.\n"
+    "int32 sec\n"
+    "\n"
+    "# The nanoseconds component, valid in the range [0, 1e9).\n"
+    "uint32 nanosec\n";
+
+}  // namespace
+
+const MessageTypeInfo kLivoxCustomMsgType = {"livox_ros_driver2/CustomMsg",
+                                             kLivoxCustomMsgMd5,
+                                             kLivoxCustomMsgDefinition,
+                                             "livox_ros_driver2/msg/CustomMsg",
+                                             kRos2LivoxCustomMsgDefinition};
+const MessageTypeInfo kPointCloud2Type = {"sensor_msgs/PointCloud2",
+                                          "1158d486dd51d683ce2f1be655c3c181",
+                                          kRos1PointCloud2Definition,
+                                          "sensor_msgs/msg/PointCloud2",
+                                          kRos2PointCloud2Definition};
+const MessageTypeInfo kJointStateType = {"sensor_msgs/JointState",
+                                         "3066dcd76a6cfaef579bd0f34173e9fd",
+                                         kRos1JointStateDefinition,
+                                         "sensor_msgs/msg/JointState",
+                                         kRos2JointStateDefinition};
+const MessageTypeInfo kStringType = {"std_msgs/String",
+                                     "992ce8a1687cec8c8bd883ec73ca41d1",
+                                     kRos1StringDefinition,
+                                     "std_msgs/msg/String",
+                                     kRos2StringDefinition};
+const MessageTypeInfo kFloat64Type = {"std_msgs/Float64",
+                                      "fdb28210bfa9d7c91146260178d9a584",
+                                      kRos1Float64Definition,
+                                      "std_msgs/msg/Float64",
+                                      kRos2Float64Definition};
+const MessageTypeInfo kFloat32Type = {"std_msgs/Float32",
+                                      "73fcbf46b49191e672908e50842a83d4",
+                                      kRos1Float32Definition,
+                                      "std_msgs/msg/Float32",
+                                      kRos2Float32Definition};
+const MessageTypeInfo kStampedInt32Type = {"fast_lio/StampedInt32",
+                                           kStampedInt32Md5,
+                                           kStampedInt32Definition,
+                                           "limo_msgs/msg/StampedInt32",
+                                           kRos2StampedInt32Definition};
+
+namespace {
+
+bool EndsWith(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+/// A definition with the fields of a Livox CustomMsg (any package name).
+bool HasLivoxFields(const std::string& definition) {
+  const std::vector<std::pair<std::string, std::string>> f = OwnFields(definition);
+  if (f.size() != 6 || !IsHeaderType(f[0].first)) return false;
+  const std::string& points = f[5].first;
+  return f[1].first == "uint64" && f[2].first == "uint32" && f[3].first == "uint8" &&
+         f[4].first == "uint8[3]" &&
+         (points == "CustomPoint[]" || EndsWith(points, "/CustomPoint[]"));
+}
+
+}  // namespace
+
+std::optional<LidarMessageType> LidarTypeOfRos2(const std::string& type,
+                                                const std::string& definition) {
+  if (type == "livox_ros_driver2/msg/CustomMsg" || type == "livox_interfaces/msg/CustomMsg")
+    return LidarMessageType::kLivoxCustom;
+  if (type == "sensor_msgs/msg/PointCloud2") return LidarMessageType::kPointCloud2;
+  if (EndsWith(type, "/msg/CustomMsg") && HasLivoxFields(definition))
+    return LidarMessageType::kLivoxCustom;
+  return std::nullopt;
+}
+
+std::optional<MotorMessageType> MotorTypeOfRos2(const std::string& type,
+                                                const std::string& definition) {
+  if (type == "std_msgs/msg/String") return MotorMessageType::kString;
+  if (type == "sensor_msgs/msg/JointState") return MotorMessageType::kJointState;
+  if (type == "std_msgs/msg/Float64") return MotorMessageType::kFloat64;
+  if (type == "std_msgs/msg/Float32") return MotorMessageType::kFloat32;
+  if (StampedIntLayoutOfRos2(type, definition).valid) return MotorMessageType::kStampedInt;
+  return std::nullopt;
+}
+
+StampedIntLayout StampedIntLayoutOfRos2(const std::string& type, const std::string& definition) {
+  if (definition.empty() && type == kStampedInt32Type.ros2_type)
+    return ParseStampedIntDefinition(kStampedInt32Type.ros2_definition);
+  return ParseStampedIntDefinition(definition);
+}
 
 }  // namespace limo::bag

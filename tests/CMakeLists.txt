@@ -76,6 +76,17 @@ limo_add_test(test_experiments LINK limo::eval limo::io limo::sim SLOW Sweep.* S
 limo_add_test(test_eval_writers LINK limo::eval yaml-cpp)
 # inputs the fuzzers found, replayed (the message decoders need no ROS library)
 limo_add_test(test_fuzz_regressions LINK limo::eval limo::io limo::bag_messages)
+# ROS 2 CDR and the message decoders/encoders of both ROS: on messages rosbag2 itself wrote
+# (read through libsqlite3); with Debian's ROS 1 message headers (header-only, plus
+# roscpp_serialization), the ROS 1 encodings, MD5s and definitions against ros::serialization
+limo_add_test(test_cdr LINK limo::bag_messages SQLite::SQLite3)
+if(LIMO_HAVE_ROSBAG)
+  target_include_directories(test_cdr SYSTEM PRIVATE ${RosbagStorage_INCLUDE_DIR}
+                             ${RosbagStorage_SENSOR_MSGS_INCLUDE_DIR}
+                             ${RosbagStorage_STD_MSGS_INCLUDE_DIR})
+  target_link_libraries(test_cdr PRIVATE ${RosbagStorage_roscpp_serialization_LIBRARY})
+  target_compile_definitions(test_cdr PRIVATE LIMO_HAVE_ROS1_MSGS)
+endif()
 # the HTML report, opened in headless Chromium (Debian `chromium`), which must show every plot
 # and log no console error
 limo_add_test(test_report LINK limo::report limo::sim SLOW Chromium.*)

@@ -592,7 +592,9 @@ double ReadInteger(Reader* r, const StampedIntLayout& layout) {
     }
     default: {
       const std::uint32_t v = r->U32();
-      return layout.is_signed ? static_cast<std::int32_t>(v) : v;
+      // Not `is_signed ? int32_t(v) : v`: that converts the int32 back to unsigned.
+      return layout.is_signed ? static_cast<double>(static_cast<std::int32_t>(v))
+                              : static_cast<double>(v);
     }
   }
 }
@@ -640,7 +642,12 @@ void Motor(MotorMessageType type,
       r.Align(8);  // CDR: the doubles of a non-empty sequence are 8-aligned
       const std::uint8_t* p = r.Take(static_cast<std::size_t>(positions) * 8);
       out->raw = r.swapped() ? LoadAs<true, double>(p + index * 8) : Load<double>(p + index * 8);
-      // velocity and effort are often empty and never needed
+      // velocity and effort (often empty) are not needed, but must be there
+      for (int k = 0; k < 2; ++k) {
+        const std::uint32_t n = r.Count(8);
+        if (n > 0) r.Align(8);
+        r.Take(static_cast<std::size_t>(n) * 8);
+      }
       return;
     }
     case MotorMessageType::kFloat64:

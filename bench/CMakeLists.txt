@@ -48,3 +48,15 @@ if(TARGET limo_ros_core)
                                                        ${PROJECT_BINARY_DIR}/bin)
   limo_set_warnings(limo_bench_ros_live)
 endif()
+
+# ROS 2 CDR decoding: limo's own decoder against Debian's libfastcdr (libfastcdr-dev), which is
+# a dependency of this program only; skipped when it is not installed.
+find_package(fastcdr QUIET)
+if(fastcdr_FOUND)
+  add_executable(limo_bench_cdr bench_cdr.cpp)
+  target_link_libraries(limo_bench_cdr PRIVATE limo::bag_messages fastcdr benchmark::benchmark)
+  set_target_properties(limo_bench_cdr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  limo_set_warnings(limo_bench_cdr)
+else()
+  message(STATUS "limo: bench_cdr skipped (libfastcdr-dev not found)")
+endif()

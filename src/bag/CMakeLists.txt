@@ -7,8 +7,8 @@
 #   (mcap.cpp, libzstd + liblz4), rosbag2 sqlite3 (sqlite3_storage.cpp, libsqlite3), rosbag2
 #   directories and metadata.yaml (rosbag2.cpp, yaml-cpp), and ROS 1 bags through Debian's
 #   rosbag_storage (ros1_storage.cpp, when found).
-# - limo::bag (needs Debian's rosbag_storage, no ROS master): reading, inspecting and writing
-#   bags, and the assembled PointCloud2 frames.
+# - limo::bag (always built; no ROS header): reading, inspecting and writing bags of any format,
+#   and the assembled PointCloud2 frames.
 limo_add_layer(bag_messages
   SOURCES messages.cpp cdr.cpp
   PUBLIC limo::core)
@@ -26,9 +26,7 @@ if(LIMO_HAVE_ROSBAG)
   target_compile_definitions(limo_bag_storage PRIVATE LIMO_HAVE_ROSBAG)
 endif()
 
-if(LIMO_HAVE_ROSBAG)
-  limo_add_layer(bag
-    SOURCES bag_reader.cpp bag_inspect.cpp bag_write.cpp assemble_frame.cpp
-    PUBLIC limo::bag_messages limo::bag_storage limo::pipeline
-    PRIVATE RosbagStorage::RosbagStorage TBB::tbb)
-endif()
+limo_add_layer(bag
+  SOURCES bag_reader.cpp bag_inspect.cpp bag_write.cpp assemble_frame.cpp topic_transcoder.cpp
+  PUBLIC limo::bag_messages limo::bag_storage limo::pipeline
+  PRIVATE TBB::tbb)

@@ -5,11 +5,6 @@
 // types from the index or summary, the LiDAR and motor streams resolved from the rig or by type,
 // and the bytes of each message handed to the decoders of messages.cpp. ROS 1 topics are
 // recognised by their MD5 sums, ROS 2 topics by their type names (and definitions).
-#include <sensor_msgs/JointState.h>
-#include <sensor_msgs/PointCloud2.h>
-#include <std_msgs/Float32.h>
-#include <std_msgs/Float64.h>
-#include <std_msgs/String.h>
 
 #include <algorithm>
 #include <cmath>
@@ -39,11 +34,6 @@ constexpr std::pair<const char*, MotorMessageType> kMotorMessageTypeNames[] = {
     {"stamped integer", MotorMessageType::kStampedInt},
 };
 
-template <class T>
-bool HasMd5(const std::string& md5) {
-  return md5 == ros::message_traits::MD5Sum<T>::value();
-}
-
 }  // namespace
 
 const char* ToString(LidarMessageType v) { return detail::NameOf(kLidarMessageTypeNames, v); }
@@ -53,27 +43,27 @@ namespace bag {
 
 std::optional<LidarMessageType> LidarTypeOf(const std::string& md5) {
   if (md5 == kLivoxCustomMsgMd5) return LidarMessageType::kLivoxCustom;
-  if (HasMd5<sensor_msgs::PointCloud2>(md5)) return LidarMessageType::kPointCloud2;
+  if (md5 == kPointCloud2Type.ros1_md5) return LidarMessageType::kPointCloud2;
   return std::nullopt;
 }
 
 std::optional<MotorMessageType> MotorTypeOf(const std::string& md5, const std::string& definition) {
-  if (HasMd5<std_msgs::String>(md5)) return MotorMessageType::kString;
-  if (HasMd5<sensor_msgs::JointState>(md5)) return MotorMessageType::kJointState;
-  if (HasMd5<std_msgs::Float64>(md5)) return MotorMessageType::kFloat64;
-  if (HasMd5<std_msgs::Float32>(md5)) return MotorMessageType::kFloat32;
+  if (md5 == kStringType.ros1_md5) return MotorMessageType::kString;
+  if (md5 == kJointStateType.ros1_md5) return MotorMessageType::kJointState;
+  if (md5 == kFloat64Type.ros1_md5) return MotorMessageType::kFloat64;
+  if (md5 == kFloat32Type.ros1_md5) return MotorMessageType::kFloat32;
   if (ParseStampedIntDefinition(definition).valid) return MotorMessageType::kStampedInt;
   return std::nullopt;
 }
 
 std::optional<LidarMessageType> LidarTypeOf(const StoredTopic& t) {
   if (t.encoding == MessageEncoding::kRos1) return LidarTypeOf(t.md5sum);
-  return std::nullopt;  // CDR: by type name (pending)
+  return LidarTypeOfRos2(t.type, t.definition);
 }
 
 std::optional<MotorMessageType> MotorTypeOf(const StoredTopic& t) {
   if (t.encoding == MessageEncoding::kRos1) return MotorTypeOf(t.md5sum, t.definition);
-  return std::nullopt;  // CDR: by type name (pending)
+  return MotorTypeOfRos2(t.type, t.definition);
 }
 
 }  // namespace bag
@@ -139,6 +129,8 @@ const bag::StoredTopic& BagReader::Impl::Topic(const std::string& name, std::siz
 BagReader::~BagReader() = default;
 
 const BagSummary& BagReader::summary() const { return impl_->summary; }
+
+const bag::MessageSource& BagReader::source() const { return *impl_->source; }
 
 std::pair<double, double> BagReader::Window(double start_s, double duration_s) const {
   const double begin = impl_->summary.start_s + start_s;
@@ -307,7 +299,10 @@ std::vector<MotorMessage> BagReader::ReadMotor(const BagStreams& streams,
   const bag::StoredTopic& stored = impl_->Topic(streams.motor_topic, &topic);
   const std::int64_t begin = bag::SecondsToNs(begin_s), end = bag::SecondsToNs(end_s);
   std::vector<MotorMessage> out;
-  const bag::StampedIntLayout layout = bag::ParseStampedIntDefinition(stored.definition);
+  const bag::StampedIntLayout layout =
+      stored.encoding == bag::MessageEncoding::kRos1
+          ? bag::ParseStampedIntDefinition(stored.definition)
+          : bag::StampedIntLayoutOfRos2(stored.type, stored.definition);
   out.reserve(impl_->source->Count({topic}, begin, end));
   std::size_t index = 0;
   impl_->source->Read({topic}, begin, end, [&](const bag::StoredMessage& m) {
@@ -316,7 +311,7 @@ std::vector<MotorMessage> BagReader::ReadMotor(const BagStreams& streams,
     mm.receive_s = bag::NsToSeconds(m.log_ns);
     try {
       bag::DecodeMotor(
-          streams.motor_type, layout, stored.encoding, m.data, m.size, motor.joint, &mm);
+          streams.motor_type, layout, m.data, m.size, stored.encoding, motor.joint, &mm);
     } catch (const Error& e) {
       throw Error(e.code(),
                   detail::Where(impl_->summary.path,

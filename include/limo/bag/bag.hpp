@@ -6,8 +6,8 @@
 /// @brief Bags without ROS (ROS 1 `.bag`, rosbag2 MCAP or sqlite3): what a bag holds, its LiDAR and motor streams, the
 /// calibration window, and the assembled (motor-compensated) cloud written back as a bag.
 ///
-/// Built when CMake finds Debian's librosbag-storage-dev (target limo::bag). This header
-/// includes no ROS header. Every function throws limo::Error: kIo (cannot open or write),
+/// Target limo::bag, always built (ROS 1 bags need Debian's librosbag-storage-dev; without it
+/// they are a clear error). This header includes no ROS header. Every function throws limo::Error: kIo (cannot open or write),
 /// kParse (truncated, unindexed or corrupt bag, undecodable message), kInvalidInput (missing
 /// or ambiguous topic, wrong type, streams that do not overlap).
 ///
@@ -125,6 +125,8 @@ class BagReader {
   BagReader& operator=(const BagReader&) = delete;
 
   const BagSummary& summary() const;
+  /// @brief The stored messages, for reading other topics as they are.
+  const bag::MessageSource& source() const;
 
   /// @brief The bag times [begin, end] of the window that starts `start_s` after the bag's
   /// first message and lasts `duration_s` (0: to the end). A window at 0 starts before the first
@@ -259,6 +261,10 @@ struct AssembleBagReport {
   std::size_t dropped_no_motor = 0;  ///< points without a motor angle (outside span or in a gap)
   std::size_t dropped_range = 0;
   std::size_t copied = 0;  ///< other messages copied through
+  bag::StorageFormat format = bag::StorageFormat::kRos1;  ///< what was written
+  /// Topics left out, each "name (type): why" (a type that cannot be converted between ROS 1
+  /// and ROS 2 serialisation, e.g. for want of a message definition).
+  std::vector<std::string> not_copied;
 };
 
 /// @brief Writes `output`: every message of `input` copied through, plus for each LiDAR frame a

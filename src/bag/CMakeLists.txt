@@ -10,7 +10,7 @@
 # - limo::bag (needs Debian's rosbag_storage, no ROS master): reading, inspecting and writing
 #   bags, and the assembled PointCloud2 frames.
 limo_add_layer(bag_messages
-  SOURCES messages.cpp cdr.cpp
+  SOURCES messages.cpp cdr.cpp transcode.cpp
   PUBLIC limo::core)
 
 set(limo_bag_storage_sources storage.cpp mcap.cpp sqlite3_storage.cpp rosbag2.cpp)

@@ -80,6 +80,12 @@ limo_add_test(test_fuzz_regressions LINK limo::eval limo::io limo::bag_messages)
 # and log no console error
 limo_add_test(test_report LINK limo::report limo::sim SLOW Chromium.*)
 
+# any message between ROS 1 serialisation and ROS 2 CDR, by its definition: the real rosbag2
+# recordings of ../shared/data/ros2 (libsqlite3), and messages of Debian's ROS 1 headers when found
+limo_add_test(test_transcode LINK limo::bag_messages SQLite::SQLite3
+              $<$<BOOL:${LIMO_HAVE_ROSBAG}>:RosbagStorage::RosbagStorage>)
+target_compile_definitions(test_transcode PRIVATE $<$<BOOL:${LIMO_HAVE_ROSBAG}>:LIMO_HAVE_ROSBAG>)
+
 # ROS1 bags: the bag layer (test_bag: bags written with the rosbag C++ writer, read back) and the
 # commands on bags (test_bag_cli: runs the built `limo`, and reads a bag written by Debian's
 # python3-rosbag).

@@ -16,7 +16,9 @@
 
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -553,6 +555,48 @@ TEST(RealRosbag2, GarbageIsParseErrorOrConverts) {
     }
   }
   EXPECT_GT(converted, 0);  // flipped values in fixed fields still convert
+}
+
+// ---------------------------------------------------------------------------------------------
+// An independent serializer: vectors written by tests/npm/transcode.js (Foxglove's ROS 1 and
+// ROS 2 CDR writers from the same objects), when LIMO_TRANSCODE_VECTORS names their directory.
+// ---------------------------------------------------------------------------------------------
+
+TEST(NpmVectors, FoxgloveWritersMapOneToTheOther) {
+  const char* dir = std::getenv("LIMO_TRANSCODE_VECTORS");
+  if (dir == nullptr) GTEST_SKIP() << "LIMO_TRANSCODE_VECTORS not set (see tests/npm/transcode.js)";
+  int cases = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".type") continue;
+    std::string base = entry.path().string();
+    base.resize(base.size() - 5);
+    SCOPED_TRACE(base);
+    ++cases;
+    const std::string type = ReadFile(base + ".type");
+    const std::string def1 = ReadFile(base + ".ros1.msg");
+    const std::string def2 = ReadFile(base + ".ros2.msg");
+    const std::string r1 = ReadFile(base + ".ros1");
+    const std::string c2 = ReadFile(base + ".cdr");
+    const Bytes ros1(r1.begin(), r1.end());
+    const Bytes cdr(c2.begin(), c2.end());
+    const MessageSchema s1 = ParseMessageDefinition(type, def1, Dialect::kRos1);
+    const MessageSchema s2 = ParseMessageDefinition(Ros2TypeName(type), def2, Dialect::kRos2);
+    const Bytes mine = Cdr(s1, ros1);
+    EXPECT_EQ(mine, cdr);
+    EXPECT_EQ(Ros1(s2, cdr), ros1);
+    // limo's own definition texts, for tests/npm/transcode.js verify.
+    const std::string limo2 = Ros2DefinitionFromRos1(type, def1);
+    const std::string limo1 = Ros1DefinitionFromRos2(Ros2TypeName(type), def2);
+    EXPECT_EQ(Ros1(ParseMessageDefinition(Ros2TypeName(type), limo2, Dialect::kRos2), cdr), ros1);
+    EXPECT_EQ(Cdr(ParseMessageDefinition(type, limo1, Dialect::kRos1), ros1), cdr);
+    EXPECT_EQ(Ros1Md5Sum(type, limo1), Ros1Md5Sum(type, def1));
+    std::ofstream(base + ".limo.ros2.msg", std::ios::binary) << limo2;
+    std::ofstream(base + ".limo.ros1.msg", std::ios::binary) << limo1;
+    std::ofstream(base + ".limo.cdr", std::ios::binary)
+        .write(reinterpret_cast<const char*>(mine.data()),
+               static_cast<std::streamsize>(mine.size()));
+  }
+  EXPECT_GT(cases, 0);
 }
 
 #ifdef LIMO_HAVE_ROSBAG

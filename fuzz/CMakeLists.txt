@@ -32,4 +32,5 @@ limo_fuzz_target(config limo::io)       # config YAML
 limo_fuzz_target(result limo::io)       # result YAML
 limo_fuzz_target(regions limo::eval)    # region YAML of the evaluation
 limo_fuzz_target(messages limo::bag_messages)  # ROS1 message decoders, on bytes
+limo_fuzz_target(transcode limo::bag_messages)  # ROS 1 <-> CDR by definition, and definitions
 add_custom_target(limo_fuzzers DEPENDS ${LIMO_FUZZ_TARGETS})

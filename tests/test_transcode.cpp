@@ -205,6 +205,31 @@ TEST(Parse, ErrorsNameTheTypeTheLineAndWhatIsWrong) {
   ExpectError([] { ParseMessageDefinition("a/B", "int32 x\n=====\nint32 y\n", Dialect::kRos1); },
               ErrorCode::kParse,
               {"line 3", "MSG:"});
+  ExpectError([] { ParseMessageDefinition("a/B", "int32 x\n=====\nMSG: a b/C\n", Dialect::kRos1); },
+              ErrorCode::kParse,
+              {"line 3", "pkg/Type"});
+  // Found by fuzz_transcode: a qualified name is not matched to a section of another package
+  // by its short name (that gave a type named "st\x80_msgs/Header").
+  ExpectError(
+      [] {
+        ParseMessageDefinition(
+            "a/msg/B", "std_msgs/Header h\n=====\nMSG: st\x80_msgs/Header\n", Dialect::kRos2);
+      },
+      ErrorCode::kParse,
+      {"pkg/Type"});
+  ExpectError(
+      [] {
+        ParseMessageDefinition(
+            "a/msg/B", "std_msgs/Header h\n=====\nMSG: other/Header\n", Dialect::kRos2);
+      },
+      ErrorCode::kParse,
+      {"unknown nested type std_msgs/Header"});
+  // A bare name of another package's section (rosbag2 copies each dependency as written).
+  EXPECT_EQ(ParseMessageDefinition(
+                "a/msg/B", "Header h\n=====\nMSG: std_msgs/Header\nint8 x\n", Dialect::kRos2)
+                .types[1]
+                .name,
+            "std_msgs/Header");
   // A type that contains itself, directly or through another.
   ExpectError([] { ParseMessageDefinition("a/B", "B again\n", Dialect::kRos1); },
               ErrorCode::kParse,

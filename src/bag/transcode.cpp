@@ -287,7 +287,7 @@ class DefinitionParser {
       for (std::size_t f = 0; f < schema.types[i].fields.size(); ++f) {
         if (schema.types[i].fields[f].kind != FieldKind::kMessage) continue;
         const std::string want = schema.types[i].fields[f].type;
-        const int at = Resolve(want, &schema, &unknown);
+        const int at = Resolve(want, PackageOf(schema.types[i].name), &schema, &unknown);
         schema.types[i].fields[f].message = at;
         if (at >= 0) schema.types[i].fields[f].type = schema.types[at].name;
       }
@@ -337,7 +337,11 @@ class DefinitionParser {
           Fail(number, line, "a line of '=' must be followed by 'MSG: pkg/Type'");
         }
         const std::string name = Ros1TypeName(Trim(t.substr(4)));
-        if (name.empty()) Fail(number, line, "'MSG:' names no type");
+        const std::size_t slash = name.find('/');
+        if (!IsIdentifier(name.substr(0, slash)) ||
+            (slash != std::string::npos && !IsIdentifier(name.substr(slash + 1)))) {
+          Fail(number, line, "'MSG:' must name a type as pkg/Type");
+        }
         sections_.push_back(Section{name, {}});
         expect_msg = false;
         continue;
@@ -350,11 +354,9 @@ class DefinitionParser {
     }
   }
 
-  // Parses `tok` (a field's type as written) into `f`; `package` resolves bare names.
-  void ParseType(const std::string& tok,
-                 const std::string& package,
-                 const Line& l,
-                 MessageField* f) const {
+  // Parses `tok` (a field's type as written) into `f`; a bare type name stays bare (Resolve
+  // finds it in the package of the type that uses it).
+  void ParseType(const std::string& tok, const Line& l, MessageField* f) const {
     std::string base = tok;
     const std::size_t open = tok.find('[');
     if (open != std::string::npos) {
@@ -404,7 +406,7 @@ class DefinitionParser {
     } else if (dialect_ == Dialect::kRos1 && base == "Header") {
       f->type = "std_msgs/Header";
     } else {
-      f->type = package.empty() ? base : package + "/" + base;
+      f->type = base;  // bare: resolved in `package` by Resolve
     }
   }
 
@@ -422,7 +424,6 @@ class DefinitionParser {
   MessageType ParseSection(const Section& s, const std::string& name) const {
     MessageType t;
     t.name = name;
-    const std::string package = PackageOf(name);
     for (const Line& l : s.lines) {
       const std::string& x = l.text;
       std::size_t i = 0;
@@ -453,7 +454,9 @@ class DefinitionParser {
             kind == FieldKind::kDuration) {
           Fail(l.number, x, "a constant must be of a primitive type, not '" + type_tok + "'");
         }
-        if (c.value.empty()) Fail(l.number, x, "the constant " + name_tok + " has no value");
+        if (c.value.empty() && type_tok != "string") {
+          Fail(l.number, x, "the constant " + name_tok + " has no value");
+        }
         t.constants.push_back(std::move(c));
         continue;
       }
@@ -465,25 +468,30 @@ class DefinitionParser {
       }
       MessageField f;
       f.name = name_tok;
-      ParseType(type_tok, package, l, &f);
+      ParseType(type_tok, l, &f);
       t.fields.push_back(std::move(f));
     }
     return t;
   }
 
-  // The index of type `want` in the schema, parsing its section on first use; -1 (and `want`
-  // added to `unknown`) if there is none.
-  int Resolve(const std::string& want, MessageSchema* schema, std::vector<std::string>* unknown) {
+  // The index of type `name` (bare: in `package`) in the schema, parsing its section on first
+  // use; -1 (and the name added to `unknown`) if there is none.
+  int Resolve(const std::string& name,
+              const std::string& package,
+              MessageSchema* schema,
+              std::vector<std::string>* unknown) {
+    const bool bare = name.find('/') == std::string::npos;
+    const std::string want = bare && !package.empty() ? package + "/" + name : name;
     auto known = index_.find(want);
     if (known != index_.end()) return known->second;
     const Section* section = nullptr;
     auto s = section_index_.find(want);
     if (s != section_index_.end()) {
       section = &sections_[s->second];
-    } else {
-      // A bare name resolved in the wrong package (or ROS 2 `Header`): a unique section of that
-      // short name.
-      const std::string short_name = ShortName(want);
+    } else if (bare) {
+      // A bare name of another package (ROS 2 `Header`, a dependency's own bare names as
+      // rosbag2 copies them): the one section of that short name.
+      const std::string& short_name = name;
       const Section* unique = nullptr;
       int matches = 0;
       for (std::size_t i = 1; i < sections_.size(); ++i) {

@@ -149,6 +149,16 @@ TEST(Parse, FieldsArraysConstantsCommentsAndDefaults) {
   EXPECT_EQ(s.types[1].min_size, 24u);
 }
 
+TEST(Parse, Ros2ConstantsBecomeRos1Constants) {
+  const std::string def1 = Ros1DefinitionFromRos2(
+      "a/msg/B", "string<=8 NAME=\"x # y = z\"\nstring EMPTY=''\nint8 K = -3 # c\nint8 k 4\n");
+  EXPECT_EQ(def1, "string NAME=x # y = z\nstring EMPTY=\nint8 K=-3\nint8 k\n");
+  const MessageSchema s1 = ParseMessageDefinition("a/B", def1, Dialect::kRos1);
+  ASSERT_EQ(s1.root().constants.size(), 3u);
+  EXPECT_EQ(s1.root().constants[0].value, "x # y = z");
+  EXPECT_EQ(s1.root().constants[1].value, "");
+}
+
 TEST(Parse, Ros1HeaderTimeAndBareNames) {
   const std::string text =
       "Header header\ntime t\nduration d\nbyte b\nchar c\nQuaternion q\n"

@@ -443,18 +443,22 @@ class DefinitionParser {
         MessageConstant c;
         c.type = type_tok;
         c.name = name_tok;
-        if (type_tok == "string") {
+        if (type_tok.compare(0, 6, "string") == 0) {
           c.value = Trim(x.substr(k + 1));  // everything after '=', '#' and '=' included
         } else {
           const std::size_t hash = x.find('#', k + 1);
           c.value = Trim(x.substr(k + 1, hash == std::string::npos ? hash : hash - k - 1));
         }
         FieldKind kind;
-        if (!FindPrimitive(type_tok, dialect_, &kind) || kind == FieldKind::kTime ||
+        const std::string base =
+            dialect_ == Dialect::kRos2 && type_tok.compare(0, 8, "string<=") == 0
+                ? std::string("string")
+                : type_tok;
+        if (!FindPrimitive(base, dialect_, &kind) || kind == FieldKind::kTime ||
             kind == FieldKind::kDuration) {
           Fail(l.number, x, "a constant must be of a primitive type, not '" + type_tok + "'");
         }
-        if (c.value.empty() && type_tok != "string") {
+        if (c.value.empty() && base != "string") {
           Fail(l.number, x, "the constant " + name_tok + " has no value");
         }
         t.constants.push_back(std::move(c));
@@ -985,7 +989,9 @@ std::string Ros1Body(const MessageSchema& s, const MessageType& t) {
   if (t.role == TypeRole::kRos2Header) return "uint32 seq\ntime stamp\nstring frame_id\n";
   std::string out;
   for (const MessageConstant& c : t.constants) {
-    out += c.type + " " + c.name + "=" + (c.type == "string" ? Unquoted(c.value) : c.value) + "\n";
+    const bool text = c.type.compare(0, 6, "string") == 0;  // string or string<=N
+    out += (text ? std::string("string") : c.type) + " " + c.name + "=" +
+           (text ? Unquoted(c.value) : c.value) + "\n";
   }
   for (const MessageField& f : t.fields) {
     std::string base = f.type;

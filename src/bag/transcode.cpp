@@ -348,7 +348,7 @@ class DefinitionParser {
       }
       sections_.back().lines.push_back(Line{number, std::move(line)});
     }
-    if (expect_msg) Fail(number, "", "the text ends after a line of '=' with no 'MSG: pkg/Type'");
+    // A line of '=' that ends the text (no MSG: after it) is ignored.
     for (std::size_t i = 1; i < sections_.size(); ++i) {
       section_index_.emplace(sections_[i].name, i);  // the first of duplicates wins
     }

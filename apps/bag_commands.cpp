@@ -16,21 +16,11 @@
 #include "limo/io/rig_yaml.hpp"
 #include "limo/pipeline/assemble.hpp"
 #include "limo/pipeline/motor.hpp"
-#ifdef LIMO_HAVE_ROSBAG
 #include "limo/bag/bag.hpp"
-#endif
 
 namespace limo::cli {
 namespace {
 
-#ifndef LIMO_HAVE_ROSBAG
-[[noreturn]] void NoBagSupport(const char* command) {
-  throw Error(ErrorCode::kInvalidConfig,
-              std::string("limo ") + command +
-                  ": this limo was built without ROS bag support (apt-get install "
-                  "librosbag-storage-dev libsensor-msgs-dev libstd-msgs-dev and rebuild)");
-}
-#endif
 
 /// The cloud format from the file name: .ply is PLY binary, anything else PCD binary.
 CloudFormat FormatFor(const std::string& path) {
@@ -56,10 +46,6 @@ void AddInspect(CLI::App* app, InspectOptions* o) {
 }
 
 int RunInspect(const InspectOptions& o) {
-#ifndef LIMO_HAVE_ROSBAG
-  (void)o;
-  NoBagSupport("inspect");
-#else
   InputOptions in;
   in.lidar_topic = o.lidar_topic;
   in.motor_topic = o.motor_topic;
@@ -135,7 +121,6 @@ int RunInspect(const InspectOptions& o) {
     for (const std::string& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
   }
   return kExitOk;
-#endif
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -165,10 +150,6 @@ void AddExtract(CLI::App* app, ExtractOptions* o) {
 }
 
 int RunExtract(const ExtractOptions& o) {
-#ifndef LIMO_HAVE_ROSBAG
-  (void)o;
-  NoBagSupport("extract");
-#else
   const Rig rig = WithOverrides(RigOrDefault(o.rig), o.in);
   InputConfig window;
   window.max_points = 0;  // everything unless asked
@@ -183,7 +164,6 @@ int RunExtract(const ExtractOptions& o) {
   const std::string rig_path = o.out + "/rig.yaml";
 
   const BagReader reader(o.in.bag);
-  const BagSummary& s = reader.summary();
   const BagStreams streams = reader.Resolve(rig.lidar, rig.motor_stream);
   const auto [begin, end] = reader.Window(window.start_s, window.duration_s);
   PointCloudWriter writer(points_path, format);
@@ -266,7 +246,6 @@ int RunExtract(const ExtractOptions& o) {
     }
   }
   return kExitOk;
-#endif
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -319,7 +298,6 @@ int RunAssemble(const AssembleOptions& o) {
     throw Error(ErrorCode::kInvalidConfig, "--out-bag needs a bag input (--bag)");
   const Rig rig = WithOverrides(ReadRig(o.rig), o.in);
   const bool progress = StderrIsTerminal() && !o.quiet;
-#ifdef LIMO_HAVE_ROSBAG
   if (!o.out_bag.empty()) {
     AssembleBagOptions ao;
     ao.topic = o.topic;
@@ -350,14 +328,12 @@ int RunAssemble(const AssembleOptions& o) {
           r.copied);
     }
   }
-#endif
   if (o.cloud.empty()) return kExitOk;
   InputConfig window;
   window.max_points = 0;  // the whole recording unless asked
   window = WithOverrides(window, o.in);
   PointCloudWriter writer(o.cloud, FormatFor(o.cloud));
   std::size_t dropped = 0;
-#ifdef LIMO_HAVE_ROSBAG
   if (!o.in.bag.empty()) {
     const BagReader reader(o.in.bag);
     const BagStreams streams = reader.Resolve(rig.lidar, rig.motor_stream);
@@ -381,7 +357,6 @@ int RunAssemble(const AssembleOptions& o) {
         bar.Callback());
     bar.Clear();
   }
-#endif
   if (o.in.bag.empty()) {
     const LoadedInput in = LoadInput(o.in, rig, window, false);
     const MotorTrajectory motor(in.encoder, rig.motor);

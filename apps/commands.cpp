@@ -13,9 +13,7 @@
 #include "input.hpp"
 #include "limo/core/units.hpp"
 #include "limo/pipeline/assemble.hpp"
-#ifdef LIMO_HAVE_ROSBAG
 #include "limo/bag/bag.hpp"
-#endif
 #include "limo/io/config_yaml.hpp"
 #include "limo/io/result_yaml.hpp"
 #include "limo/io/rig_yaml.hpp"
@@ -338,7 +336,6 @@ std::string BagUnits(const std::string& motor) {
   return "rad";
 }
 
-#ifdef LIMO_HAVE_ROSBAG
 SimulatedBagOptions BagOptions(const SimulateOptions& o) {
   SimulatedBagOptions b;
   if (o.bag_lidar == "pointcloud2") {
@@ -365,7 +362,6 @@ SimulatedBagOptions BagOptions(const SimulateOptions& o) {
   }
   return b;
 }
-#endif
 
 struct SimulatedFiles {
   std::string points, encoder, truth, initial;
@@ -377,9 +373,6 @@ SimulatedFiles WriteSimulation(const SimulateOptions& o) {
   if (o.speed_rpm >= 0.0) sc.motor_speed_rad_s = o.speed_rpm * 2.0 * kPi / 60.0;
   std::string units = o.units;
   if (!o.bag.empty()) {
-#ifndef LIMO_HAVE_ROSBAG
-    throw Error(ErrorCode::kInvalidConfig, "--bag: this limo was built without ROS bag support");
-#endif
     if (units != "rad" && units != BagUnits(o.bag_motor)) {
       throw Error(ErrorCode::kInvalidConfig,
                   "--units " + units + " conflicts with --bag-motor " + o.bag_motor +
@@ -405,7 +398,6 @@ SimulatedFiles WriteSimulation(const SimulateOptions& o) {
                    o.out + "/encoder.csv",
                    o.out + "/truth.yaml",
                    o.out + "/initial.yaml"};
-#ifdef LIMO_HAVE_ROSBAG
   if (!o.bag.empty()) {
     const Rig streams = WriteSimulatedBag(o.bag, sim.scan, sim.encoder, sim.truth, BagOptions(o));
     for (Rig* r : {&sim.truth, &sim.initial}) {
@@ -413,7 +405,6 @@ SimulatedFiles WriteSimulation(const SimulateOptions& o) {
       r->lidar = streams.lidar;
     }
   }
-#endif
   WritePointCloud(f.points, sim.scan, format);
   WriteEncoderCsv(f.encoder, sim.encoder);
   WriteRig(f.truth, sim.truth);

@@ -13,9 +13,7 @@
 #include "limo/io/encoder_csv.hpp"
 #include "limo/io/point_cloud.hpp"
 #include "limo/pipeline/preprocess.hpp"
-#ifdef LIMO_HAVE_ROSBAG
 #include "limo/bag/bag.hpp"
-#endif
 
 namespace limo::cli {
 
@@ -79,14 +77,6 @@ void CheckSources(const InputOptions& o) {
                 "give either --bag or --points with --encoder, not both");
   if (o.bag.empty() && (o.points.empty() || o.encoder.empty()))
     throw Error(ErrorCode::kInvalidConfig, "give --bag, or --points with --encoder");
-#ifndef LIMO_HAVE_ROSBAG
-  if (!o.bag.empty()) {
-    throw Error(ErrorCode::kInvalidConfig,
-                "this limo was built without ROS bag support: apt-get install "
-                "librosbag-storage-dev libsensor-msgs-dev libstd-msgs-dev and rebuild, or "
-                "convert the bag to plain files elsewhere (limo extract)");
-  }
-#endif
 }
 
 LoadedInput LoadInput(const InputOptions& o,
@@ -96,7 +86,6 @@ LoadedInput LoadInput(const InputOptions& o,
   CheckSources(o);
   LoadedInput in;
   std::ostringstream d;
-#ifdef LIMO_HAVE_ROSBAG
   if (!o.bag.empty()) {
     in.source = o.bag;
     ProgressBar bar("reading " + o.bag, show_progress);
@@ -120,7 +109,6 @@ LoadedInput LoadInput(const InputOptions& o,
     in.details = d.str();
     return in;
   }
-#endif
   in.source = o.points;
   PointReadOptions ro;
   ro.time_field = rig.lidar.time_field;

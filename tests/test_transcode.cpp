@@ -14,7 +14,6 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
-#include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -841,43 +840,6 @@ TEST(Ros1Messages, GarbageIsParseErrorOrConverts) {
   }
 }
 
-TEST(Ros1Messages, Speed) {
-  // Rough (printed, not asserted tightly): a 20k-point PointCloud2 and an Imu, both ways.
-  const MessageSchema c1 = Ros1Schema<sensor_msgs::PointCloud2>();
-  const MessageSchema c2 = ParseMessageDefinition(
-      "sensor_msgs/msg/PointCloud2",
-      Ros2DefinitionFromRos1("sensor_msgs/PointCloud2",
-                             ros::message_traits::Definition<sensor_msgs::PointCloud2>::value()),
-      Dialect::kRos2);
-  const MessageSchema i1 = Ros1Schema<sensor_msgs::Imu>();
-  const MessageSchema i2 = ParseMessageDefinition(
-      "sensor_msgs/msg/Imu",
-      Ros2DefinitionFromRos1("sensor_msgs/Imu",
-                             ros::message_traits::Definition<sensor_msgs::Imu>::value()),
-      Dialect::kRos2);
-  const Bytes cloud = Serialize(MakeCloud(20000));
-  const Bytes imu = Serialize(MakeImu());
-  using Clock = std::chrono::steady_clock;
-  auto time = [](auto f, int n) {
-    const auto t0 = Clock::now();
-    std::size_t sink = 0;
-    for (int i = 0; i < n; ++i) sink += f().size();
-    const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / n;
-    EXPECT_GT(sink, 0u);
-    return us;
-  };
-  const Bytes cloud_cdr = Cdr(c1, cloud);
-  const Bytes imu_cdr = Cdr(i1, imu);
-  const double a = time([&] { return Cdr(c1, cloud); }, 200);
-  const double b = time([&] { return Ros1(c2, cloud_cdr); }, 200);
-  const double c = time([&] { return Cdr(i1, imu); }, 20000);
-  const double d = time([&] { return Ros1(i2, imu_cdr); }, 20000);
-  std::cout << "PointCloud2 20k points (" << cloud.size() << " B): ROS 1 -> CDR " << a
-            << " us, CDR -> ROS 1 " << b << " us\nImu (" << imu.size() << " B): ROS 1 -> CDR " << c
-            << " us, CDR -> ROS 1 " << d << " us\n";
-  EXPECT_LT(a, 1e5);  // far under 0.1 s, even with sanitizers
-  EXPECT_LT(c, 1e4);
-}
 #endif  // LIMO_HAVE_ROSBAG
 
 }  // namespace

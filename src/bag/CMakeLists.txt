@@ -20,7 +20,7 @@ endif()
 limo_add_layer(bag_storage
   SOURCES ${limo_bag_storage_sources}
   PUBLIC limo::core
-  PRIVATE zstd::libzstd_shared PkgConfig::LZ4 SQLite::SQLite3 yaml-cpp)
+  PRIVATE zstd::libzstd_shared PkgConfig::LZ4 SQLite::SQLite3 yaml-cpp ZLIB::ZLIB)
 if(LIMO_HAVE_ROSBAG)
   target_link_libraries(limo_bag_storage PRIVATE RosbagStorage::RosbagStorage)
   target_compile_definitions(limo_bag_storage PRIVATE LIMO_HAVE_ROSBAG)

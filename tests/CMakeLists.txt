@@ -80,6 +80,9 @@ limo_add_test(test_fuzz_regressions LINK limo::eval limo::io limo::bag_messages)
 # and log no console error
 limo_add_test(test_report LINK limo::report limo::sim SLOW Chromium.*)
 
+# ROS 2 bags: the MCAP reader and writer (real rosbag2-written files in ../shared/data/ros2)
+limo_add_test(test_mcap LINK limo::bag_storage)
+
 # ROS1 bags: the bag layer (test_bag: bags written with the rosbag C++ writer, read back) and the
 # commands on bags (test_bag_cli: runs the built `limo`, and reads a bag written by Debian's
 # python3-rosbag).

@@ -1099,6 +1099,14 @@ void McapReader::Read(const std::vector<std::size_t>& topics,
                 e.log_time > end) {
               return;
             }
+            if (e.log_time < c.start) {
+              // The merge relies on the start times: a chunk that starts earlier than its
+              // index says would come out of order.
+              Fail(name_,
+                   "the chunk at byte " + std::to_string(c.offset) + " holds a message at " +
+                       std::to_string(e.log_time) + " ns, before the start time its index gives (" +
+                       std::to_string(c.start) + "): the index is corrupt");
+            }
             e.major = c.offset;
             e.minor = pos;
             e.data = pos + kRecordHeader + kMessageHeader;

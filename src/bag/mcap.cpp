@@ -482,7 +482,7 @@ class McapReader : public MessageSource {
   void Scan();
   /// Decompresses every chunk once: its channels, message counts and times.
   void TallyChunks();
-  void TallyChunk(ChunkInfo* c, std::vector<std::uint8_t>* records);
+  void TallyChunk(ChunkInfo* c, std::vector<std::uint8_t>* raw, std::vector<std::uint8_t>* records);
   void IndexTimes();
   void Warn(std::string w) const {
     std::lock_guard<std::mutex> lock(warnings_mutex_);
@@ -512,7 +512,11 @@ class McapReader : public MessageSource {
     return it->second;
   }
   /// Reads and decompresses the chunk; `records` gets its records.
-  void LoadChunk(const ChunkInfo& c, std::vector<std::uint8_t>* records) const;
+  /// Reads the chunk record into `raw` and decompresses it into `records` (both reused, so
+  /// that a read does not allocate and clear fresh pages for every chunk).
+  void LoadChunk(const ChunkInfo& c,
+                 std::vector<std::uint8_t>* raw,
+                 std::vector<std::uint8_t>* records) const;
   /// The log times of `channel` in a chunk's Message Index record.
   std::vector<std::uint64_t> IndexTimesOf(const ChunkInfo& c, std::uint16_t channel) const;
   std::vector<std::uint16_t> WantedChannels(const std::vector<std::size_t>& topics) const;
@@ -529,6 +533,8 @@ class McapReader : public MessageSource {
   std::unordered_map<std::uint16_t, ChannelTally> tally_;
   mutable std::mutex warnings_mutex_;
   mutable std::vector<std::string> warnings_;
+  mutable std::mutex buffers_mutex_;
+  mutable std::vector<std::vector<std::uint8_t>> spare_;  ///< chunk buffers between reads
 };
 
 void McapReader::AddSchema(const std::uint8_t* body, std::size_t n, std::uint64_t at) {
@@ -850,8 +856,15 @@ void McapReader::IndexTimes() {
   }
 }
 
-void McapReader::LoadChunk(const ChunkInfo& c, std::vector<std::uint8_t>* records) const {
-  const auto rec = ReadRange(c.offset, c.length);
+void McapReader::LoadChunk(const ChunkInfo& c,
+                           std::vector<std::uint8_t>* raw,
+                           std::vector<std::uint8_t>* records) const {
+  if (c.offset > src_->size() || c.length > src_->size() - c.offset) {
+    Fail(name_, "the chunk at byte " + std::to_string(c.offset) + " runs past the end of the file");
+  }
+  std::vector<std::uint8_t>& rec = *raw;
+  rec.resize(static_cast<std::size_t>(c.length));
+  src_->ReadAt(c.offset, rec.size(), rec.data());
   if (rec[0] != kOpChunk || Load<std::uint64_t>(rec.data() + 1) != c.length - kRecordHeader) {
     Fail(name_,
          "the Chunk Index points to byte " + std::to_string(c.offset) +
@@ -861,15 +874,17 @@ void McapReader::LoadChunk(const ChunkInfo& c, std::vector<std::uint8_t>* record
 }
 
 void McapReader::TallyChunks() {
-  std::vector<std::uint8_t> records;
-  for (ChunkInfo& c : chunks_) TallyChunk(&c, &records);
+  std::vector<std::uint8_t> raw, records;
+  for (ChunkInfo& c : chunks_) TallyChunk(&c, &raw, &records);
 }
 
-void McapReader::TallyChunk(ChunkInfo* chunk, std::vector<std::uint8_t>* buffer) {
+void McapReader::TallyChunk(ChunkInfo* chunk,
+                            std::vector<std::uint8_t>* raw,
+                            std::vector<std::uint8_t>* buffer) {
   ChunkInfo& c = *chunk;
   std::vector<std::uint8_t>& records = *buffer;
   {
-    LoadChunk(c, &records);
+    LoadChunk(c, raw, &records);
     std::map<std::uint16_t, std::uint64_t> counts;
     bool any = false;
     ForEachChunkRecord(
@@ -903,7 +918,7 @@ void McapReader::TallyChunk(ChunkInfo* chunk, std::vector<std::uint8_t>* buffer)
 void McapReader::Scan() {
   const std::uint64_t size = src_->size();
   std::uint64_t pos = header_end_;
-  std::vector<std::uint8_t> records;
+  std::vector<std::uint8_t> raw, records;
   std::size_t complete_chunks = 0;
   while (true) {
     if (pos == size) {
@@ -967,7 +982,7 @@ void McapReader::Scan() {
         ChunkInfo c;
         c.offset = pos;
         c.length = kRecordHeader + len;
-        TallyChunk(&c, &records);  // in file order: its channels serve the records after it
+        TallyChunk(&c, &raw, &records);  // in file order: its channels serve the records after it
         chunks_.push_back(std::move(c));
         ++complete_chunks;
         break;
@@ -1073,6 +1088,29 @@ void McapReader::Read(const std::vector<std::size_t>& topics,
     });
     if (!s->entries.empty()) heap.push_back(std::move(s));
   }
+  // The buffers of finished chunks, reused within the read and kept for the next one: fresh
+  // pages for every chunk cost more than decompressing it (measured: 2-3x on a 4 MiB chunk).
+  struct Buffers {
+    const McapReader* self;
+    std::vector<std::vector<std::uint8_t>> pool;
+    std::vector<std::uint8_t> raw;
+    explicit Buffers(const McapReader* r) : self(r) {
+      std::lock_guard<std::mutex> lock(self->buffers_mutex_);
+      pool.swap(self->spare_);
+      if (!pool.empty()) {
+        raw = std::move(pool.back());
+        pool.pop_back();
+      }
+    }
+    ~Buffers() {
+      pool.push_back(std::move(raw));
+      if (pool.size() > 3) pool.resize(3);
+      std::lock_guard<std::mutex> lock(self->buffers_mutex_);
+      if (self->spare_.empty()) self->spare_.swap(pool);
+    }
+  } buffers(this);
+  std::vector<std::vector<std::uint8_t>>& pool = buffers.pool;
+  std::vector<std::uint8_t>& raw = buffers.raw;
   std::vector<std::uint8_t> scratch;
   std::size_t next_chunk = 0;
   while (true) {
@@ -1081,7 +1119,11 @@ void McapReader::Read(const std::vector<std::size_t>& topics,
          selected[next_chunk]->start <= heap.front()->entries[heap.front()->next].log_time)) {
       const ChunkInfo& c = *selected[next_chunk++];
       auto s = std::make_unique<Stream>();
-      LoadChunk(c, &s->records);
+      if (!pool.empty()) {
+        s->records = std::move(pool.back());
+        pool.pop_back();
+      }
+      LoadChunk(c, &raw, &s->records);
       ForEachChunkRecord(
           name_,
           c.offset,
@@ -1120,6 +1162,8 @@ void McapReader::Read(const std::vector<std::size_t>& topics,
       if (!s->entries.empty()) {
         heap.push_back(std::move(s));
         std::push_heap(heap.begin(), heap.end(), later);
+      } else {
+        pool.push_back(std::move(s->records));
       }
       continue;
     }
@@ -1146,6 +1190,7 @@ void McapReader::Read(const std::vector<std::size_t>& topics,
       const std::unique_ptr<Stream> done = std::move(heap.back());
       heap.pop_back();
       if (!f(msg)) return;
+      if (!done->loose) pool.push_back(std::move(done->records));
     } else {
       const bool go = f(msg);
       std::push_heap(heap.begin(), heap.end(), later);

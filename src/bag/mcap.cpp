@@ -12,7 +12,11 @@
 // Reads decompress one chunk at a time and merge chunks whose time ranges overlap, so messages
 // come in log-time order. Chunk CRCs are checked whenever a chunk is decompressed; the data
 // section CRC only when the file is scanned (checking it on an indexed 10 GB file would read
-// it all at open); the summary CRC at open. The writer buffers one chunk at a time.
+// it all at open); the summary CRC at open (a bad summary: a warning, and the file is scanned).
+// Count() is exact from the statistics and Message Index records; for a scanned file a window
+// that cuts a chunk counts the whole chunk's messages of the topic (an upper bound).
+// Messages outside chunks in a file that also has chunk indexes are not read (the
+// specification says such files put every message in a chunk). The writer buffers one chunk.
 
 #include <fcntl.h>
 #include <lz4frame.h>
@@ -803,7 +807,7 @@ std::vector<std::uint64_t> McapReader::IndexTimesOf(const ChunkInfo& c,
   }
   src_->ReadAt(at, sizeof h, h);
   const std::uint64_t len = Load<std::uint64_t>(h + 1);
-  if (h[0] != kOpMessageIndex) {
+  if (h[0] != kOpMessageIndex || len > kMaxChunkBytes) {
     Fail(name_,
          "the Chunk Index of the chunk at byte " + std::to_string(c.offset) +
              " points to a record that is not a Message Index (byte " + std::to_string(at) + ")");
@@ -1283,7 +1287,8 @@ class McapWriter : public MessageSink {
       throw Error(ErrorCode::kInvalidConfig,
                   "mcap " + path + ": compression \"" + c + "\" is not one of zstd, lz4, none");
     }
-    chunk_bytes_ = options.chunk_bytes;
+    // Chunks stay well below the 1 GiB a reader accepts.
+    chunk_bytes_ = std::min<std::size_t>(options.chunk_bytes, kMaxChunkBytes / 4);
     std::error_code ec;
     if (std::filesystem::symlink_status(path, ec).type() != std::filesystem::file_type::not_found) {
       throw Error(ErrorCode::kIo, "mcap " + path + ": already exists; not overwriting it");
@@ -1400,6 +1405,10 @@ class McapWriter : public MessageSink {
     const auto log = static_cast<std::uint64_t>(log_ns);
     std::vector<std::uint8_t>& out = chunk_bytes_ == 0 ? scratch_ : chunk_;
     if (chunk_bytes_ == 0) scratch_.clear();
+    if (chunk_bytes_ != 0 && !chunk_.empty() &&
+        chunk_.size() + kRecordHeader + kMessageHeader + size > kMaxChunkBytes) {
+      FlushChunk();
+    }
     const std::uint64_t at = out.size();
     out.push_back(kOpMessage);
     PutU64(&out, kMessageHeader + size);

@@ -27,7 +27,8 @@ std::unique_ptr<MessageSource> OpenMcapBytes(const std::string& name,
 /// definition, message encoding per topic "cdr" or "ros1", chunks of options.chunk_bytes
 /// compressed per options.compression (default zstd), message indexes, chunk indexes,
 /// statistics, summary offsets and CRCs). Written to a temporary name beside `path` and renamed
-/// by Finish(). options.rosbag2_directory is ignored.
+/// by Finish(). options.rosbag2_directory is ignored; options.chunk_bytes 0 writes the messages
+/// unchunked (in the data section, with the summary but no chunk or message indexes).
 std::unique_ptr<MessageSink> CreateMcap(const std::string& path, const SinkOptions& options = {});
 
 /// True when `bytes` starts with the MCAP magic.

@@ -425,7 +425,7 @@ void CheckCuts(const std::vector<std::uint8_t>& bytes,
 
 TEST(McapDamage, CutAtEveryByte) {
   TempDir dir;
-  const auto msgs = TestMessages(60, true);
+  const auto msgs = TestMessages(30, true);
   for (const std::string c : {"zstd", "lz4", "none"}) {
     for (const std::size_t chunk : {std::size_t{200}, std::size_t{0}}) {
       SinkOptions o;

@@ -526,6 +526,36 @@ TEST(McapDamage, CorruptSummaryFallsBackToScanningAndDataCrcIsChecked) {
   }
 }
 
+TEST(McapDamage, AChunkIndexStartingLaterThanItsChunkIsAnError) {
+  TempDir dir;
+  const auto msgs = TestMessages(40, false);
+  WriteMcap(dir.File("a.mcap"), msgs, {});
+  auto bytes = ReadFile(dir.File("a.mcap"));
+  auto u64 = [&](std::size_t at) {
+    std::uint64_t v = 0;
+    std::memcpy(&v, bytes.data() + at, 8);
+    return v;
+  };
+  const std::size_t footer = bytes.size() - 8 - 29;
+  std::memset(bytes.data() + footer + 9 + 16, 0, 4);  // summary_crc 0: not checked
+  // The Summary Offset of the Chunk Index group gives its start.
+  std::size_t chunk_index = 0;
+  for (std::size_t at = static_cast<std::size_t>(u64(footer + 17)); at < footer; at += 9 + 17) {
+    if (bytes[at + 9] == 0x08) chunk_index = static_cast<std::size_t>(u64(at + 10));
+  }
+  ASSERT_NE(chunk_index, 0u);
+  const std::uint64_t start = u64(chunk_index + 9) + 1;  // one ns after the first message
+  std::memcpy(bytes.data() + chunk_index + 9, &start, 8);
+  const auto src = OpenMcapBytes("index", bytes);
+  try {
+    ReadAll(*src);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kParse);
+    EXPECT_NE(std::string(e.what()).find("index is corrupt"), std::string::npos) << e.what();
+  }
+}
+
 TEST(McapDamage, WrongMagicGarbageAndEmpty) {
   TempDir dir;
   WriteMcap(dir.File("a.mcap"), TestMessages(10, false), {});

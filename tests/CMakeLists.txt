@@ -96,6 +96,8 @@ limo_add_test(test_report LINK limo::report limo::sim SLOW Chromium.*)
 limo_add_test(test_transcode LINK limo::bag_messages SQLite::SQLite3
               $<$<BOOL:${LIMO_HAVE_ROSBAG}>:RosbagStorage::RosbagStorage>)
 target_compile_definitions(test_transcode PRIVATE $<$<BOOL:${LIMO_HAVE_ROSBAG}>:LIMO_HAVE_ROSBAG>)
+# ROS 2 bags: the MCAP reader and writer (real rosbag2-written files in ../shared/data/ros2)
+limo_add_test(test_mcap LINK limo::bag_storage)
 
 # ROS1 bags: the bag layer (test_bag: bags written with the rosbag C++ writer, read back) and the
 # commands on bags (test_bag_cli: runs the built `limo`, and reads a bag written by Debian's

@@ -7,7 +7,7 @@
 # tracing) on the layers whose code the parsers are, and on no other: the tests share this build,
 # and on the pipeline and the simulator it made a whole calibration 4x slower (Clang 14, ASan +
 # UBSan) while telling the fuzzers nothing, as no parser reaches that code.
-foreach(layer limo_core limo_io limo_eval limo_bag_messages)
+foreach(layer limo_core limo_io limo_eval limo_bag_messages limo_bag_storage)
   target_compile_options(${layer} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
 
@@ -32,4 +32,5 @@ limo_fuzz_target(config limo::io)       # config YAML
 limo_fuzz_target(result limo::io)       # result YAML
 limo_fuzz_target(regions limo::eval)    # region YAML of the evaluation
 limo_fuzz_target(messages limo::bag_messages)  # ROS1 message decoders, on bytes
+limo_fuzz_target(rosbag2_metadata limo::bag_storage)  # rosbag2 metadata.yaml
 add_custom_target(limo_fuzzers DEPENDS ${LIMO_FUZZ_TARGETS})

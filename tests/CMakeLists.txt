@@ -80,6 +80,10 @@ limo_add_test(test_fuzz_regressions LINK limo::eval limo::io limo::bag_messages)
 # and log no console error
 limo_add_test(test_report LINK limo::report limo::sim SLOW Chromium.*)
 
+# rosbag2 without ROS 2: the sqlite3 storage, metadata.yaml and bag directories (real rosbag2
+# files in ../shared/data/ros2, files written and read by python3's sqlite3 module)
+limo_add_test(test_rosbag2 LINK limo::bag_storage yaml-cpp zstd::libzstd_shared)
+
 # ROS1 bags: the bag layer (test_bag: bags written with the rosbag C++ writer, read back) and the
 # commands on bags (test_bag_cli: runs the built `limo`, and reads a bag written by Debian's
 # python3-rosbag).

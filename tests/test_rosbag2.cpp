@@ -574,6 +574,7 @@ std::vector<Msg> SampleMessages(std::size_t n, std::int64_t t0) {
     Msg m;
     m.topic = i % 3;
     m.log_ns = t0 + static_cast<std::int64_t>(i / 2) * 1000000;  // pairs share a time
+    if (i % 37 == 5) m.log_ns -= 3500000;                         // a few come late
     if (m.topic == 0) {
       m.bytes = CdrString("Hello, world! " + std::to_string(i));
     } else {

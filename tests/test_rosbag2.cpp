@@ -536,6 +536,15 @@ TEST(Metadata, ErrorsNameTheKeyAndLine) {
     EXPECT_TRUE(Contains(e.what(), "bag/metadata.yaml")) << e.what();
     for (const std::string& s : c.says) EXPECT_TRUE(Contains(e.what(), s)) << e.what();
   }
+  // Found by fuzz_rosbag2_metadata: a name with an invalid UTF-8 byte and a NUL did not write
+  // back as it was read; such text is refused.
+  for (const std::string& bad : {std::string("/a\xff\0b", 5), std::string("/a\x01b")}) {
+    const Error e = Throws([&] { ParseRosbag2Metadata(replaced("/motor", bad), "m.yaml"); });
+    EXPECT_EQ(e.code(), ErrorCode::kParse);
+    EXPECT_TRUE(Contains(e.what(), "`name` is not UTF-8 text")) << e.what();
+  }
+  EXPECT_EQ(ParseRosbag2Metadata(replaced("/motor", "/mot\xc3\xb6r"), "m").topics[1].name,
+            "/mot\xc3\xb6r");
   // The writer refuses versions it does not know.
   Rosbag2Metadata bad = SampleMetadata(5);
   bad.version = 10;
@@ -574,7 +583,7 @@ std::vector<Msg> SampleMessages(std::size_t n, std::int64_t t0) {
     Msg m;
     m.topic = i % 3;
     m.log_ns = t0 + static_cast<std::int64_t>(i / 2) * 1000000;  // pairs share a time
-    if (i % 37 == 5) m.log_ns -= 3500000;                         // a few come late
+    if (i % 37 == 5) m.log_ns -= 3500000;                        // a few come late
     if (m.topic == 0) {
       m.bytes = CdrString("Hello, world! " + std::to_string(i));
     } else {

@@ -103,7 +103,47 @@ class MetadataReader {
   std::string String(const YAML::Node& v, const char* key) const {
     if (!v || v.IsNull()) return {};
     if (!v.IsScalar()) Fail(v, std::string("`") + key + "` must be a text");
+    if (!IsText(v.Scalar())) {
+      Fail(v, std::string("`") + key + "` is not UTF-8 text (it holds control or invalid bytes)");
+    }
     return v.Scalar();
+  }
+  /// Valid UTF-8 without control characters other than tab and line breaks (what YAML allows).
+  static bool IsText(const std::string& s) {
+    for (std::size_t i = 0; i < s.size();) {
+      const auto c = static_cast<unsigned char>(s[i]);
+      if (c < 0x80) {
+        if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f) return false;
+        ++i;
+        continue;
+      }
+      std::size_t n = 0;
+      std::uint32_t cp = 0;
+      if (c >= 0xc2 && c <= 0xdf) {
+        n = 1;
+        cp = c & 0x1fu;
+      } else if (c >= 0xe0 && c <= 0xef) {
+        n = 2;
+        cp = c & 0x0fu;
+      } else if (c >= 0xf0 && c <= 0xf4) {
+        n = 3;
+        cp = c & 0x07u;
+      } else {
+        return false;
+      }
+      if (s.size() - i <= n) return false;
+      for (std::size_t k = 1; k <= n; ++k) {
+        const auto d = static_cast<unsigned char>(s[i + k]);
+        if ((d & 0xc0u) != 0x80u) return false;
+        cp = (cp << 6) | (d & 0x3fu);
+      }
+      if ((n == 2 && cp < 0x800) || (n == 3 && (cp < 0x10000 || cp > 0x10ffff)) ||
+          (cp >= 0xd800 && cp <= 0xdfff) || cp == 0xfeff || (cp >= 0x80 && cp <= 0x9f)) {
+        return false;
+      }
+      i += n + 1;
+    }
+    return true;
   }
   std::int64_t Int(const YAML::Node& v, const char* key) const {
     if (!v || v.IsNull()) return 0;
@@ -150,9 +190,12 @@ Rosbag2Topic ParseTopic(const MetadataReader& r, const YAML::Node& entry, int ve
   const YAML::Node qos = r.Maybe(m, "offered_qos_profiles", "`topic_metadata`");
   if (qos && !qos.IsNull()) {
     if (qos.IsScalar()) {
-      t.offered_qos_profiles = qos.Scalar();
+      t.offered_qos_profiles = r.String(qos, "offered_qos_profiles");
     } else if (qos.IsSequence()) {  // version 9
       if (qos.size() > 0) t.offered_qos_profiles = YAML::Dump(qos);
+      if (!MetadataReader::IsText(t.offered_qos_profiles)) {
+        r.Fail(qos, "`offered_qos_profiles` of " + t.name + " is not UTF-8 text");
+      }
     } else {
       r.Fail(qos, "`offered_qos_profiles` of " + t.name + " must be a text or a list");
     }

@@ -869,7 +869,7 @@ TEST(Python, ReadsAHumbleDb3WrittenByPython) {
 constexpr char kChecker[] = R"PY(
 import sqlite3, sys
 ours = sqlite3.connect("file:" + sys.argv[1] + "?mode=ro", uri=True)
-theirs = sqlite3.connect("file:" + sys.argv[2] + "?mode=ro", uri=True)
+theirs = sqlite3.connect("file:" + sys.argv[2] + "?immutable=1", uri=True)  # shared, read-only
 def schema(db):
     return sorted(db.execute("SELECT type, name, tbl_name, sql FROM sqlite_master"))
 # The same tables, columns and index as the file rosbag2 (Rolling, schema 4) wrote.

@@ -7,6 +7,8 @@
 // bags read one file after another in log-time order, merged where their time ranges overlap;
 // per-message zstd compression undone) and the directory writer (one storage file and
 // metadata.yaml, built in a temporary directory renamed into place by Finish()).
+#include <fcntl.h>
+#include <unistd.h>
 #include <zstd.h>
 
 #include <algorithm>
@@ -914,6 +916,13 @@ void Rosbag2Sink::Finish() {
     out.flush();
     if (!out) throw Error(ErrorCode::kIo, "bag " + path_ + ": cannot write " + meta.string());
   }
+  // On disk before the directory gets its final name.
+  const int fd = ::open(meta.c_str(), O_RDONLY);
+  if (fd < 0 || ::fsync(fd) != 0) {
+    if (fd >= 0) ::close(fd);
+    throw Error(ErrorCode::kIo, "bag " + path_ + ": cannot flush " + meta.string() + " to disk");
+  }
+  ::close(fd);
   std::error_code ec;
   if (fs::exists(path_, ec)) {
     throw Error(ErrorCode::kIo, "bag " + path_ + ": appeared while writing; not overwritten");

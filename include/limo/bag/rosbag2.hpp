@@ -40,7 +40,7 @@ struct Rosbag2Topic {
   std::string type;
   std::string serialization_format = "cdr";
   std::string offered_qos_profiles;   ///< as text (a YAML string before version 9, a list from 9)
-  std::string type_description_hash;  ///< version 8 and later; may be empty
+  std::string type_description_hash;  ///< version 7 and later; may be empty
   std::size_t message_count = 0;
 };
 
@@ -56,7 +56,7 @@ struct Rosbag2Metadata {
   std::vector<Rosbag2Topic> topics;
   std::string compression_format;  ///< "" or "zstd" (whole-file or per-message compression)
   std::string compression_mode;    ///< "" / "FILE" / "MESSAGE"
-  std::string ros_distro;          ///< version 6 and later; may be empty
+  std::string ros_distro;          ///< version 8 and later; may be empty
 };
 
 /// Parses metadata.yaml text (throws kParse naming the key and line).

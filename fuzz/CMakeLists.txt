@@ -34,4 +34,5 @@ limo_fuzz_target(regions limo::eval)    # region YAML of the evaluation
 limo_fuzz_target(messages limo::bag_messages)  # ROS1 message decoders, on bytes
 limo_fuzz_target(transcode limo::bag_messages)  # ROS 1 <-> CDR by definition, and definitions
 limo_fuzz_target(mcap limo::bag_storage)       # MCAP reader, on bytes in memory (OpenMcapBytes)
+limo_fuzz_target(rosbag2_metadata limo::bag_storage)  # rosbag2 metadata.yaml
 add_custom_target(limo_fuzzers DEPENDS ${LIMO_FUZZ_TARGETS})

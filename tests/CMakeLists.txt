@@ -98,6 +98,9 @@ limo_add_test(test_transcode LINK limo::bag_messages SQLite::SQLite3
 target_compile_definitions(test_transcode PRIVATE $<$<BOOL:${LIMO_HAVE_ROSBAG}>:LIMO_HAVE_ROSBAG>)
 # ROS 2 bags: the MCAP reader and writer (real rosbag2-written files in ../shared/data/ros2)
 limo_add_test(test_mcap LINK limo::bag_storage)
+# rosbag2 without ROS 2: the sqlite3 storage, metadata.yaml and bag directories (real rosbag2
+# files in ../shared/data/ros2, files written and read by python3's sqlite3 module)
+limo_add_test(test_rosbag2 LINK limo::bag_storage yaml-cpp zstd::libzstd_shared)
 
 # ROS1 bags: the bag layer (test_bag: bags written with the rosbag C++ writer, read back) and the
 # commands on bags (test_bag_cli: runs the built `limo`, and reads a bag written by Debian's

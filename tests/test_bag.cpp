@@ -1001,7 +1001,10 @@ TEST(BagVsFiles, SameCalibrationBitForBit) {
 TEST(BagErrors, MissingFileIsIo) {
   const std::string dir = test::MakeTempDir("missing");
   EXPECT_EQ(CatchError([&] { ReadBag(dir + "/nope.bag", Rig{}, {}); }).code(), ErrorCode::kIo);
-  EXPECT_EQ(CatchError([&] { BagReader r(dir); }).code(), ErrorCode::kIo);  // a directory
+  // a directory is read as a rosbag2 bag: an empty one is not a bag
+  const Error e = CatchError([&] { BagReader r(dir); });
+  EXPECT_EQ(e.code(), ErrorCode::kParse);
+  EXPECT_NE(std::string(e.what()).find("not a rosbag2 directory"), std::string::npos) << e.what();
   EXPECT_EQ(CatchError([&] { InspectBag(dir + "/nope.bag", Rig{}, false); }).code(),
             ErrorCode::kIo);
 }

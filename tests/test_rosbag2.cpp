@@ -169,7 +169,6 @@ bool Contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }
 
-bool NotImplemented(const Error& e) { return Contains(e.what(), "not implemented"); }
 
 // ---------------------------------------------------------------------------------------------
 // Real bags written by rosbag2.
@@ -331,13 +330,7 @@ void ExpectSameMessages(const MessageSource& a, const MessageSource& b) {
 
 TEST(RealRosbag2, McapDirectoriesEqualTheirSqlite3Copies) {
   for (const std::string name : {"talker", "cdr_test"}) {
-    std::unique_ptr<MessageSource> mcap;
-    try {
-      mcap = OpenRosbag2Directory(kRos2 + "/" + name + "_mcap");
-    } catch (const Error& e) {
-      if (NotImplemented(e)) GTEST_SKIP() << "the MCAP reader is not there yet: " << e.what();
-      throw;
-    }
+    const std::unique_ptr<MessageSource> mcap = OpenRosbag2Directory(kRos2 + "/" + name + "_mcap");
     EXPECT_EQ(mcap->format(), StorageFormat::kMcap);
     EXPECT_EQ(detail::Rosbag2DirectoryFormat(kRos2 + "/" + name + "_mcap"), StorageFormat::kMcap);
     const auto sqlite = OpenRosbag2Directory(kRos2 + "/" + name + "_sqlite3");
@@ -351,13 +344,7 @@ TEST(RealRosbag2, McapDirectoryWithoutMetadataYaml) {
   fs::create_directory(tmp / "bag");
   fs::copy_file(kRos2 + "/talker_mcap/talker.mcap", tmp / "bag/talker.mcap");
   EXPECT_EQ(detail::Rosbag2DirectoryFormat(tmp / "bag"), StorageFormat::kMcap);
-  std::unique_ptr<MessageSource> s;
-  try {
-    s = OpenRosbag2Directory(tmp / "bag");
-  } catch (const Error& e) {
-    if (NotImplemented(e)) GTEST_SKIP() << "the MCAP reader is not there yet: " << e.what();
-    throw;
-  }
+  const std::unique_ptr<MessageSource> s = OpenRosbag2Directory(tmp / "bag");
   ExpectTalker(*s);
   EXPECT_FALSE(s->warnings().empty());
 }
@@ -755,13 +742,10 @@ TEST(Rosbag2Write, McapDirectoryRoundTrip) {
   TempDir tmp;
   const std::string path = tmp / "run";
   const std::vector<Msg> ms = SampleMessages(600, 1700000000000000000);
-  try {
+  {
     auto sink = CreateRosbag2Directory(path, StorageFormat::kMcap);
     WriteAll(sink.get(), SampleTopics(), ms);
     sink->Finish();
-  } catch (const Error& e) {
-    if (NotImplemented(e)) GTEST_SKIP() << "the MCAP writer is not there yet: " << e.what();
-    throw;
   }
   EXPECT_EQ(Entries(path), (std::set<std::string>{"run_0.mcap", "metadata.yaml"}));
   const Rosbag2Metadata m =

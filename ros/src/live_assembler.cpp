@@ -57,6 +57,31 @@ void LiveAssembler::AddLidar(LidarFrame&& frame, double received_s, double decod
   queue_.push_back(std::move(p));
 }
 
+namespace {
+
+/// The ROS message of an assembled cloud (its point data moved, not copied).
+void ToRosMessage(bag::PointCloud2&& c, sensor_msgs::PointCloud2* m) {
+  m->header.seq = c.seq;
+  m->header.stamp = ros::Time(c.sec, c.nsec);
+  m->header.frame_id = std::move(c.frame_id);
+  m->height = c.height;
+  m->width = c.width;
+  m->fields.resize(c.fields.size());
+  for (std::size_t i = 0; i < c.fields.size(); ++i) {
+    m->fields[i].name = std::move(c.fields[i].name);
+    m->fields[i].offset = c.fields[i].offset;
+    m->fields[i].datatype = c.fields[i].datatype;
+    m->fields[i].count = c.fields[i].count;
+  }
+  m->is_bigendian = c.is_bigendian;
+  m->point_step = c.point_step;
+  m->row_step = c.row_step;
+  m->data = std::move(c.data);
+  m->is_dense = c.is_dense;
+}
+
+}  // namespace
+
 bool LiveAssembler::Assemble(const Pending& p, Output* out) {
   const auto start = std::chrono::steady_clock::now();
   // The encoder samples around the frame's lookup times.
@@ -76,11 +101,12 @@ bool LiveAssembler::Assemble(const Pending& p, Output* out) {
                           rig_,
                           settings_.cloud,
                           static_cast<std::uint32_t>(stats_.frames),
-                          &out->cloud,
+                          &cloud_,
                           &stats_.points_dropped,
                           &scratch_)) {
     return false;
   }
+  ToRosMessage(std::move(cloud_), &out->cloud);
   out->received_s = p.received_s;
   out->decode_s = p.decode_s;
   out->input_points = p.frame.scan.size();

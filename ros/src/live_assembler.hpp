@@ -94,6 +94,7 @@ class LiveAssembler {
   std::deque<Pending> queue_;
   Stats stats_;
   bag::FrameAssemblyScratch scratch_;
+  bag::PointCloud2 cloud_;  ///< the frame being assembled
 };
 
 }  // namespace limo::ros_nodes

@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "input.hpp"
+#include "limo/bag/bag.hpp"
 #include "limo/core/error.hpp"
 #include "limo/core/units.hpp"
 #include "limo/io/encoder_csv.hpp"
@@ -16,11 +17,9 @@
 #include "limo/io/rig_yaml.hpp"
 #include "limo/pipeline/assemble.hpp"
 #include "limo/pipeline/motor.hpp"
-#include "limo/bag/bag.hpp"
 
 namespace limo::cli {
 namespace {
-
 
 /// The cloud format from the file name: .ply is PLY binary, anything else PCD binary.
 CloudFormat FormatFor(const std::string& path) {
@@ -56,7 +55,7 @@ int RunInspect(const InspectOptions& o) {
   const BagSummary& s = r.summary;
   std::printf("bag %s (%s): %.1f MB, %zu messages, %.3f s (%.3f to %.3f)\n",
               s.path.c_str(),
-              s.format == bag::StorageFormat::kRos1  ? "ROS 1"
+              s.format == bag::StorageFormat::kRos1   ? "ROS 1"
               : s.format == bag::StorageFormat::kMcap ? "ROS 2, MCAP"
                                                       : "ROS 2, sqlite3",
               static_cast<double>(s.file_bytes) / 1e6,

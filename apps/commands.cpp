@@ -11,12 +11,12 @@
 #include <iostream>
 
 #include "input.hpp"
-#include "limo/core/units.hpp"
-#include "limo/pipeline/assemble.hpp"
 #include "limo/bag/bag.hpp"
+#include "limo/core/units.hpp"
 #include "limo/io/config_yaml.hpp"
 #include "limo/io/result_yaml.hpp"
 #include "limo/io/rig_yaml.hpp"
+#include "limo/pipeline/assemble.hpp"
 #include "limo/pipeline/motor.hpp"
 
 namespace limo::cli {

@@ -9,11 +9,11 @@
 #include <iostream>
 #include <sstream>
 
+#include "limo/bag/bag.hpp"
 #include "limo/core/error.hpp"
 #include "limo/io/encoder_csv.hpp"
 #include "limo/io/point_cloud.hpp"
 #include "limo/pipeline/preprocess.hpp"
-#include "limo/bag/bag.hpp"
 
 namespace limo::cli {
 
@@ -127,7 +127,10 @@ LoadedInput LoadInput(const InputOptions& o,
 void InputOptions::Add(CLI::App* c) {
   c->add_option("--points", points, "scan: PCD (ascii/binary/binary_compressed) or PLY");
   c->add_option("--encoder", encoder, "encoder CSV with header time,angle");
-  c->add_option("--bag", bag, "bag with the LiDAR and motor topics (instead of files): a ROS 1 .bag, a rosbag2 directory, or an .mcap or .db3 file");
+  c->add_option("--bag",
+                bag,
+                "bag with the LiDAR and motor topics (instead of files): a ROS 1 .bag, a rosbag2 "
+                "directory, or an .mcap or .db3 file");
   c->add_option(
       "--lidar-topic", lidar_topic, "bag LiDAR topic (default: rig lidar.topic, or the only one)");
   c->add_option(

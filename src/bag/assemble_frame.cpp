@@ -31,16 +31,16 @@ PointCloud2 MakeBaseCloud(const Scan& base,
   constexpr std::uint32_t kStep = 22;
   using PF = PointField;
   PointCloud2 c = EmptyCloud(seq,
-                                          stamp_s,
-                                          frame_id,
-                                          base.size(),
-                                          {CloudField("x", 0, PF::kFloat32),
-                                           CloudField("y", 4, PF::kFloat32),
-                                           CloudField("z", 8, PF::kFloat32),
-                                           CloudField("intensity", 12, PF::kFloat32),
-                                           CloudField("time", 16, PF::kFloat32),
-                                           CloudField("ring", 20, PF::kUint16)},
-                                          kStep);
+                             stamp_s,
+                             frame_id,
+                             base.size(),
+                             {CloudField("x", 0, PF::kFloat32),
+                              CloudField("y", 4, PF::kFloat32),
+                              CloudField("z", 8, PF::kFloat32),
+                              CloudField("intensity", 12, PF::kFloat32),
+                              CloudField("time", 16, PF::kFloat32),
+                              CloudField("ring", 20, PF::kUint16)},
+                             kStep);
   std::uint8_t* d = c.data.data();
   for (const std::uint32_t i : order) {
     const Eigen::Vector3f p = base.points[i].cast<float>();

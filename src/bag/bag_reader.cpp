@@ -281,8 +281,8 @@ void BagReader::ForEachLidarFrame(const BagStreams& streams,
     } catch (const Error& e) {
       throw Error(e.code(),
                   detail::Where(impl_->summary.path,
-                                streams.lidar_topic + " message " + std::to_string(index) +
-                                    " at " + std::to_string(f.receive_s) + " s: " + e.what()));
+                                streams.lidar_topic + " message " + std::to_string(index) + " at " +
+                                    std::to_string(f.receive_s) + " s: " + e.what()));
     }
     ticker.Tick(index);
     return frame(f);
@@ -315,8 +315,8 @@ std::vector<MotorMessage> BagReader::ReadMotor(const BagStreams& streams,
     } catch (const Error& e) {
       throw Error(e.code(),
                   detail::Where(impl_->summary.path,
-                                streams.motor_topic + " message " + std::to_string(index) +
-                                    " at " + std::to_string(mm.receive_s) + " s: " + e.what()));
+                                streams.motor_topic + " message " + std::to_string(index) + " at " +
+                                    std::to_string(mm.receive_s) + " s: " + e.what()));
     }
     out.push_back(mm);
     return true;

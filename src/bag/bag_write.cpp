@@ -76,11 +76,11 @@ AssembleBagReport WriteAssembledBag(const std::string& input,
   const MotorTrajectory motor(encoder, rig.motor);
   const bag::MessageSource& source = reader.source();
   // The output: as asked, else from its name, else the input's family.
-  const bag::BagOutput where = bag::ChooseBagOutput(
-      output,
-      options.format,
-      source.format() == bag::StorageFormat::kRos1 ? bag::StorageFormat::kRos1
-                                                   : bag::StorageFormat::kMcap);
+  const bag::BagOutput where = bag::ChooseBagOutput(output,
+                                                    options.format,
+                                                    source.format() == bag::StorageFormat::kRos1
+                                                        ? bag::StorageFormat::kRos1
+                                                        : bag::StorageFormat::kMcap);
   const bag::MessageEncoding encoding = EncodingOf(where.format);
   bag::SinkOptions sink_options;
   sink_options.compression = options.compression;
@@ -120,57 +120,58 @@ AssembleBagReport WriteAssembledBag(const std::string& input,
   bag::FrameAssemblyScratch scratch;
   bag::PointCloud2 cloud;
   std::vector<std::uint8_t> converted;
-  const std::size_t total = source.Count({}, std::numeric_limits<std::int64_t>::min(),
-                                         std::numeric_limits<std::int64_t>::max());
+  const std::size_t total = source.Count(
+      {}, std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max());
   const std::size_t step = std::max<std::size_t>(1, total / 200);
   std::size_t done = 0;
-  source.Read({},
-              std::numeric_limits<std::int64_t>::min(),
-              std::numeric_limits<std::int64_t>::max(),
-              [&](const bag::StoredMessage& m) {
-                if (progress && ++done % step == 0)
-                  progress(std::min(1.0, static_cast<double>(done) / total));
-                const bool is_lidar = m.topic == lidar;
-                if (out_topic[m.topic] != SIZE_MAX) {
-                  if (convert[m.topic]) {
-                    convert[m.topic]->Convert(m.data, m.size, &converted);
-                    sink->Write(out_topic[m.topic], m.log_ns, m.publish_ns, converted.data(),
-                                converted.size());
-                  } else {
-                    sink->Write(out_topic[m.topic], m.log_ns, m.publish_ns, m.data, m.size);
-                  }
-                  if (!is_lidar) ++report.copied;
-                }
-                if (!is_lidar) return true;
-                frame.receive_s = bag::NsToSeconds(m.log_ns);
-                try {
-                  if (streams.lidar_type == LidarMessageType::kLivoxCustom) {
-                    bag::DecodeLivoxCustom(
-                        m.data, m.size, topics[lidar].encoding, rig.lidar, &state, &frame);
-                  } else {
-                    bag::DecodePointCloud2(
-                        m.data, m.size, topics[lidar].encoding, rig.lidar, &state, &frame);
-                  }
-                } catch (const Error& e) {
-                  throw Error(e.code(), "bag " + input + ": " + e.what());
-                }
-                // range limits, then eq. 1 with the motor angle interpolated per point
-                if (!bag::AssembleFrame(frame,
-                                        motor,
-                                        rig,
-                                        options,
-                                        static_cast<std::uint32_t>(report.frames),
-                                        &cloud,
-                                        &report,
-                                        &scratch)) {
-                  return true;
-                }
-                const std::vector<std::uint8_t> bytes = bag::Encode(cloud, encoding);
-                sink->Write(cloud_topic, m.log_ns, m.log_ns, bytes.data(), bytes.size());
-                ++report.frames;
-                report.points += cloud.width;
-                return true;
-              });
+  source.Read(
+      {},
+      std::numeric_limits<std::int64_t>::min(),
+      std::numeric_limits<std::int64_t>::max(),
+      [&](const bag::StoredMessage& m) {
+        if (progress && ++done % step == 0)
+          progress(std::min(1.0, static_cast<double>(done) / total));
+        const bool is_lidar = m.topic == lidar;
+        if (out_topic[m.topic] != SIZE_MAX) {
+          if (convert[m.topic]) {
+            convert[m.topic]->Convert(m.data, m.size, &converted);
+            sink->Write(
+                out_topic[m.topic], m.log_ns, m.publish_ns, converted.data(), converted.size());
+          } else {
+            sink->Write(out_topic[m.topic], m.log_ns, m.publish_ns, m.data, m.size);
+          }
+          if (!is_lidar) ++report.copied;
+        }
+        if (!is_lidar) return true;
+        frame.receive_s = bag::NsToSeconds(m.log_ns);
+        try {
+          if (streams.lidar_type == LidarMessageType::kLivoxCustom) {
+            bag::DecodeLivoxCustom(
+                m.data, m.size, topics[lidar].encoding, rig.lidar, &state, &frame);
+          } else {
+            bag::DecodePointCloud2(
+                m.data, m.size, topics[lidar].encoding, rig.lidar, &state, &frame);
+          }
+        } catch (const Error& e) {
+          throw Error(e.code(), "bag " + input + ": " + e.what());
+        }
+        // range limits, then eq. 1 with the motor angle interpolated per point
+        if (!bag::AssembleFrame(frame,
+                                motor,
+                                rig,
+                                options,
+                                static_cast<std::uint32_t>(report.frames),
+                                &cloud,
+                                &report,
+                                &scratch)) {
+          return true;
+        }
+        const std::vector<std::uint8_t> bytes = bag::Encode(cloud, encoding);
+        sink->Write(cloud_topic, m.log_ns, m.log_ns, bytes.data(), bytes.size());
+        ++report.frames;
+        report.points += cloud.width;
+        return true;
+      });
   sink->Finish();
   report.format = where.format;
   if (progress) progress(1.0);
@@ -265,8 +266,7 @@ std::vector<std::uint8_t> MotorMessageBytes(const SimulatedBagOptions& o,
       return bag::EncodeFloat32(static_cast<float>(std::remainder(rad, kTwoPi)), encoding);
     case MotorMessageType::kStampedInt: {
       const double turns = rad / kTwoPi;
-      const auto counts =
-          static_cast<std::int64_t>(std::llround(turns * static_cast<double>(cpr)));
+      const auto counts = static_cast<std::int64_t>(std::llround(turns * static_cast<double>(cpr)));
       const std::int64_t wrapped = ((counts % cpr) + cpr) % cpr;
       return bag::EncodeStampedInt32(seq, t, "", static_cast<std::int32_t>(wrapped), encoding);
     }
@@ -303,8 +303,8 @@ Rig WriteSimulatedBag(const std::string& path,
     throw Error(ErrorCode::kInvalidConfig, "simulated bag: frame_s must be > 0");
   const bag::BagOutput where = bag::ChooseBagOutput(path, o.format, bag::StorageFormat::kMcap);
   const bag::MessageEncoding encoding = EncodingOf(where.format);
-  const bool livox_v1 = o.lidar == LidarMessageType::kLivoxCustom &&
-                        o.lidar_datatype == "livox_ros_driver/CustomMsg";
+  const bool livox_v1 =
+      o.lidar == LidarMessageType::kLivoxCustom && o.lidar_datatype == "livox_ros_driver/CustomMsg";
   if (livox_v1 && encoding == bag::MessageEncoding::kCdr) {
     throw Error(ErrorCode::kInvalidConfig,
                 "simulated bag: livox_ros_driver (v1) has no ROS 2 version; write "
@@ -341,7 +341,8 @@ Rig WriteSimulatedBag(const std::string& path,
       encoding);
   if (livox_v1) lidar_topic.type = o.lidar_datatype;  // the same bytes and MD5 as driver2's
   const std::size_t lidar_id = sink->AddTopic(lidar_topic);
-  const std::size_t motor_id = sink->AddTopic(TopicOf(o.motor_topic, MotorTypeInfo(o.motor), encoding));
+  const std::size_t motor_id =
+      sink->AddTopic(TopicOf(o.motor_topic, MotorTypeInfo(o.motor), encoding));
   // Motor: one message per encoder sample, received at its stamp; LiDAR: frames of frame_s, in
   // point order, received at their last point. Written in receive-time order.
   std::size_t k = 0, begin = 0;

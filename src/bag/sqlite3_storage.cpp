@@ -67,8 +67,9 @@ ErrorCode CodeOf(int rc) {
   std::string detail = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
   const int primary = rc & 0xff;
   if (primary == SQLITE_NOTADB || primary == SQLITE_CORRUPT || rc == SQLITE_IOERR_SHORT_READ) {
-    detail += " (the file is truncated or damaged; `sqlite3 <file> .recover | sqlite3 "
-              "fixed.db3` may rescue the messages it still holds)";
+    detail +=
+        " (the file is truncated or damaged; `sqlite3 <file> .recover | sqlite3 "
+        "fixed.db3` may rescue the messages it still holds)";
   }
   throw Error(CodeOf(rc), "bag " + path + ": " + what + ": " + detail);
 }

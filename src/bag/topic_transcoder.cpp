@@ -38,8 +38,9 @@ std::unique_ptr<Transcoder> MakeTranscoder(const StoredTopic& topic,
     return nullptr;
   }
   if (topic.definition.empty()) {
-    *why = "the bag stores no message definition for it (rosbag2 sqlite3 bags of ROS 2 Humble "
-           "carry none), so it cannot be converted";
+    *why =
+        "the bag stores no message definition for it (rosbag2 sqlite3 bags of ROS 2 Humble "
+        "carry none), so it cannot be converted";
     return nullptr;
   }
   try {

@@ -3,13 +3,14 @@
 #pragma once
 
 /// @file
-/// @brief Bags without ROS (ROS 1 `.bag`, rosbag2 MCAP or sqlite3): what a bag holds, its LiDAR and motor streams, the
-/// calibration window, and the assembled (motor-compensated) cloud written back as a bag.
+/// @brief Bags without ROS (ROS 1 `.bag`, rosbag2 MCAP or sqlite3): what a bag holds, its LiDAR and
+/// motor streams, the calibration window, and the assembled (motor-compensated) cloud written back
+/// as a bag.
 ///
 /// Target limo::bag, always built (ROS 1 bags need Debian's librosbag-storage-dev; without it
-/// they are a clear error). This header includes no ROS header. Every function throws limo::Error: kIo (cannot open or write),
-/// kParse (truncated, unindexed or corrupt bag, undecodable message), kInvalidInput (missing
-/// or ambiguous topic, wrong type, streams that do not overlap).
+/// they are a clear error). This header includes no ROS header. Every function throws limo::Error:
+/// kIo (cannot open or write), kParse (truncated, unindexed or corrupt bag, undecodable message),
+/// kInvalidInput (missing or ambiguous topic, wrong type, streams that do not overlap).
 ///
 /// Times: bag (receive) times and header stamps are seconds on the recording's clocks; point
 /// times are absolute seconds on the clock the LidarStream settings select.
@@ -72,7 +73,7 @@ struct BagSummary {
   double start_s = 0.0;  ///< [s] receive time of the first message
   double end_s = 0.0;    ///< [s] receive time of the last message
   std::size_t messages = 0;
-  std::vector<BagTopic> topics;  ///< sorted by name
+  std::vector<BagTopic> topics;       ///< sorted by name
   std::vector<std::string> warnings;  ///< from the storage (a missing summary or metadata.yaml)
   double duration_s() const { return end_s - start_s; }
 };
@@ -249,9 +250,9 @@ struct AssembleBagOptions {
   std::optional<bag::StorageFormat> format;
   /// ROS 1: none | lz4 | bz2; MCAP: zstd | lz4 | none; empty: the format's default (none, zstd)
   std::string compression;
-  double max_encoder_gap_s = 0.1;      ///< [s] drop points in longer encoder gaps
-  double min_range_m = 0.0;            ///< [m] drop closer points (0: keep all)
-  double max_range_m = 0.0;            ///< [m] drop farther points (0: keep all)
+  double max_encoder_gap_s = 0.1;  ///< [s] drop points in longer encoder gaps
+  double min_range_m = 0.0;        ///< [m] drop closer points (0: keep all)
+  double max_range_m = 0.0;        ///< [m] drop farther points (0: keep all)
 };
 
 /// @brief What WriteAssembledBag wrote.
@@ -260,7 +261,7 @@ struct AssembleBagReport {
   std::size_t points = 0;            ///< points written
   std::size_t dropped_no_motor = 0;  ///< points without a motor angle (outside span or in a gap)
   std::size_t dropped_range = 0;
-  std::size_t copied = 0;  ///< other messages copied through
+  std::size_t copied = 0;                                 ///< other messages copied through
   bag::StorageFormat format = bag::StorageFormat::kRos1;  ///< what was written
   /// Topics left out, each "name (type): why" (a type that cannot be converted between ROS 1
   /// and ROS 2 serialisation, e.g. for want of a message definition).

@@ -107,7 +107,8 @@ limo_add_test(test_rosbag2 LINK limo::bag_storage yaml-cpp zstd::libzstd_shared)
 # python3-rosbag).
 if(LIMO_HAVE_ROSBAG)
   limo_add_test(test_bag SOURCES bag_fixtures.cpp
-                LINK limo::bag limo::io limo::sim RosbagStorage::RosbagStorage)
+                LINK limo::bag limo::io limo::sim RosbagStorage::RosbagStorage
+                SLOW EveryStorage/BagVsFiles.*)
   if(TARGET limo_cli)
     limo_add_test(test_bag_cli LINK limo::io CLI
                   SLOW BagCli.EveryMessageTypeCalibratesLikeThePlainFiles)

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 // Copyright (c) 2026 the limo-calib authors
 //
-// Tests of the ROS1 bag layer: the byte-level decoders, and bags written with the rosbag C++
-// writer in every LiDAR and motor layout (bag_fixtures.hpp) read back through the public API.
+// Tests of the bag layer: the byte-level decoders, and bags written with the rosbag C++ writer in
+// every LiDAR and motor layout (bag_fixtures.hpp) read back through the public API, as ROS 1 bags
+// and converted to ROS 2 (MCAP and sqlite3, files and rosbag2 directories).
 
 #include <gtest/gtest.h>
 #include <rosbag/bag.h>
@@ -23,9 +24,12 @@
 #include <string>
 #include <vector>
 
+#include "bag/internal.hpp"
 #include "bag_fixtures.hpp"
 #include "limo/bag/bag.hpp"
 #include "limo/bag/messages.hpp"
+#include "limo/bag/storage.hpp"
+#include "limo/bag/transcode.hpp"
 #include "limo/core/error.hpp"
 #include "limo/io/encoder_csv.hpp"
 #include "limo/io/point_cloud.hpp"
@@ -79,6 +83,65 @@ void ExpectScansEqual(const Scan& got, const Scan& want, double time_tol) {
 /// A prefix of `bytes`, in a buffer of exactly that size (reads past it are caught by ASan).
 std::vector<std::uint8_t> Prefix(const std::vector<std::uint8_t>& bytes, std::size_t n) {
   return std::vector<std::uint8_t>(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(n));
+}
+
+/// Where a test bag is stored.
+enum class Storage { kRos1, kMcapDirectory, kMcapLz4File, kMcapUnchunkedFile, kSqlite3Directory };
+const char* Name(Storage s) {
+  switch (s) {
+    case Storage::kRos1:
+      return "Ros1";
+    case Storage::kMcapDirectory:
+      return "McapDir";
+    case Storage::kMcapLz4File:
+      return "McapLz4";
+    case Storage::kMcapUnchunkedFile:
+      return "McapUnchunked";
+    case Storage::kSqlite3Directory:
+      return "Sqlite3Dir";
+  }
+  return "?";
+}
+
+/// The ROS 1 bag `ros1` as `storage` beside it (every topic converted to CDR by its definition,
+/// as `limo assemble --out-format mcap` does); returns the new path (`ros1` for kRos1).
+std::string Stored(const std::string& ros1, Storage storage) {
+  if (storage == Storage::kRos1) return ros1;
+  const std::string out = ros1 + "." + Name(storage) +
+                          (storage == Storage::kMcapLz4File || storage == Storage::kMcapUnchunkedFile
+                               ? ".mcap"
+                               : "");
+  bag::SinkOptions o;
+  o.rosbag2_directory = storage == Storage::kMcapDirectory || storage == Storage::kSqlite3Directory;
+  if (storage == Storage::kMcapLz4File) {
+    o.compression = "lz4";
+    o.chunk_bytes = 4096;  // many chunks
+  }
+  if (storage == Storage::kMcapUnchunkedFile) o.chunk_bytes = 0;
+  const auto source = bag::OpenMessageSource(ros1);
+  const auto sink = bag::OpenMessageSink(
+      out,
+      storage == Storage::kSqlite3Directory ? bag::StorageFormat::kSqlite3 : bag::StorageFormat::kMcap,
+      o);
+  std::vector<std::unique_ptr<bag::Transcoder>> convert;
+  std::vector<std::size_t> ids;
+  for (const bag::StoredTopic& t : source->topics()) {
+    std::string why;
+    convert.push_back(bag::MakeTranscoder(t, bag::MessageEncoding::kCdr, &why));
+    if (!convert.back()) throw std::runtime_error(t.name + ": " + why);
+    ids.push_back(sink->AddTopic(convert.back()->output_topic()));
+  }
+  std::vector<std::uint8_t> bytes;
+  source->Read({},
+               std::numeric_limits<std::int64_t>::min(),
+               std::numeric_limits<std::int64_t>::max(),
+               [&](const bag::StoredMessage& m) {
+                 convert[m.topic]->Convert(m.data, m.size, &bytes);
+                 sink->Write(ids[m.topic], m.log_ns, m.publish_ns, bytes.data(), bytes.size());
+                 return true;
+               });
+  sink->Finish();
+  return out;
 }
 
 test::RecordingOptions SmallRecording() {
@@ -436,18 +499,21 @@ struct KindCase {
   const char* reference;
 };
 
-class BagKinds : public ::testing::TestWithParam<KindCase> {};
+class BagKinds : public ::testing::TestWithParam<std::tuple<KindCase, Storage>> {};
 
 TEST_P(BagKinds, PointsTimesAndEncoderReadBackExactly) {
-  const KindCase& k = GetParam();
-  const std::string path = test::MakeTempDir(test::Name(k.lidar)) + "/rec.bag";
+  const KindCase& k = std::get<0>(GetParam());
+  const Storage storage = std::get<1>(GetParam());
+  const std::string ros1 = test::MakeTempDir(test::Name(k.lidar)) + "/rec.bag";
   test::RecordingOptions o = SmallRecording();
   o.zero_every = 11;
   const test::SyntheticRecording rec = test::MakeRecording(o);
   test::BagLayout layout;
   layout.lidar = k.lidar;
   layout.motor = k.motor;
-  test::WriteBag(path, rec, layout);
+  test::WriteBag(ros1, rec, layout);
+  const std::string path = Stored(ros1, storage);
+  const bool ros2 = storage != Storage::kRos1;
   const Rig rig = test::RigFor(layout);
 
   const BagData data = ReadBag(path, rig, AllPoints());
@@ -467,10 +533,10 @@ TEST_P(BagKinds, PointsTimesAndEncoderReadBackExactly) {
   EXPECT_EQ(info.streams.lidar_topic, "/lidar");
   EXPECT_EQ(info.streams.lidar_type,
             livox ? LidarMessageType::kLivoxCustom : LidarMessageType::kPointCloud2);
-  EXPECT_EQ(info.streams.lidar_datatype,
-            k.lidar == LidarKind::kLivoxV1   ? "livox_ros_driver/CustomMsg"
-            : k.lidar == LidarKind::kLivoxV2 ? "livox_ros_driver2/CustomMsg"
-                                             : "sensor_msgs/PointCloud2");
+  const std::string datatype = k.lidar == LidarKind::kLivoxV1   ? "livox_ros_driver/CustomMsg"
+                               : k.lidar == LidarKind::kLivoxV2 ? "livox_ros_driver2/CustomMsg"
+                                                                : "sensor_msgs/PointCloud2";
+  EXPECT_EQ(info.streams.lidar_datatype, ros2 ? bag::Ros2TypeName(datatype) : datatype);
   EXPECT_EQ(info.streams.motor_topic, "/motor");
   EXPECT_EQ(info.streams.motor_type, static_cast<MotorMessageType>(k.motor));
   const bool header = k.motor == MotorKind::kJointState || k.motor == MotorKind::kStampedInt;
@@ -525,7 +591,7 @@ TEST_P(BagKinds, PointsTimesAndEncoderReadBackExactly) {
 INSTANTIATE_TEST_SUITE_P(
     EveryLidarLayout,
     BagKinds,
-    ::testing::Values(
+    ::testing::Combine(::testing::Values(
         KindCase{LidarKind::kLivoxV1,
                  MotorKind::kString,
                  "offset_time",
@@ -557,8 +623,15 @@ INSTANTIATE_TEST_SUITE_P(
                  "s",
                  "relative to header.stamp"},
         KindCase{LidarKind::kHesai, MotorKind::kString, "timestamp", "float64", "s", "absolute"}),
-    [](const ::testing::TestParamInfo<KindCase>& p) {
-      return std::string(test::Name(p.param.lidar)) + "_" + test::Name(p.param.motor);
+                       ::testing::Values(Storage::kRos1,
+                                         Storage::kMcapDirectory,
+                                         Storage::kMcapLz4File,
+                                         Storage::kMcapUnchunkedFile,
+                                         Storage::kSqlite3Directory)),
+    [](const ::testing::TestParamInfo<std::tuple<KindCase, Storage>>& p) {
+      const KindCase& k = std::get<0>(p.param);
+      return std::string(test::Name(k.lidar)) + "_" + test::Name(k.motor) + "_" +
+             Name(std::get<1>(p.param));
     });
 
 // ---------------------------------------------------------------------------------------------
@@ -949,13 +1022,22 @@ SimulationConfig SmallSimulation(std::uint64_t seed, std::size_t points) {
   return c;
 }
 
-TEST(BagVsFiles, SameCalibrationBitForBit) {
+/// A bag name and the storage WriteSimulatedBag gives it.
+struct SimulatedStorage {
+  const char* name;  ///< the path's last part (its extension chooses the storage)
+  bag::StorageFormat format;
+};
+
+class BagVsFiles : public ::testing::TestWithParam<SimulatedStorage> {};
+
+TEST_P(BagVsFiles, SameCalibrationBitForBit) {
   const std::string dir = test::MakeTempDir("bag_vs_files");
   const Simulation sim = Simulate(SmallSimulation(11, 60000));
   // more than one motor turn in the scan
   ASSERT_GT(sim.scan.times.back() - sim.scan.times.front(), 2.0 * M_PI / 2.513274);
-  const std::string path = dir + "/sim.bag";
+  const std::string path = dir + "/" + GetParam().name;
   const Rig rig = WriteSimulatedBag(path, sim.scan, sim.encoder, sim.initial, {});
+  EXPECT_EQ(bag::DetectStorageFormat(path), GetParam().format);
   EXPECT_EQ(rig.motor.units, AngleUnits::kDeg);
   const BagData bag = ReadBag(path, rig, AllPoints());
   ASSERT_EQ(bag.scan.size(), sim.scan.size());
@@ -994,6 +1076,16 @@ TEST(BagVsFiles, SameCalibrationBitForBit) {
                 std::abs(sim.initial.extrinsic.roll_rad - t.roll_rad),
             0.3 / kRadToDeg);
 }
+
+INSTANTIATE_TEST_SUITE_P(EveryStorage,
+                         BagVsFiles,
+                         ::testing::Values(SimulatedStorage{"sim.bag", bag::StorageFormat::kRos1},
+                                           SimulatedStorage{"sim", bag::StorageFormat::kMcap},
+                                           SimulatedStorage{"sim.db3",
+                                                            bag::StorageFormat::kSqlite3}),
+                         [](const ::testing::TestParamInfo<SimulatedStorage>& p) {
+                           return std::string(bag::ToString(p.param.format));
+                         });
 
 // ---------------------------------------------------------------------------------------------
 // Broken bags and streams that do not fit
@@ -1251,6 +1343,118 @@ TEST(AssembledBag, BaseFrameCloudsAndEveryOtherTopicCopied) {
   EXPECT_EQ(counts.count("/livox/lidar"), 0u);
   EXPECT_EQ(counts["/assembled"], rec.frames.size());
   EXPECT_EQ(counts["/status"], 3u);
+}
+
+/// The assembled clouds of `path` on `topic`, read back as a LiDAR stream.
+Scan AssembledClouds(const std::string& path, Rig rig, const std::string& topic) {
+  rig.lidar.topic = topic;
+  return ReadBag(path, rig, AllPoints()).scan;
+}
+
+/// The bytes of every message on `topic`.
+std::vector<std::vector<std::uint8_t>> MessagesOf(const std::string& path, const std::string& topic) {
+  const auto source = bag::OpenMessageSource(path);
+  std::size_t index = SIZE_MAX;
+  for (std::size_t i = 0; i < source->topics().size(); ++i)
+    if (source->topics()[i].name == topic) index = i;
+  std::vector<std::vector<std::uint8_t>> out;
+  if (index == SIZE_MAX) return out;
+  source->Read({index},
+               std::numeric_limits<std::int64_t>::min(),
+               std::numeric_limits<std::int64_t>::max(),
+               [&](const bag::StoredMessage& m) {
+                 out.emplace_back(m.data, m.data + m.size);
+                 return true;
+               });
+  return out;
+}
+
+TEST(AssembledBag, EveryStorageCarriesTheSameCloudsAndTopics) {
+  const std::string dir = test::MakeTempDir("assembled_ros2");
+  const std::string in = dir + "/in.bag";
+  test::RecordingOptions o = SmallRecording();
+  o.zero_every = 13;
+  const test::SyntheticRecording rec = test::MakeRecording(o);
+  test::BagLayout layout;
+  layout.lidar_topic = "/livox/lidar";
+  layout.motor_topic = "/rotorpos";
+  {
+    test::BagWriter w(in);
+    w.WriteMotor(layout.motor_topic, layout.motor, rec.motor);
+    w.WriteLidar(layout.lidar_topic, layout.lidar, rec.frames);
+    for (int i = 0; i < 3; ++i) {
+      w.WriteRaw("/status",
+                 rec.motor[10 * i].receive,
+                 "my_msgs/Status",
+                 "0123456789abcdef0123456789abcdef",
+                 "uint8 level\nstring note\n",
+                 {static_cast<std::uint8_t>(i), 2, 0, 0, 0, 'o', 'k'});
+    }
+  }
+  const Rig rig = test::RigFor(layout);
+  const std::string ros1_out = dir + "/out.bag";
+  WriteAssembledBag(in, ros1_out, rig, {});
+  const Scan want = AssembledClouds(ros1_out, rig, "/limo/points");
+  ASSERT_GT(want.size(), 0u);
+  const std::string in_mcap = Stored(in, Storage::kMcapDirectory);
+
+  struct Case {
+    std::string input, output;
+    std::optional<bag::StorageFormat> asked;
+    bag::StorageFormat expected;
+  };
+  const std::vector<Case> cases = {
+      {in, dir + "/ros1_to_mcap", bag::StorageFormat::kMcap, bag::StorageFormat::kMcap},
+      {in, dir + "/ros1_to.mcap", std::nullopt, bag::StorageFormat::kMcap},
+      {in_mcap, dir + "/mcap_to_mcap", std::nullopt, bag::StorageFormat::kMcap},
+      {in_mcap, dir + "/mcap_to.bag", std::nullopt, bag::StorageFormat::kRos1},
+      {in_mcap, dir + "/mcap_to.db3", std::nullopt, bag::StorageFormat::kSqlite3},
+      {in_mcap, dir + "/mcap_to_sqlite3", bag::StorageFormat::kSqlite3,
+       bag::StorageFormat::kSqlite3},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.output);
+    AssembleBagOptions opt;
+    opt.format = c.asked;
+    const AssembleBagReport r = WriteAssembledBag(c.input, c.output, rig, opt);
+    EXPECT_EQ(r.format, c.expected);
+    EXPECT_TRUE(r.not_copied.empty());
+    EXPECT_EQ(r.frames, rec.frames.size());
+    EXPECT_EQ(r.copied, rec.motor.size() + 3);
+    EXPECT_EQ(bag::DetectStorageFormat(c.output), c.expected);
+    EXPECT_EQ(fs::is_directory(c.output), fs::path(c.output).extension().empty() &&
+                                              c.expected != bag::StorageFormat::kRos1);
+    std::map<std::string, std::size_t> counts;
+    const BagReader reader(c.output);
+    for (const BagTopic& t : reader.summary().topics) counts[t.name] = t.messages;
+    EXPECT_EQ(counts,
+              (std::map<std::string, std::size_t>{{"/limo/points", rec.frames.size()},
+                                                  {"/livox/lidar", rec.frames.size()},
+                                                  {"/rotorpos", rec.motor.size()},
+                                                  {"/status", 3}}));
+    // the same base-frame points, times and intensities in every storage
+    ExpectScansEqual(AssembledClouds(c.output, rig, "/limo/points"), want, 0.0);
+    // the unknown topic, converted by its definition: ROS 1 bytes back where ROS 1 is written
+    const auto status = MessagesOf(c.output, "/status");
+    ASSERT_EQ(status.size(), 3u);
+    if (c.expected == bag::StorageFormat::kRos1) {
+      EXPECT_EQ(status, MessagesOf(in, "/status"));
+    } else {
+      EXPECT_EQ(status, MessagesOf(in_mcap, "/status"));
+    }
+  }
+}
+
+TEST(AssembledBag, ATopicWithoutADefinitionCannotChangeEncoding) {
+  bag::StoredTopic t;
+  t.name = "/status";
+  t.type = "my_msgs/msg/Status";
+  t.encoding = bag::MessageEncoding::kCdr;
+  std::string why;
+  EXPECT_EQ(bag::MakeTranscoder(t, bag::MessageEncoding::kRos1, &why), nullptr);
+  EXPECT_TRUE(Contains(why, "no message definition")) << why;
+  t.definition = "uint8 level\n";
+  EXPECT_NE(bag::MakeTranscoder(t, bag::MessageEncoding::kRos1, &why), nullptr);
 }
 
 TEST(AssembledBag, NoFileIsLeftWhenWritingFails) {

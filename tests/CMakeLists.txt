@@ -111,7 +111,8 @@ if(LIMO_HAVE_ROSBAG)
                 SLOW EveryStorage/BagVsFiles.*)
   if(TARGET limo_cli)
     limo_add_test(test_bag_cli LINK limo::io CLI
-                  SLOW BagCli.EveryMessageTypeCalibratesLikeThePlainFiles)
+                  SLOW BagCli.EveryMessageTypeCalibratesLikeThePlainFiles
+                       BagCli.Ros2BagsCalibrateInspectExtractAndAssemble)
     limo_add_test(test_eval_cli LINK limo::io CLI
                   SLOW EvalCli.EvaluateRanksTheRigsOnTheSameRegions
                        EvalCli.SweepAndStabilityWriteTheirFilesAndReport)

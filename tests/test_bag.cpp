@@ -107,10 +107,9 @@ const char* Name(Storage s) {
 /// as `limo assemble --out-format mcap` does); returns the new path (`ros1` for kRos1).
 std::string Stored(const std::string& ros1, Storage storage) {
   if (storage == Storage::kRos1) return ros1;
-  const std::string out = ros1 + "." + Name(storage) +
-                          (storage == Storage::kMcapLz4File || storage == Storage::kMcapUnchunkedFile
-                               ? ".mcap"
-                               : "");
+  const std::string out =
+      ros1 + "." + Name(storage) +
+      (storage == Storage::kMcapLz4File || storage == Storage::kMcapUnchunkedFile ? ".mcap" : "");
   bag::SinkOptions o;
   o.rosbag2_directory = storage == Storage::kMcapDirectory || storage == Storage::kSqlite3Directory;
   if (storage == Storage::kMcapLz4File) {
@@ -119,10 +118,11 @@ std::string Stored(const std::string& ros1, Storage storage) {
   }
   if (storage == Storage::kMcapUnchunkedFile) o.chunk_bytes = 0;
   const auto source = bag::OpenMessageSource(ros1);
-  const auto sink = bag::OpenMessageSink(
-      out,
-      storage == Storage::kSqlite3Directory ? bag::StorageFormat::kSqlite3 : bag::StorageFormat::kMcap,
-      o);
+  const auto sink =
+      bag::OpenMessageSink(out,
+                           storage == Storage::kSqlite3Directory ? bag::StorageFormat::kSqlite3
+                                                                 : bag::StorageFormat::kMcap,
+                           o);
   std::vector<std::unique_ptr<bag::Transcoder>> convert;
   std::vector<std::size_t> ids;
   for (const bag::StoredTopic& t : source->topics()) {
@@ -588,51 +588,54 @@ TEST_P(BagKinds, PointsTimesAndEncoderReadBackExactly) {
   EXPECT_EQ(index, rec.frames.size());
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    EveryLidarLayout,
-    BagKinds,
-    ::testing::Combine(::testing::Values(
-        KindCase{LidarKind::kLivoxV1,
-                 MotorKind::kString,
-                 "offset_time",
-                 "uint32",
-                 "ns",
-                 "relative to header.stamp"},
-        KindCase{LidarKind::kLivoxV2,
-                 MotorKind::kJointState,
-                 "offset_time",
-                 "uint32",
-                 "ns",
-                 "relative to header.stamp"},
-        KindCase{LidarKind::kLivoxPointCloud2,
-                 MotorKind::kFloat64,
-                 "timestamp",
-                 "float64",
-                 "ns",
-                 "absolute"},
-        KindCase{LidarKind::kOuster,
-                 MotorKind::kFloat32,
-                 "t",
-                 "uint32",
-                 "ns",
-                 "relative to header.stamp"},
-        KindCase{LidarKind::kVelodyne,
-                 MotorKind::kStampedInt,
-                 "time",
-                 "float32",
-                 "s",
-                 "relative to header.stamp"},
-        KindCase{LidarKind::kHesai, MotorKind::kString, "timestamp", "float64", "s", "absolute"}),
-                       ::testing::Values(Storage::kRos1,
-                                         Storage::kMcapDirectory,
-                                         Storage::kMcapLz4File,
-                                         Storage::kMcapUnchunkedFile,
-                                         Storage::kSqlite3Directory)),
-    [](const ::testing::TestParamInfo<std::tuple<KindCase, Storage>>& p) {
-      const KindCase& k = std::get<0>(p.param);
-      return std::string(test::Name(k.lidar)) + "_" + test::Name(k.motor) + "_" +
-             Name(std::get<1>(p.param));
-    });
+INSTANTIATE_TEST_SUITE_P(EveryLidarLayout,
+                         BagKinds,
+                         ::testing::Combine(::testing::Values(KindCase{LidarKind::kLivoxV1,
+                                                                       MotorKind::kString,
+                                                                       "offset_time",
+                                                                       "uint32",
+                                                                       "ns",
+                                                                       "relative to header.stamp"},
+                                                              KindCase{LidarKind::kLivoxV2,
+                                                                       MotorKind::kJointState,
+                                                                       "offset_time",
+                                                                       "uint32",
+                                                                       "ns",
+                                                                       "relative to header.stamp"},
+                                                              KindCase{LidarKind::kLivoxPointCloud2,
+                                                                       MotorKind::kFloat64,
+                                                                       "timestamp",
+                                                                       "float64",
+                                                                       "ns",
+                                                                       "absolute"},
+                                                              KindCase{LidarKind::kOuster,
+                                                                       MotorKind::kFloat32,
+                                                                       "t",
+                                                                       "uint32",
+                                                                       "ns",
+                                                                       "relative to header.stamp"},
+                                                              KindCase{LidarKind::kVelodyne,
+                                                                       MotorKind::kStampedInt,
+                                                                       "time",
+                                                                       "float32",
+                                                                       "s",
+                                                                       "relative to header.stamp"},
+                                                              KindCase{LidarKind::kHesai,
+                                                                       MotorKind::kString,
+                                                                       "timestamp",
+                                                                       "float64",
+                                                                       "s",
+                                                                       "absolute"}),
+                                            ::testing::Values(Storage::kRos1,
+                                                              Storage::kMcapDirectory,
+                                                              Storage::kMcapLz4File,
+                                                              Storage::kMcapUnchunkedFile,
+                                                              Storage::kSqlite3Directory)),
+                         [](const ::testing::TestParamInfo<std::tuple<KindCase, Storage>>& p) {
+                           const KindCase& k = std::get<0>(p.param);
+                           return std::string(test::Name(k.lidar)) + "_" + test::Name(k.motor) +
+                                  "_" + Name(std::get<1>(p.param));
+                         });
 
 // ---------------------------------------------------------------------------------------------
 // Motor stamps and time-field overrides
@@ -1352,7 +1355,8 @@ Scan AssembledClouds(const std::string& path, Rig rig, const std::string& topic)
 }
 
 /// The bytes of every message on `topic`.
-std::vector<std::vector<std::uint8_t>> MessagesOf(const std::string& path, const std::string& topic) {
+std::vector<std::vector<std::uint8_t>> MessagesOf(const std::string& path,
+                                                  const std::string& topic) {
   const auto source = bag::OpenMessageSource(path);
   std::size_t index = SIZE_MAX;
   for (std::size_t i = 0; i < source->topics().size(); ++i)
@@ -1409,7 +1413,9 @@ TEST(AssembledBag, EveryStorageCarriesTheSameCloudsAndTopics) {
       {in_mcap, dir + "/mcap_to_mcap", std::nullopt, bag::StorageFormat::kMcap},
       {in_mcap, dir + "/mcap_to.bag", std::nullopt, bag::StorageFormat::kRos1},
       {in_mcap, dir + "/mcap_to.db3", std::nullopt, bag::StorageFormat::kSqlite3},
-      {in_mcap, dir + "/mcap_to_sqlite3", bag::StorageFormat::kSqlite3,
+      {in_mcap,
+       dir + "/mcap_to_sqlite3",
+       bag::StorageFormat::kSqlite3,
        bag::StorageFormat::kSqlite3},
   };
   for (const Case& c : cases) {
@@ -1422,8 +1428,8 @@ TEST(AssembledBag, EveryStorageCarriesTheSameCloudsAndTopics) {
     EXPECT_EQ(r.frames, rec.frames.size());
     EXPECT_EQ(r.copied, rec.motor.size() + 3);
     EXPECT_EQ(bag::DetectStorageFormat(c.output), c.expected);
-    EXPECT_EQ(fs::is_directory(c.output), fs::path(c.output).extension().empty() &&
-                                              c.expected != bag::StorageFormat::kRos1);
+    EXPECT_EQ(fs::is_directory(c.output),
+              fs::path(c.output).extension().empty() && c.expected != bag::StorageFormat::kRos1);
     std::map<std::string, std::size_t> counts;
     const BagReader reader(c.output);
     for (const BagTopic& t : reader.summary().topics) counts[t.name] = t.messages;
@@ -1497,6 +1503,25 @@ TEST(AssembledBag, NoFileIsLeftWhenWritingFails) {
   EXPECT_FALSE(fs::exists(out2));
   EXPECT_FALSE(fs::exists(out2 + ".partial"));
   EXPECT_EQ(CatchError([&] { ReadBag(corrupt, rig, AllPoints()); }).code(), ErrorCode::kParse);
+  // the same into a rosbag2 directory and a single MCAP / sqlite3 file: no directory, no file,
+  // no temporary left beside them
+  for (const std::string name : {"out_mcap", "out.mcap", "out.db3"}) {
+    AssembleBagOptions ros2;
+    ros2.format =
+        name == std::string("out.db3") ? bag::StorageFormat::kSqlite3 : bag::StorageFormat::kMcap;
+    const Error e2 = CatchError([&] { WriteAssembledBag(corrupt, dir + "/" + name, rig, ros2); });
+    EXPECT_EQ(e2.code(), ErrorCode::kParse) << name;
+    for (const auto& entry : fs::directory_iterator(dir))
+      EXPECT_EQ(entry.path().filename().string().rfind("out", 0), std::string::npos)
+          << "left behind: " << entry.path();
+  }
+  // an existing output is never overwritten
+  const std::string taken = dir + "/taken";
+  fs::create_directory(taken);
+  AssembleBagOptions mcap;
+  mcap.format = bag::StorageFormat::kMcap;
+  EXPECT_EQ(CatchError([&] { WriteAssembledBag(in, taken, rig, mcap); }).code(), ErrorCode::kIo);
+  EXPECT_TRUE(fs::is_empty(taken));
 }
 
 // ---------------------------------------------------------------------------------------------

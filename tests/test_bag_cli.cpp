@@ -274,3 +274,118 @@ TEST_F(BagCli, WindowOptionsAndNoProgressBarWithoutATerminal) {
   EXPECT_EQ(r.err.find('\r'), std::string::npos);
   EXPECT_EQ(r.out.find('\r'), std::string::npos);
 }
+
+// ROS 2: `limo simulate --bag` writes each storage (a rosbag2 MCAP directory by default, one
+// .mcap or .db3 file by name, --bag-format to choose), and every command reads it: the
+// calibration equals the ROS 1 bag's and `limo extract`'s plain files bit for bit.
+TEST_F(BagCli, Ros2BagsCalibrateInspectExtractAndAssemble) {
+  const std::string sim = "simulate -q --points 120000 --out " + P("s") + " --bag-lidar livox";
+  Result r = Limo(sim + " --bag " + P("s/scan.bag"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string rig = P("s/initial.yaml");
+  r = Limo("calibrate -q --bag " + P("s/scan.bag") + " --rig " + rig + " -o " + P("ros1.yaml"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  struct Case {
+    const char* name;
+    const char* extra;
+    const char* kind;
+  };
+  for (const Case& c : {Case{"scan_mcap", "", "ROS 2, MCAP"},
+                        Case{"scan.mcap", "", "ROS 2, MCAP"},
+                        Case{"scan.db3", "", "ROS 2, sqlite3"},
+                        Case{"scan_db", " --bag-format sqlite3", "ROS 2, sqlite3"}}) {
+    SCOPED_TRACE(c.name);
+    const std::string bag = P(std::string("s/") + c.name);
+    r = Limo(sim + " --bag " + bag + c.extra);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(fs::is_directory(bag), fs::path(bag).extension().empty());
+    r = Limo("inspect " + bag + " --rig " + rig);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find(c.kind), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("livox_ros_driver2/msg/CustomMsg"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("std_msgs/msg/String"), std::string::npos) << r.out;
+    const std::string out = P(std::string(c.name) + ".yaml");
+    r = Limo("calibrate -q --bag " + bag + " --rig " + rig + " -o " + out);
+    ASSERT_EQ(r.code, 0) << r.err;
+    ExpectSameExtrinsic(ResultOf(out), ResultOf(P("ros1.yaml")), 0.0);
+    // a rosbag2 directory also opens from its metadata.yaml
+    if (fs::is_directory(bag)) {
+      r = Limo("inspect " + bag + "/metadata.yaml --rig " + rig);
+      EXPECT_EQ(r.code, 0) << r.err;
+    }
+  }
+  // extract, then calibrate the files: the same result
+  r = Limo("extract -q " + P("s/scan_mcap") + " --rig " + rig + " --out " + P("ex"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = Limo("calibrate -q --points " + P("ex/points.pcd") + " --encoder " + P("ex/encoder.csv") +
+           " --rig " + P("ex/rig.yaml") + " -o " + P("ex.yaml"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  ExpectSameExtrinsic(ResultOf(P("ex.yaml")), ResultOf(P("ros1.yaml")), 0.0);
+  // assemble: ROS 2 in, a rosbag2 MCAP directory out (zstd); on request a ROS 1 bag
+  r = Limo("assemble -q --bag " + P("s/scan_mcap") + " --rig " + P("ros1.yaml") + " --out-bag " +
+           P("base"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(P("base/metadata.yaml")));
+  EXPECT_TRUE(fs::exists(P("base/base_0.mcap")));
+  r = Limo("assemble --bag " + P("s/scan_mcap") + " --rig " + P("ros1.yaml") +
+           " --out-format ros1 --compression lz4 --out-bag " + P("base_ros1"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = Limo("inspect " + P("base_ros1") + " --lidar-topic /limo/points");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("(ROS 1)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("sensor_msgs/PointCloud2"), std::string::npos) << r.out;
+  r = Limo("inspect " + P("base") + " --lidar-topic /limo/points");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("sensor_msgs/msg/PointCloud2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("time (float32) in s, relative to header.stamp"), std::string::npos)
+      << r.out;
+}
+
+TEST_F(BagCli, BadRos2BagsGetAClearMessageAndExitCode) {
+  Result r = Limo("simulate -q --points 100000 --out " + P("s") + " --bag " + P("s/scan.mcap"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string rig = P("s/initial.yaml");
+  const std::string bytes = Slurp(P("s/scan.mcap"));
+  // cut in the middle (an interrupted recording): the complete chunks are read, with a warning
+  std::ofstream(P("cut.mcap"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  r = Limo("inspect " + P("cut.mcap") + " --rig " + rig);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("complete chunks"), std::string::npos) << r.out;
+  // cut inside the header: not readable
+  std::ofstream(P("head.mcap"), std::ios::binary) << bytes.substr(0, 20);
+  r = Limo("calibrate --bag " + P("head.mcap") + " --rig " + rig);
+  EXPECT_EQ(r.code, 5) << r.err;
+  // garbage and wrong magic
+  std::ofstream(P("garbage.mcap"), std::ios::binary) << std::string(4096, 'x');
+  r = Limo("calibrate --bag " + P("garbage.mcap") + " --rig " + rig);
+  EXPECT_EQ(r.code, 5) << r.err;
+  EXPECT_NE(r.err.find("not a bag limo can read"), std::string::npos) << r.err;
+  std::string magic = bytes;
+  magic[1] = 'X';
+  std::ofstream(P("magic.mcap"), std::ios::binary) << magic;
+  r = Limo("inspect " + P("magic.mcap"));
+  EXPECT_EQ(r.code, 5) << r.err;
+  // an empty directory, and a metadata.yaml listing a file that is not there
+  fs::create_directories(P("empty"));
+  r = Limo("inspect " + P("empty"));
+  EXPECT_EQ(r.code, 5) << r.err;
+  EXPECT_NE(r.err.find("not a rosbag2 directory"), std::string::npos) << r.err;
+  r = Limo("simulate -q --points 40000 --out " + P("s") + " --bag " + P("s/dir"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  fs::remove(P("s/dir/dir_0.mcap"));
+  r = Limo("inspect " + P("s/dir"));
+  EXPECT_EQ(r.code, 5) << r.err;
+  EXPECT_NE(r.err.find("dir_0.mcap"), std::string::npos) << r.err;
+  // a topic of a type limo does not read, asked for: the candidates are named
+  r = Limo("calibrate --bag " + P("s/scan.mcap") + " --rig " + rig + " --motor-topic /livox/lidar");
+  EXPECT_EQ(r.code, 6) << r.err;
+  EXPECT_NE(r.err.find("/rotorpos"), std::string::npos) << r.err;
+  // livox_ros_driver (v1) has no ROS 2 version
+  r = Limo("simulate -q --points 1000 --out " + P("v1") + " --bag " + P("v1/x.mcap") +
+           " --bag-lidar livox1");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("no ROS 2 version"), std::string::npos) << r.err;
+  // assemble --help tells what --max-points does there
+  r = Limo("assemble --help");
+  EXPECT_NE(r.out.find("all points of the window"), std::string::npos) << r.out;
+}

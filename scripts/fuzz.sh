@@ -6,7 +6,8 @@
 # leak, an out-of-memory or a sanitizer report, and prints the reproducer's path. No network.
 #
 # Environment:
-#   FUZZ_SECONDS   seconds for every target (default: 60 for pcd and ply, 20 for the others)
+#   FUZZ_SECONDS   seconds for every target (default: 60 for pcd and ply, 40 for mcap, 20 for
+#                  the others)
 #   FUZZ_TARGETS   space-separated subset (default: every target, see fuzz/README.md)
 #   FUZZ_JOBS      targets run at the same time (default: the number of cores)
 #   BUILD_DIR      build directory (default build-sanitize)
@@ -17,7 +18,8 @@
 # 20 s most of the coverage (libFuzzer's cov:) that 90 s reach, while the PCD and PLY readers
 # (binary, compressed, many header variants) still gain fast at 20 s and keep gaining past 300 s.
 # So the point readers get 60 s and the rest 20 s: on 2 cores 2 minutes in all, as 30 s for
-# every target took, spent where new code is still reached.
+# every target took, spent where new code is still reached. The MCAP reader (records, chunks in
+# three compressions, summary or scan) gets 40 s: from its seeds it was still gaining at 20 s.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root="$PWD"
@@ -28,11 +30,12 @@ seconds_of() {
   else
     case "$1" in
       pcd | ply) echo 60 ;;
+      mcap) echo 40 ;;
       *) echo 20 ;;
     esac
   fi
 }
-targets="${FUZZ_TARGETS:-pcd ply encoder rig config result regions messages}"
+targets="${FUZZ_TARGETS:-pcd ply mcap encoder rig config result regions messages transcode rosbag2_metadata}"
 jobs="${FUZZ_JOBS:-$(nproc)}"
 artifacts="${FUZZ_ARTIFACTS:-$build_dir/fuzz-artifacts}"
 start=$SECONDS
@@ -52,7 +55,7 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 
 dict_of() {
   case "$1" in
-    pcd | ply | encoder) echo "$root/fuzz/dict/$1.dict" ;;
+    pcd | ply | encoder | mcap | transcode | rosbag2_metadata) echo "$root/fuzz/dict/$1.dict" ;;
     rig | config | result | regions) echo "$root/fuzz/dict/yaml.dict" ;;
     *) echo "" ;;
   esac

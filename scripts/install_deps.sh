@@ -14,6 +14,6 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   python3-rosbag python3-genpy python3-std-msgs \
   libroscpp-dev libtf2-ros-dev libtopic-tools-dev libstd-srvs-dev libdiagnostic-msgs-dev \
   libgeometry-msgs-dev ros-core python3-std-srvs \
-  zlib1g-dev libzstd-dev liblz4-dev libsqlite3-dev pkg-config chromium \
+  zlib1g-dev libzstd-dev liblz4-dev libsqlite3-dev pkg-config libfastcdr-dev chromium \
   clang libclang-rt-14-dev >/dev/null
 echo "limo-calib dependencies installed"

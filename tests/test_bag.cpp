@@ -26,6 +26,7 @@
 
 #include "bag/internal.hpp"
 #include "bag_fixtures.hpp"
+#include "limo/bag/assemble_frame.hpp"
 #include "limo/bag/bag.hpp"
 #include "limo/bag/messages.hpp"
 #include "limo/bag/storage.hpp"
@@ -1448,6 +1449,46 @@ TEST(AssembledBag, EveryStorageCarriesTheSameCloudsAndTopics) {
     } else {
       EXPECT_EQ(status, MessagesOf(in_mcap, "/status"));
     }
+  }
+}
+
+TEST(AssembledBag, FramesAreWrittenInTimeOrder) {
+  // a frame whose points are not in time order (e.g. an Ouster cloud in ring order)
+  LidarFrame f;
+  const double t0 = 1700000000.0;
+  for (int i = 0; i < 50; ++i) {
+    const double t = t0 + 0.002 * ((i * 37) % 50);
+    f.scan.points.emplace_back(5.0 + 0.01 * i, 1.0, 0.5);
+    f.scan.times.push_back(t);
+    f.scan.intensity.push_back(static_cast<float>(i));
+    f.ring.push_back(static_cast<std::uint16_t>(i % 4));
+  }
+  EncoderSamples enc;
+  for (int k = 0; k <= 20; ++k) {
+    enc.times.push_back(t0 - 0.5 + 0.1 * k);
+    enc.angles.push_back(0.25 * k);
+  }
+  Rig rig;
+  rig.motor.units = AngleUnits::kRad;
+  const MotorTrajectory motor(enc, rig.motor);
+  bag::PointCloud2 cloud;
+  ASSERT_TRUE(bag::AssembleFrame(f, motor, rig, {}, 0, &cloud));
+  ASSERT_EQ(cloud.width, 50u);
+  float last = -1.0f;
+  std::vector<float> intensity;
+  for (std::uint32_t i = 0; i < cloud.width; ++i) {
+    float time = 0.0f, in = 0.0f;
+    std::memcpy(&time, cloud.data.data() + i * cloud.point_step + 16, 4);
+    std::memcpy(&in, cloud.data.data() + i * cloud.point_step + 12, 4);
+    EXPECT_GE(time, last) << i;
+    last = time;
+    intensity.push_back(in);
+  }
+  EXPECT_NEAR(last, 0.002 * 49, 1e-6);  // the last point is the latest
+  // each point kept its own intensity: point i of the input has time (i * 37) % 50
+  for (std::uint32_t i = 0; i < cloud.width; ++i) {
+    const int input = static_cast<int>(intensity[i]);
+    EXPECT_EQ((input * 37) % 50, static_cast<int>(i));
   }
 }
 

@@ -1492,6 +1492,29 @@ TEST(AssembledBag, FramesAreWrittenInTimeOrder) {
   }
 }
 
+TEST(AssembledBag, ALatchedRos1TopicIsTransientLocalInRos2) {
+  const std::string dir = test::MakeTempDir("latched");
+  bag::StoredTopic t;
+  t.name = "/tf_static";
+  t.type = "my_msgs/msg/Status";
+  t.encoding = bag::MessageEncoding::kCdr;
+  t.definition = "uint8 level\n";
+  t.latched = true;
+  for (const auto format : {bag::StorageFormat::kMcap, bag::StorageFormat::kSqlite3}) {
+    const std::string path = dir + "/" + bag::ToString(format);
+    {
+      const auto sink = bag::OpenMessageSink(path, format);
+      const std::uint8_t cdr[] = {0, 1, 0, 0, 7};
+      sink->Write(sink->AddTopic(t), 1000, 1000, cdr, sizeof cdr);
+      sink->Finish();
+    }
+    const auto source = bag::OpenMessageSource(path);
+    ASSERT_EQ(source->topics().size(), 1u);
+    EXPECT_TRUE(Contains(source->topics()[0].qos, "durability: 1")) << source->topics()[0].qos;
+    EXPECT_TRUE(Contains(source->topics()[0].qos, "depth: 1\n")) << source->topics()[0].qos;
+  }
+}
+
 TEST(AssembledBag, ATopicWithoutADefinitionCannotChangeEncoding) {
   bag::StoredTopic t;
   t.name = "/status";

@@ -854,6 +854,15 @@ std::size_t Rosbag2Sink::AddTopic(const StoredTopic& topic) {
   }
   StoredTopic t = topic;
   t.qos = detail::Rosbag2QosProfiles(topic.qos, topic.name);
+  if (topic.qos.empty() && topic.latched) {
+    // a latched ROS 1 topic (/tf_static, a map): transient local, keep last 1, as ROS 2 offers it
+    const auto swap = [&](const std::string& from, const std::string& to) {
+      const std::size_t at = t.qos.find(from);
+      if (at != std::string::npos) t.qos.replace(at, from.size(), to);
+    };
+    swap("depth: 10", "depth: 1");
+    swap("durability: 2", "durability: 1");
+  }
   t.messages = 0;
   t.first_ns = t.last_ns = 0;
   const std::size_t id = storage_->AddTopic(t);

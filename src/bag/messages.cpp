@@ -59,6 +59,20 @@ T LoadAs(const std::uint8_t* p) {
 template <class T>
 constexpr bool kIsCdr = std::is_same_v<T, CdrReader> || std::is_same_v<T, CdrWriter>;
 
+/// Calls f(reader) with the reader of `encoding` over the message (one decoder for both).
+template <class F>
+decltype(auto) WithReader(MessageEncoding encoding,
+                          const std::uint8_t* data,
+                          std::size_t size,
+                          F&& f) {
+  if (encoding == MessageEncoding::kCdr) {
+    CdrReader r(data, size);
+    return f(r);
+  }
+  ByteReader r(data, size);
+  return f(r);
+}
+
 /// Calls f(std::integral_constant<bool, swap>) so that hot loops are compiled per byte order.
 template <class F>
 void WithByteOrder(bool swap, F&& f) {
@@ -253,13 +267,7 @@ void DecodeLivoxCustom(const std::uint8_t* data,
                        LidarDecodeState* state,
                        LidarFrame* frame) {
   ResetFrame(frame);
-  if (encoding == MessageEncoding::kCdr) {
-    CdrReader r(data, size);
-    LivoxCustom(r, lidar, state, frame);
-  } else {
-    ByteReader r(data, size);
-    LivoxCustom(r, lidar, state, frame);
-  }
+  WithReader(encoding, data, size, [&](auto& r) { LivoxCustom(r, lidar, state, frame); });
 }
 
 namespace {
@@ -493,13 +501,7 @@ void DecodePointCloud2(const std::uint8_t* data,
                        LidarDecodeState* state,
                        LidarFrame* frame) {
   ResetFrame(frame);
-  if (encoding == MessageEncoding::kCdr) {
-    CdrReader r(data, size);
-    PointCloud2Points(r, lidar, state, frame);
-  } else {
-    ByteReader r(data, size);
-    PointCloud2Points(r, lidar, state, frame);
-  }
+  WithReader(encoding, data, size, [&](auto& r) { PointCloud2Points(r, lidar, state, frame); });
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -681,13 +683,7 @@ void DecodeMotor(MotorMessageType type,
                  MessageEncoding encoding,
                  const std::string& joint,
                  MotorMessage* out) {
-  if (encoding == MessageEncoding::kCdr) {
-    CdrReader r(data, size);
-    Motor(type, layout, r, joint, out);
-  } else {
-    ByteReader r(data, size);
-    Motor(type, layout, r, joint, out);
-  }
+  WithReader(encoding, data, size, [&](auto& r) { Motor(type, layout, r, joint, out); });
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -882,12 +878,7 @@ PointCloud2 ReadPointCloud2(Reader& r) {
 PointCloud2 DecodePointCloud2Message(const std::uint8_t* data,
                                      std::size_t size,
                                      MessageEncoding encoding) {
-  if (encoding == MessageEncoding::kCdr) {
-    CdrReader r(data, size);
-    return ReadPointCloud2(r);
-  }
-  ByteReader r(data, size);
-  return ReadPointCloud2(r);
+  return WithReader(encoding, data, size, [](auto& r) { return ReadPointCloud2(r); });
 }
 
 namespace {

@@ -1128,6 +1128,78 @@ TEST(BagErrors, GarbageAndTruncatedBagsAreParseErrors) {
   EXPECT_EQ(CatchError([&] { BagReader r(garbage); }).code(), ErrorCode::kParse);
 }
 
+TEST(BagErrors, Ros2FilesCutAtAnyByteReadAPrefixOrFail) {
+  const std::string dir = test::MakeTempDir("ros2_cut");
+  const test::SyntheticRecording rec = test::MakeRecording(SmallRecording());
+  const std::string ros1 = dir + "/rec.bag";
+  test::WriteBag(ros1, rec, {});
+  const Rig rig = test::RigFor({});
+  const std::size_t all = ReadBag(ros1, rig, AllPoints()).scan.size();
+  for (const Storage storage : {Storage::kMcapLz4File, Storage::kMcapUnchunkedFile}) {
+    const std::string bytes = test::ReadFileBytes(Stored(ros1, storage));
+    std::size_t read = 0, failed = 0;
+    for (std::size_t n = 0; n < bytes.size(); n += 97) {
+      const std::string cut = dir + "/cut.mcap";
+      fs::remove(cut);
+      test::WriteFileBytes(cut, bytes.substr(0, n));
+      try {
+        const BagData d = ReadBag(cut, rig, AllPoints());
+        EXPECT_LE(d.scan.size(), all) << n;  // a prefix, never more
+        EXPECT_FALSE(d.info.warnings.empty()) << n;
+        ++read;
+      } catch (const Error& e) {
+        EXPECT_TRUE(e.code() == ErrorCode::kParse || e.code() == ErrorCode::kInvalidInput)
+            << n << ": " << e.what();
+        ++failed;
+      }
+    }
+    EXPECT_GT(read, 0u) << Name(storage);
+    EXPECT_GT(failed, 0u) << Name(storage);
+  }
+}
+
+TEST(BagErrors, Ros2MessageThatDoesNotMatchItsTypeIsAParseError) {
+  const std::string dir = test::MakeTempDir("ros2_mismatch");
+  const std::string path = dir + "/bad.mcap";
+  {
+    bag::SinkOptions o;
+    o.rosbag2_directory = false;
+    const auto sink = bag::OpenMessageSink(path, bag::StorageFormat::kMcap, o);
+    bag::StoredTopic lidar, motor;
+    lidar.name = "/lidar";
+    lidar.type = bag::kLivoxCustomMsgType.ros2_type;
+    lidar.definition = bag::kLivoxCustomMsgType.ros2_definition;
+    lidar.encoding = bag::MessageEncoding::kCdr;
+    motor = lidar;
+    motor.name = "/motor";
+    motor.type = bag::kStringType.ros2_type;
+    motor.definition = bag::kStringType.ros2_definition;
+    const std::size_t l = sink->AddTopic(lidar), m = sink->AddTopic(motor);
+    std::vector<bag::LivoxPoint> points(10);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      points[i].x = 1.0f + i;
+      points[i].offset_time = static_cast<std::uint32_t>(1000 * i);
+    }
+    const Nanos t0 = 1700000000 * kSecond;
+    for (int k = 0; k < 20; ++k) {
+      const auto s =
+          bag::EncodeString("Position:" + std::to_string(10 * k), bag::MessageEncoding::kCdr);
+      sink->Write(m, t0 + k * 10 * kMilli, t0 + k * 10 * kMilli, s.data(), s.size());
+    }
+    const auto good = bag::EncodeLivoxCustom(
+        0, static_cast<std::uint64_t>(t0), "livox", points, bag::MessageEncoding::kCdr);
+    sink->Write(l, t0 + 50 * kMilli, t0, good.data(), good.size());
+    sink->Write(l, t0 + 60 * kMilli, t0, good.data(), good.size() - 7);  // cut
+    sink->Finish();
+  }
+  Rig rig;
+  rig.motor.units = AngleUnits::kDeg;
+  const Error e = CatchError([&] { ReadBag(path, rig, AllPoints()); });
+  EXPECT_EQ(e.code(), ErrorCode::kParse) << e.what();
+  EXPECT_TRUE(Contains(e.what(), "/lidar message 2")) << e.what();
+  EXPECT_TRUE(Contains(e.what(), path)) << e.what();
+}
+
 TEST(BagErrors, UnindexedBagAsksForReindex) {
   const std::string dir = test::MakeTempDir("unindexed");
   const std::string path = dir + "/rec.bag";

@@ -19,6 +19,17 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DLIMO_BUILD_TESTS=ON -DLIMO_BUIL
   -DLIMO_WERROR="${LIMO_WERROR:-ON}" >/dev/null
 cmake --build build -j"$(nproc)"
 step "Release build" "$t1"
+# The tests' independent reference implementations (tests/npm: the MCAP reference library and the
+# ROS 2 CDR serializer of the npm registry), exactly as pinned by tests/npm/package-lock.json, into
+# the build tree (cmake copied package*.json to build/npm). No package runs an install script.
+# Their tests fail, not skip, without them (LIMO_REQUIRE_NPM=1).
+tn=$SECONDS
+if ! npm ci --prefix build/npm --no-audit --no-fund --ignore-scripts --loglevel=error; then
+  echo "test.sh: npm ci of tests/npm/package-lock.json into build/npm failed" >&2
+  exit 1
+fi
+export LIMO_REQUIRE_NPM=1
+step "npm packages" "$tn"
 t2=$SECONDS
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 step "Release tests" "$t2"

@@ -37,6 +37,24 @@ function(limo_add_test name)
   endif()
 endfunction()
 
+# The independent reference implementations of tests/npm/ (the MCAP reference library and the ROS
+# 2 CDR serializer of the npm registry, pinned by tests/npm/package-lock.json): scripts/test.sh
+# installs them with `npm ci --prefix <build>/npm --ignore-scripts`. limo_use_npm(<target>) tells
+# a test where node and the packages are (tests/npm/npm_run.hpp); without them its tests skip,
+# with LIMO_REQUIRE_NPM=1 (scripts/test.sh) they fail.
+find_program(LIMO_NODE NAMES node nodejs DOC "node, for the tests/npm reference implementations")
+set(LIMO_NPM_DIR "${PROJECT_BINARY_DIR}/npm")
+configure_file(npm/package.json "${LIMO_NPM_DIR}/package.json" COPYONLY)
+configure_file(npm/package-lock.json "${LIMO_NPM_DIR}/package-lock.json" COPYONLY)
+function(limo_use_npm target)
+  set(node "${LIMO_NODE}")
+  if(NOT node)
+    set(node "")
+  endif()
+  target_compile_definitions(${target} PRIVATE LIMO_NODE="${node}"
+                                               LIMO_NPM_MODULES="${LIMO_NPM_DIR}/node_modules")
+endfunction()
+
 set(cli "")
 if(TARGET limo_cli)
   set(cli CLI)
@@ -80,6 +98,7 @@ limo_add_test(test_fuzz_regressions LINK limo::eval limo::io limo::bag_messages)
 # (read through libsqlite3); with Debian's ROS 1 message headers (header-only, plus
 # roscpp_serialization), the ROS 1 encodings, MD5s and definitions against ros::serialization
 limo_add_test(test_cdr LINK limo::bag_messages SQLite::SQLite3)
+limo_use_npm(test_cdr)
 if(LIMO_HAVE_ROSBAG)
   target_include_directories(test_cdr SYSTEM PRIVATE ${RosbagStorage_INCLUDE_DIR}
                              ${RosbagStorage_SENSOR_MSGS_INCLUDE_DIR}
@@ -96,11 +115,20 @@ limo_add_test(test_report LINK limo::report limo::sim SLOW Chromium.*)
 limo_add_test(test_transcode LINK limo::bag_messages SQLite::SQLite3
               $<$<BOOL:${LIMO_HAVE_ROSBAG}>:RosbagStorage::RosbagStorage>)
 target_compile_definitions(test_transcode PRIVATE $<$<BOOL:${LIMO_HAVE_ROSBAG}>:LIMO_HAVE_ROSBAG>)
+limo_use_npm(test_transcode)
 # ROS 2 bags: the MCAP reader and writer (real rosbag2-written files in ../shared/data/ros2)
 limo_add_test(test_mcap LINK limo::bag_storage)
 # rosbag2 without ROS 2: the sqlite3 storage, metadata.yaml and bag directories (real rosbag2
 # files in ../shared/data/ros2, files written and read by python3's sqlite3 module)
 limo_add_test(test_rosbag2 LINK limo::bag_storage yaml-cpp zstd::libzstd_shared)
+# ROS 2 bags of independent writers (tests/npm: @mcap/core, @foxglove/rosmsg2-serialization,
+# python3's sqlite3) read by limo, and limo's read by them; calibrating from them = from the
+# plain files (runs the built `limo`)
+if(TARGET limo_cli)
+  limo_add_test(test_bag_independent LINK limo::bag limo::io CLI
+                SLOW IndependentBags.CalibrateLikeThePlainFiles)
+  limo_use_npm(test_bag_independent)
+endif()
 
 # ROS1 bags: the bag layer (test_bag: bags written with the rosbag C++ writer, read back) and the
 # commands on bags (test_bag_cli: runs the built `limo`, and reads a bag written by Debian's

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iterator>
@@ -28,6 +29,7 @@
 #include "limo/bag/messages.hpp"
 #include "limo/bag/point_cloud2.hpp"
 #include "limo/core/error.hpp"
+#include "npm/npm_run.hpp"
 
 #ifdef LIMO_HAVE_ROS1_MSGS
 #include <ros/serialization.h>
@@ -939,9 +941,10 @@ TEST(Rosbag2Cdr, ArraysFieldByField) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The ROS 2 CDR serializer of the npm registry (@foxglove/rosmsg2-serialization), when
-// LIMO_CDR_NPM_DIR names the directory tests/npm/cdr_reference.js wrote (`write`): its files
-// are decoded here, and ours are written beside them for `node cdr_reference.js check`.
+// The ROS 2 CDR serializer of the npm registry (@foxglove/rosmsg2-serialization): the files
+// tests/npm/cdr_reference.js writes (`write`, into a fresh directory, or the one LIMO_CDR_NPM_DIR
+// names) are decoded here, and ours are written beside them and read by `cdr_reference.js check`.
+// Skips without node and the packages of scripts/test.sh (fails with LIMO_REQUIRE_NPM=1).
 // ---------------------------------------------------------------------------------------------
 
 Bytes ReadFile(const std::string& path) {
@@ -956,8 +959,19 @@ void WriteFile(const std::string& path, const Bytes& b) {
 
 TEST(NpmReference, DecodesTheReferenceSerializerAndWritesOurs) {
   const char* dir_env = std::getenv("LIMO_CDR_NPM_DIR");
-  if (!dir_env) GTEST_SKIP() << "LIMO_CDR_NPM_DIR not set (tests/npm/cdr_reference.js)";
-  const std::string dir = dir_env;
+  std::string dir;
+  if (dir_env != nullptr) {
+    dir = dir_env;
+  } else {
+    LIMO_NEED_NPM();
+    dir = (std::filesystem::temp_directory_path() /
+           ("limo_test_cdr_npm_" + std::to_string(::getpid())))
+              .string();
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const test::CliResult r = test::RunNode("cdr_reference.js", "write " + dir, dir);
+    ASSERT_EQ(r.code, 0) << r.out << r.err;
+  }
   const MessageEncoding cdr = MessageEncoding::kCdr;
   // The values cdr_reference.js writes (and checks in ours).
   const std::uint64_t timebase = 1700000000123456789ULL;
@@ -1037,6 +1051,11 @@ TEST(NpmReference, DecodesTheReferenceSerializerAndWritesOurs) {
   for (const auto& [name, info] : schemas) {
     const std::string text = info->ros2_definition;
     WriteFile(dir + "/limo_" + name + ".msg", Bytes(text.begin(), text.end()));
+  }
+  if (dir_env == nullptr) {
+    const test::CliResult r = test::RunNode("cdr_reference.js", "check " + dir, dir);
+    EXPECT_EQ(r.code, 0) << r.out << r.err;
+    std::filesystem::remove_all(dir);
   }
 }
 

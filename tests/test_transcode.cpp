@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "limo/core/error.hpp"
+#include "npm/npm_run.hpp"
 
 #ifdef LIMO_HAVE_ROSBAG
 #include <geometry_msgs/TransformStamped.h>
@@ -593,12 +594,26 @@ TEST(RealRosbag2, GarbageIsParseErrorOrConverts) {
 
 // ---------------------------------------------------------------------------------------------
 // An independent serializer: vectors written by tests/npm/transcode.js (Foxglove's ROS 1 and
-// ROS 2 CDR writers from the same objects), when LIMO_TRANSCODE_VECTORS names their directory.
+// ROS 2 CDR writers from the same objects; `write` into a fresh directory, or the one
+// LIMO_TRANSCODE_VECTORS names), and limo's definitions and CDR checked by `transcode.js verify`.
+// Skips without node and the packages of scripts/test.sh (fails with LIMO_REQUIRE_NPM=1).
 // ---------------------------------------------------------------------------------------------
 
 TEST(NpmVectors, FoxgloveWritersMapOneToTheOther) {
-  const char* dir = std::getenv("LIMO_TRANSCODE_VECTORS");
-  if (dir == nullptr) GTEST_SKIP() << "LIMO_TRANSCODE_VECTORS not set (see tests/npm/transcode.js)";
+  const char* dir_env = std::getenv("LIMO_TRANSCODE_VECTORS");
+  std::string dir;
+  if (dir_env != nullptr) {
+    dir = dir_env;
+  } else {
+    LIMO_NEED_NPM();
+    dir = (std::filesystem::temp_directory_path() /
+           ("limo_test_transcode_npm_" + std::to_string(::getpid())))
+              .string();
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const limo::test::CliResult r = limo::test::RunNode("transcode.js", "write " + dir, dir);
+    ASSERT_EQ(r.code, 0) << r.out << r.err;
+  }
   int cases = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".type") continue;
@@ -631,6 +646,11 @@ TEST(NpmVectors, FoxgloveWritersMapOneToTheOther) {
                static_cast<std::streamsize>(mine.size()));
   }
   EXPECT_GT(cases, 0);
+  if (dir_env == nullptr) {
+    const limo::test::CliResult r = limo::test::RunNode("transcode.js", "verify " + dir, dir);
+    EXPECT_EQ(r.code, 0) << r.out << r.err;
+    std::filesystem::remove_all(dir);
+  }
 }
 
 #ifdef LIMO_HAVE_ROSBAG

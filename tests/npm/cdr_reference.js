@@ -5,12 +5,11 @@
 // npm registry (@foxglove/rosmsg2-serialization, definitions parsed by @foxglove/rosmsg).
 //   node cdr_reference.js write DIR   writes ref_<type>.cdr: the reference serializer's bytes
 //                                      of the messages test_cdr.cpp (NpmReference) expects
-//   node cdr_reference.js check DIR   reads limo_<type>.cdr (written by test_cdr with
-//                                      LIMO_CDR_NPM_DIR=DIR) with the reference deserializer,
-//                                      parsing limo's own ros2msg schemas limo_<type>.msg
-// Exit status 0 when every check passes. Install (pinned, outside the source tree):
-//   npm install --save-exact @foxglove/rosmsg2-serialization@3.1.0 @foxglove/rosmsg@5.0.5 \
-//     @foxglove/cdr@3.5.0
+//   node cdr_reference.js check DIR   reads limo_<type>.cdr (written there by test_cdr) with the
+//                                      reference deserializer, parsing limo's own ros2msg
+//                                      schemas limo_<type>.msg
+// Exit status 0 when every check passes. test_cdr (NpmReference.*) runs both with the packages
+// scripts/test.sh installs from tests/npm/package-lock.json (NODE_PATH=<build>/npm/node_modules).
 "use strict";
 const fs = require("fs");
 const path = require("path");

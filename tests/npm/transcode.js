@@ -4,14 +4,12 @@
 // An independent check of limo's ROS 1 <-> ROS 2 CDR transcoder (src/bag/transcode.cpp): the
 // same JavaScript objects serialised by Foxglove's ROS 1 writer (@foxglove/rosmsg-serialization)
 // and its ROS 2 CDR writer (@foxglove/rosmsg2-serialization), from definitions parsed by
-// @foxglove/rosmsg. Run it outside the repository (it is not part of the build):
+// @foxglove/rosmsg. test_transcode (NpmVectors.*) runs it (tests/npm/npm_run.hpp) with the
+// packages scripts/test.sh installs from tests/npm/package-lock.json into <build>/npm:
 //
-//   mkdir -p /tmp/transcodejs && cd /tmp/transcodejs && npm init -y
-//   npm install --save-exact @foxglove/rosmsg@5.0.5 @foxglove/rosmsg-serialization@2.0.4 \
-//       @foxglove/rosmsg2-serialization@3.1.0
-//   NODE_PATH=/tmp/transcodejs/node_modules node tests/npm/transcode.js write /tmp/vectors
-//   LIMO_TRANSCODE_VECTORS=/tmp/vectors build/tests/test_transcode --gtest_filter='Npm*'
-//   NODE_PATH=/tmp/transcodejs/node_modules node tests/npm/transcode.js verify /tmp/vectors
+//   NODE_PATH=build/npm/node_modules node tests/npm/transcode.js write DIR
+//   (test_transcode converts DIR's vectors and writes its own beside them)
+//   NODE_PATH=build/npm/node_modules node tests/npm/transcode.js verify DIR
 //
 // `write` writes, per case, <name>.type (the ROS 1 type), .ros1.msg / .ros2.msg (the two
 // definitions), .ros1 / .cdr (the two serialisations). test_transcode (NpmVectors.*) checks that

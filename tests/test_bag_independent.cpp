@@ -52,8 +52,8 @@ namespace fs = std::filesystem;
 using test::CliResult;
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr std::int64_t kFrameNs = 50000000;    // 50 ms LiDAR messages
-constexpr std::int64_t kReceiveNs = 1000000;   // received 1 ms after their last point
+constexpr std::int64_t kFrameNs = 20000000;   // 20 ms LiDAR messages
+constexpr std::int64_t kReceiveNs = 1000000;  // received 1 ms after their last point
 constexpr const char* kLidarTopic = "/livox/lidar";
 constexpr const char* kMotorTopic = "/motor";
 
@@ -118,7 +118,7 @@ struct Recording {
   std::vector<RecMotor> motor;
 };
 
-/// The simulator's scan in 50 ms frames (one no-return point added after a frame's third point),
+/// The simulator's scan in 20 ms frames (one no-return point added after a frame's third point),
 /// its encoder samples (radians) as motor messages received when stamped.
 Recording MakeRecording(const Scan& scan, const EncoderSamples& encoder, const Rig& rig) {
   Recording rec;
@@ -172,14 +172,14 @@ void WriteRecording(const Recording& rec, const std::string& dir) {
   std::ofstream points(dir + "/points.csv");
   points << "x,y,z,intensity,line,t_ns\n";
   for (const RecPoint& p : rec.points) {
-    points << Format("%.9g", p.x) << ',' << Format("%.9g", p.y) << ',' << Format("%.9g", p.z)
-           << ',' << p.intensity << ',' << p.line << ',' << p.t_ns << '\n';
+    points << Format("%.9g", p.x) << ',' << Format("%.9g", p.y) << ',' << Format("%.9g", p.z) << ','
+           << p.intensity << ',' << p.line << ',' << p.t_ns << '\n';
   }
   std::ofstream motor(dir + "/motor.csv");
   motor << "receive_ns,stamp_ns,rad,deg_text\n";
   for (const RecMotor& m : rec.motor) {
-    motor << m.receive_ns << ',' << m.stamp_ns << ',' << Format("%.17g", m.rad) << ','
-          << m.deg_text << '\n';
+    motor << m.receive_ns << ',' << m.stamp_ns << ',' << Format("%.17g", m.rad) << ',' << m.deg_text
+          << '\n';
   }
   const std::pair<const char*, const bag::MessageTypeInfo*> schemas[] = {
       {"custom_msg", &bag::kLivoxCustomMsgType},
@@ -205,10 +205,10 @@ std::map<std::string, std::string> ManifestEntry(const std::string& manifest,
     const std::size_t colon = item.find(':', q2);
     if (q1 == std::string::npos || q2 == std::string::npos || colon == std::string::npos) continue;
     std::string value = item.substr(colon + 1);
-    value.erase(std::remove_if(value.begin(), value.end(), [](char c) {
-                  return c == ' ' || c == '\n' || c == '"';
-                }),
-                value.end());
+    value.erase(
+        std::remove_if(
+            value.begin(), value.end(), [](char c) { return c == ' ' || c == '\n' || c == '"'; }),
+        value.end());
     out[item.substr(q1 + 1, q2 - q1 - 1)] = value;
   }
   return out;
@@ -217,22 +217,26 @@ std::map<std::string, std::string> ManifestEntry(const std::string& manifest,
 /// The simulated recording and every file the independent writers made of it, once per process.
 struct Written {
   std::unique_ptr<TempDir> dir;
-  Scan scan;              ///< the simulator's plain files
+  Scan scan;  ///< the simulator's plain files
   EncoderSamples encoder;
   Recording rec;
-  std::string manifest;   ///< write_bags.js's manifest.json
-  std::string sim_rig;    ///< the simulator's initial rig (radians)
+  std::string manifest;    ///< write_bags.js's manifest.json
+  std::string sim_rig;     ///< the simulator's initial rig (radians)
   std::string rig_string;  ///< rigs for the two kinds: topics and units
   std::string rig_joint;
-  std::string error;      ///< why the files could not be made
+  std::string error;  ///< why the files could not be made
 };
 
-const Written& WrittenBags() {
-  static const std::unique_ptr<Written> w = [] {
+const Written& WrittenBags(int points) {
+  static std::map<int, std::unique_ptr<Written>> made;
+  std::unique_ptr<Written>& w = made[points];
+  if (w) return *w;
+  w = [points] {
     auto out = std::make_unique<Written>();
-    out->dir = std::make_unique<TempDir>("written");
+    out->dir = std::make_unique<TempDir>("written" + std::to_string(points));
     const TempDir& d = *out->dir;
-    CliResult r = Limo("simulate -q --points 120000 --out " + d.P("sim"), d.str());
+    CliResult r =
+        Limo("simulate -q --points " + std::to_string(points) + " --out " + d.P("sim"), d.str());
     if (r.code != 0) {
       out->error = "limo simulate: " + r.err;
       return out;
@@ -270,14 +274,19 @@ const Written& WrittenBags() {
   return *w;
 }
 
+// Reading: a small recording (20k points: 5 LiDAR messages); calibrating: one the calibration can
+// use (120k points: 0.6 s, 86 degrees of motor travel).
+constexpr int kReadPoints = 20000;
+constexpr int kCalibratePoints = 120000;
+
 class IndependentBags : public ::testing::Test {
  protected:
-  void SetUp() override {
-    LIMO_NEED_NPM();
-    const Written& w = WrittenBags();
-    ASSERT_TRUE(w.error.empty()) << w.error;
-  }
+  void SetUp() override { LIMO_NEED_NPM(); }
 };
+
+#define LIMO_WRITTEN_BAGS(w, points)      \
+  const Written& w = WrittenBags(points); \
+  ASSERT_TRUE(w.error.empty()) << w.error
 
 InputConfig AllPoints() {
   InputConfig in;
@@ -290,7 +299,7 @@ double Seconds(std::int64_t ns) { return bag::NsToSeconds(ns); }
 /// One written file: what it is, what ReadBag must give.
 struct BagCase {
   const char* file;
-  bool custom;   ///< CustomMsg + String, else PointCloud2 + JointState
+  bool custom;  ///< CustomMsg + String, else PointCloud2 + JointState
   bag::StorageFormat format;
   bool summary;  ///< an MCAP file with its summary (no "no summary" warning)
 };
@@ -346,7 +355,7 @@ void ExpectFrames(const std::string& path, const Rig& rig, const Recording& rec,
 
 // Every file of the independent writers: exactly the points, times and encoder samples written.
 TEST_F(IndependentBags, ReadBackExactly) {
-  const Written& w = WrittenBags();
+  LIMO_WRITTEN_BAGS(w, kReadPoints);
   const Recording& rec = w.rec;
   for (const BagCase& c : kCases) {
     SCOPED_TRACE(c.file);
@@ -354,7 +363,10 @@ TEST_F(IndependentBags, ReadBackExactly) {
     const Rig rig = ReadRig(c.custom ? w.rig_string : w.rig_joint);
     const BagData data = ReadBag(path, rig, AllPoints());
     const BagReadInfo& info = data.info;
-    // points: the written ones but the no-returns, float32 exactly, times to the nanosecond
+    // points: the written ones but the no-returns, float32 exactly; times: CustomMsg's integer
+    // nanoseconds exactly as NsToSeconds gives them, the PointCloud2's float64 nanoseconds (256
+    // ns steps at these dates) to one step of a double of UNIX seconds (2.4e-7 s)
+    const double time_tol = c.custom ? 0.0 : 2.5e-7;
     std::size_t k = 0;
     bool same = data.scan.size() == rec.points.size() - rec.frames.size();
     EXPECT_TRUE(same) << data.scan.size();
@@ -363,10 +375,10 @@ TEST_F(IndependentBags, ReadBackExactly) {
       if (p.zero()) continue;
       same = data.scan.points[k].x() == p.x && data.scan.points[k].y() == p.y &&
              data.scan.points[k].z() == p.z &&
-             std::abs(data.scan.times[k] - Seconds(p.t_ns)) < 1e-6;
+             std::abs(data.scan.times[k] - Seconds(p.t_ns)) <= time_tol;
       EXPECT_TRUE(same) << "point " << k << ": " << data.scan.points[k].transpose() << " at "
-                        << Format("%.9f", data.scan.times[k]) << ", written " << p.x << " "
-                        << p.y << " " << p.z << " at " << p.t_ns << " ns";
+                        << Format("%.9f", data.scan.times[k]) << ", written " << p.x << " " << p.y
+                        << " " << p.z << " at " << p.t_ns << " ns";
       ++k;
     }
     EXPECT_EQ(info.points, data.scan.size());
@@ -394,8 +406,7 @@ TEST_F(IndependentBags, ReadBackExactly) {
     EXPECT_EQ(info.motor_reordered, 0u);
     for (std::size_t i = 0; i < rec.motor.size(); ++i) {
       const RecMotor& m = rec.motor[i];
-      ASSERT_NEAR(data.encoder.times[i], Seconds(c.custom ? m.receive_ns : m.stamp_ns), 1e-9)
-          << i;
+      ASSERT_NEAR(data.encoder.times[i], Seconds(c.custom ? m.receive_ns : m.stamp_ns), 1e-9) << i;
       ASSERT_EQ(data.encoder.angles[i], c.custom ? m.deg : m.rad) << i;
     }
     // the summary
@@ -423,7 +434,7 @@ TEST_F(IndependentBags, ReadBackExactly) {
 // A recording cut in the middle (no summary, the last chunk incomplete): what the reference
 // stream reader recovers before the cut, frame by frame, and a warning.
 TEST_F(IndependentBags, TruncatedRecordingReadsWhatIsComplete) {
-  const Written& w = WrittenBags();
+  LIMO_WRITTEN_BAGS(w, kReadPoints);
   for (const char* kind : {"custom_string", "cloud_joint"}) {
     SCOPED_TRACE(kind);
     const std::string file = std::string(kind) + "_truncated.mcap";
@@ -445,12 +456,12 @@ TEST_F(IndependentBags, TruncatedRecordingReadsWhatIsComplete) {
     ExpectFrames(path, rig, w.rec, lidar);
     // the motor messages: the first `motor` written
     const BagStreams streams = reader.Resolve(rig.lidar, rig.motor_stream);
-    const std::vector<MotorMessage> m = reader.ReadMotor(streams, rig.motor_stream, -HUGE_VAL,
-                                                         HUGE_VAL);
+    const std::vector<MotorMessage> m =
+        reader.ReadMotor(streams, rig.motor_stream, -HUGE_VAL, HUGE_VAL);
     ASSERT_EQ(m.size(), motor);
     for (std::size_t i = 0; i < motor; ++i) {
-      ASSERT_EQ(m[i].raw, std::string(kind) == "custom_string" ? w.rec.motor[i].deg
-                                                                : w.rec.motor[i].rad)
+      ASSERT_EQ(m[i].raw,
+                std::string(kind) == "custom_string" ? w.rec.motor[i].deg : w.rec.motor[i].rad)
           << i;
     }
   }
@@ -478,14 +489,16 @@ void ExpectIdenticalExtrinsic(const Extrinsic& a, const Extrinsic& b) {
 // files (up to the bags' nanosecond stamps and the String's decimal degrees), and = calibrating
 // `limo extract` of the bag, bit for bit; both message pairs, both storages.
 TEST_F(IndependentBags, CalibrateLikeThePlainFiles) {
-  const Written& w = WrittenBags();
+  LIMO_WRITTEN_BAGS(w, kCalibratePoints);
   const std::string scratch = w.dir->str();
   const std::string plain = w.dir->P("plain.yaml");
   CliResult r = Limo("calibrate -q --points " + w.dir->P("sim/scan.pcd") + " --encoder " +
                          w.dir->P("sim/encoder.csv") + " --rig " + w.sim_rig + " -o " + plain,
                      scratch);
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const BagCase& c : {kCases[0], kCases[6], kCases[10], kCases[11]}) {
+  // (ReadBackExactly has shown every file gives the same data: one of each storage and each
+  // message pair here.)
+  for (const BagCase& c : {kCases[0], kCases[3], kCases[6], kCases[9], kCases[10], kCases[11]}) {
     SCOPED_TRACE(c.file);
     const std::string path = w.dir->P(std::string("bags/") + c.file);
     const std::string rig = c.custom ? w.rig_string : w.rig_joint;
@@ -617,7 +630,7 @@ class LimoBags : public ::testing::Test {
 // MCAP files limo writes (simulate; assemble with each compression), read by @mcap/core.
 TEST_F(LimoBags, McapReadByTheReferenceReader) {
   const TempDir d("limo_mcap");
-  CliResult r = Limo("simulate -q --points 40000 --out " + d.P("s") + " --bag " +
+  CliResult r = Limo("simulate -q --points 20000 --out " + d.P("s") + " --bag " +
                          d.P("s/scan.mcap") + " --bag-lidar livox --bag-motor string",
                      d.str());
   ASSERT_EQ(r.code, 0) << r.err;
@@ -630,7 +643,7 @@ TEST_F(LimoBags, McapReadByTheReferenceReader) {
     ASSERT_EQ(r.code, 0) << r.err;
     files.push_back(out);
   }
-  r = Limo("simulate -q --points 40000 --out " + d.P("p") + " --bag " + d.P("p/scan.mcap") +
+  r = Limo("simulate -q --points 20000 --out " + d.P("p") + " --bag " + d.P("p/scan.mcap") +
                " --bag-lidar pointcloud2 --bag-motor jointstate",
            d.str());
   ASSERT_EQ(r.code, 0) << r.err;
@@ -648,7 +661,7 @@ TEST_F(LimoBags, McapReadByTheReferenceReader) {
 // sqlite3 files limo writes, read by python3's sqlite3 and their CDR by the reference reader.
 TEST_F(LimoBags, Db3ReadByPythonSqlite3) {
   const TempDir d("limo_db3");
-  CliResult r = Limo("simulate -q --points 40000 --out " + d.P("s") + " --bag " +
+  CliResult r = Limo("simulate -q --points 20000 --out " + d.P("s") + " --bag " +
                          d.P("s/scan.db3") + " --bag-lidar pointcloud2 --bag-motor jointstate",
                      d.str());
   ASSERT_EQ(r.code, 0) << r.err;
@@ -656,7 +669,7 @@ TEST_F(LimoBags, Db3ReadByPythonSqlite3) {
                " --out-bag " + d.P("assembled.db3"),
            d.str());
   ASSERT_EQ(r.code, 0) << r.err;
-  r = Limo("simulate -q --points 40000 --out " + d.P("c") + " --bag " + d.P("c/scan.db3") +
+  r = Limo("simulate -q --points 20000 --out " + d.P("c") + " --bag " + d.P("c/scan.db3") +
                " --bag-lidar livox --bag-motor string",
            d.str());
   ASSERT_EQ(r.code, 0) << r.err;
@@ -680,8 +693,8 @@ TEST_F(LimoBags, Db3ReadByPythonSqlite3) {
       if (tag != "db3") continue;
       row >> name >> type >> format >> count >> first >> last;
       SCOPED_TRACE(name);
-      const auto t = std::find_if(sum.topics.begin(), sum.topics.end(),
-                                  [&](const BagTopic& b) { return b.name == name; });
+      const auto t = std::find_if(
+          sum.topics.begin(), sum.topics.end(), [&](const BagTopic& b) { return b.name == name; });
       ASSERT_NE(t, sum.topics.end());
       EXPECT_EQ(format, "cdr");
       EXPECT_EQ(count, t->messages);

@@ -56,19 +56,18 @@ inline CliResult RunNode(const std::string& script,
 inline CliResult RunPython(const std::string& script,
                            const std::string& args,
                            const std::string& scratch_dir) {
-  return RunShell(
-      std::string("python3 '") + LIMO_SOURCE_DIR + "/tests/npm/" + script + "' " + args,
-      scratch_dir);
+  return RunShell(std::string("python3 '") + LIMO_SOURCE_DIR + "/tests/npm/" + script + "' " + args,
+                  scratch_dir);
 }
 
 }  // namespace limo::test
 
 /// Skips the test (or fails it, with LIMO_REQUIRE_NPM=1) when node or the packages are missing.
-#define LIMO_NEED_NPM()                                                                 \
-  do {                                                                                  \
-    const std::string limo_npm_missing = ::limo::test::NpmMissing();                    \
-    if (!limo_npm_missing.empty()) {                                                    \
+#define LIMO_NEED_NPM()                                                                       \
+  do {                                                                                        \
+    const std::string limo_npm_missing = ::limo::test::NpmMissing();                          \
+    if (!limo_npm_missing.empty()) {                                                          \
       if (::limo::test::NpmRequired()) FAIL() << limo_npm_missing << " (LIMO_REQUIRE_NPM=1)"; \
-      GTEST_SKIP() << limo_npm_missing;                                                 \
-    }                                                                                   \
+      GTEST_SKIP() << limo_npm_missing;                                                       \
+    }                                                                                         \
   } while (0)

@@ -106,14 +106,16 @@ class TopicStats {
 async function readMcap(file) {
   const bytes = fs.readFileSync(file);
   const handlers = await loadDecompressHandlers();
-  // every record, CRCs validated (chunks, and the data section CRC below)
+  // every record, CRCs validated (chunks, and the data section CRC below); the messages
   const stream = new McapStreamReader({ decompressHandlers: handlers, validateCrcs: true });
   stream.append(bytes);
   let records = 0, dataEnd = null, footer = false;
+  const streamed = [];
   for (let r; (r = stream.nextRecord()) !== undefined;) {
     ++records;
     if (r.type === "DataEnd") dataEnd = r;
     if (r.type === "Footer") footer = true;
+    if (r.type === "Message") streamed.push(r);
   }
   if (!stream.done() || !footer || dataEnd === null) {
     throw new Error(`${file}: the stream reader did not reach the footer`);
@@ -122,6 +124,7 @@ async function readMcap(file) {
     size: async () => BigInt(bytes.length),
     read: async (offset, size) => bytes.subarray(Number(offset), Number(offset + size)),
   };
+  // the summary (its CRC validated) and, for a chunked file, the messages through the indexes
   const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers: handlers });
   if (reader.header.profile !== "ros2") throw new Error(`${file}: profile ${reader.header.profile}`);
   if (dataEnd.dataSectionCrc !== 0) {
@@ -136,14 +139,31 @@ async function readMcap(file) {
     }
     stats.set(id, new TopicStats(ch.topic, schema.name, new TextDecoder().decode(schema.data)));
   }
+  if (reader.chunkIndexes.length > 0) {
+    let i = 0;
+    for await (const m of reader.readMessages({ validateCrcs: true })) {
+      const s = streamed[i++];
+      if (!s || s.channelId !== m.channelId || s.logTime !== m.logTime ||
+          Buffer.compare(Buffer.from(s.data), Buffer.from(m.data)) !== 0) {
+        throw new Error(`${file}: message ${i - 1} differs between the indexed and stream reads`);
+      }
+    }
+    if (i !== streamed.length) throw new Error(`${file}: the indexes hold ${i} messages`);
+  }
+  const stat = reader.statistics;
+  if (stat && Number(stat.messageCount) !== streamed.length) {
+    throw new Error(`${file}: Statistics say ${stat.messageCount} messages, ${streamed.length} read`);
+  }
   let last = -1n;
-  for await (const m of reader.readMessages({ validateCrcs: true })) {
+  for (const m of streamed) {
     if (m.logTime < last) throw new Error(`${file}: messages out of log-time order`);
     last = m.logTime;
-    stats.get(m.channelId).add(m.logTime, m.data);
+    const s = stats.get(m.channelId);
+    if (!s) throw new Error(`${file}: a message on channel ${m.channelId}, not in the summary`);
+    s.add(m.logTime, m.data);
   }
   console.log(`mcap ${records} records, ${reader.chunkIndexes.length} chunks, compression ` +
-              `${[...new Set(reader.chunkIndexes.map((c) => c.compression || "none"))].join(",")}`);
+              `${[...new Set(reader.chunkIndexes.map((c) => c.compression || "none"))].join(",") || "-"}`);
   return [...stats.values()];
 }
 

@@ -193,7 +193,7 @@ async function writeMcap(kind, rec, messages, variant) {
   const writer = new McapWriter({
     writable: w,
     useChunks: chunked,
-    chunkSize: 256 * 1024,
+    chunkSize: 64 * 1024,
     compressChunk: chunked ? COMPRESSORS[variant === "nosummary" ? "zstd" : variant] : undefined,
     useStatistics: summary, useSummaryOffsets: summary, useChunkIndex: summary,
     useMessageIndex: summary, useAttachmentIndex: summary, useMetadataIndex: summary,

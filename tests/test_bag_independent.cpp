@@ -368,13 +368,16 @@ TEST_F(IndependentBags, ReadBackExactly) {
     // ns steps at these dates) to one step of a double of UNIX seconds (2.4e-7 s)
     const double time_tol = c.custom ? 0.0 : 2.5e-7;
     std::size_t k = 0;
-    bool same = data.scan.size() == rec.points.size() - rec.frames.size();
-    EXPECT_TRUE(same) << data.scan.size();
+    bool same = data.scan.size() == rec.points.size() - rec.frames.size() &&
+                data.scan.intensity.size() == data.scan.size();
+    EXPECT_TRUE(same) << data.scan.size() << " points, " << data.scan.intensity.size()
+                      << " intensities";
     for (std::size_t i = 0; same && i < rec.points.size(); ++i) {
       const RecPoint& p = rec.points[i];
       if (p.zero()) continue;
       same = data.scan.points[k].x() == p.x && data.scan.points[k].y() == p.y &&
              data.scan.points[k].z() == p.z &&
+             data.scan.intensity.at(k) == static_cast<float>(p.intensity) &&
              std::abs(data.scan.times[k] - Seconds(p.t_ns)) <= time_tol;
       EXPECT_TRUE(same) << "point " << k << ": " << data.scan.points[k].transpose() << " at "
                         << Format("%.9f", data.scan.times[k]) << ", written " << p.x << " " << p.y
@@ -394,6 +397,10 @@ TEST_F(IndependentBags, ReadBackExactly) {
               c.custom ? LidarMessageType::kLivoxCustom : LidarMessageType::kPointCloud2);
     EXPECT_EQ(info.streams.motor_type,
               c.custom ? MotorMessageType::kString : MotorMessageType::kJointState);
+    EXPECT_EQ(info.streams.lidar_datatype,
+              c.custom ? "livox_ros_driver2/msg/CustomMsg" : "sensor_msgs/msg/PointCloud2");
+    EXPECT_EQ(info.streams.motor_datatype,
+              c.custom ? "std_msgs/msg/String" : "sensor_msgs/msg/JointState");
     EXPECT_EQ(info.streams.motor_stamp, c.custom ? StampSource::kReceive : StampSource::kHeader);
     EXPECT_EQ(info.time.field, c.custom ? "offset_time" : "timestamp");
     EXPECT_EQ(info.time.datatype, c.custom ? "uint32" : "float64");
@@ -627,7 +634,8 @@ class LimoBags : public ::testing::Test {
   void SetUp() override { LIMO_NEED_NPM(); }
 };
 
-// MCAP files limo writes (simulate; assemble with each compression), read by @mcap/core.
+// MCAP files limo writes (simulate: a file and a rosbag2 directory; assemble with each
+// compression), read by @mcap/core.
 TEST_F(LimoBags, McapReadByTheReferenceReader) {
   const TempDir d("limo_mcap");
   CliResult r = Limo("simulate -q --points 20000 --out " + d.P("s") + " --bag " +
@@ -635,6 +643,7 @@ TEST_F(LimoBags, McapReadByTheReferenceReader) {
                      d.str());
   ASSERT_EQ(r.code, 0) << r.err;
   std::vector<std::string> files = {d.P("s/scan.mcap")};
+  std::map<std::string, std::string> compressions;  // what assemble was asked for
   for (const char* compression : {"zstd", "lz4", "none"}) {
     const std::string out = d.P(std::string("assembled_") + compression + ".mcap");
     r = Limo("assemble -q --bag " + d.P("s/scan.mcap") + " --rig " + d.P("s/truth.yaml") +
@@ -642,19 +651,31 @@ TEST_F(LimoBags, McapReadByTheReferenceReader) {
              d.str());
     ASSERT_EQ(r.code, 0) << r.err;
     files.push_back(out);
+    compressions[out] = compression;
   }
-  r = Limo("simulate -q --points 20000 --out " + d.P("p") + " --bag " + d.P("p/scan.mcap") +
+  // a rosbag2 directory (metadata.yaml and one MCAP file): limo reads the directory, the
+  // reference reader its MCAP file
+  r = Limo("simulate -q --points 20000 --out " + d.P("p") + " --bag " + d.P("p/bag") +
                " --bag-lidar pointcloud2 --bag-motor jointstate",
            d.str());
   ASSERT_EQ(r.code, 0) << r.err;
-  files.push_back(d.P("p/scan.mcap"));
-  for (const std::string& file : files) {
+  ASSERT_TRUE(fs::exists(d.P("p/bag/metadata.yaml")));
+  std::vector<std::pair<std::string, std::string>> bags;
+  for (const std::string& file : files) bags.emplace_back(file, file);
+  for (const auto& entry : fs::directory_iterator(d.P("p/bag")))
+    if (entry.path().extension() == ".mcap") bags.emplace_back(d.P("p/bag"), entry.path().string());
+  ASSERT_EQ(bags.size(), files.size() + 1) << "one MCAP file in the rosbag2 directory";
+  for (const auto& [bag, file] : bags) {
     SCOPED_TRACE(file);
     r = test::RunNode("read_bag.js", "mcap " + file, d.str());
     ASSERT_EQ(r.code, 0) << r.out << r.err;
     const auto ref = ParseRefTopics(r.out);
     ASSERT_GE(ref.size(), 2u) << r.out;
-    ExpectSameAsReference(file, ref);
+    if (compressions.count(file) != 0) {
+      EXPECT_NE(r.out.find("chunks, compression " + compressions[file] + "\n"), std::string::npos)
+          << r.out;
+    }
+    ExpectSameAsReference(bag, ref);
   }
 }
 

@@ -24,7 +24,8 @@ step "Release build" "$t1"
 # the build tree (cmake copied package*.json to build/npm). No package runs an install script.
 # Their tests fail, not skip, without them (LIMO_REQUIRE_NPM=1).
 tn=$SECONDS
-if ! npm ci --prefix build/npm --no-audit --no-fund --ignore-scripts --loglevel=error; then
+if ! npm ci --prefix build/npm --prefer-offline --no-audit --no-fund --ignore-scripts \
+  --loglevel=error; then
   echo "test.sh: npm ci of tests/npm/package-lock.json into build/npm failed" >&2
   exit 1
 fi

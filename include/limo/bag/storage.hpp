@@ -125,7 +125,7 @@ class MessageSink {
 /// Options of the writers.
 struct SinkOptions {
   /// ROS 1: none | lz4 | bz2. MCAP: zstd | lz4 | none. sqlite3: none.
-  std::string compression;             ///< empty: the format's default (ROS 1 none, MCAP zstd)
+  std::string compression;  ///< empty: the format's default (ROS 1 none, MCAP zstd)
   /// MCAP: uncompressed bytes per chunk (0: no chunks); 768 KiB as the MCAP library and rosbag2
   std::size_t chunk_bytes = 768u << 10;
   /// rosbag2 directory (a metadata.yaml beside the storage file) or a single storage file.

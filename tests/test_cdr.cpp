@@ -788,7 +788,10 @@ TEST(Ros1Messages, EncodingsAreByteIdenticalToRosSerialization) {
 std::vector<Bytes> MessagesOfTopic(const std::string& db, int topic_id) {
   sqlite3* h = nullptr;
   std::vector<Bytes> out;
-  if (sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+  if (sqlite3_open_v2(("file:" + db + "?immutable=1").c_str(),
+                      &h,
+                      SQLITE_OPEN_READONLY | SQLITE_OPEN_URI,
+                      nullptr) != SQLITE_OK) {
     sqlite3_close(h);
     return out;
   }

@@ -458,7 +458,10 @@ struct StoredCdr {
 std::vector<StoredCdr> Db3Messages(const std::string& path) {
   sqlite3* db = nullptr;
   std::vector<StoredCdr> out;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+  if (sqlite3_open_v2(("file:" + path + "?immutable=1").c_str(),
+                      &db,
+                      SQLITE_OPEN_READONLY | SQLITE_OPEN_URI,
+                      nullptr) != SQLITE_OK) {
     sqlite3_close(db);
     ADD_FAILURE() << "cannot open " << path;
     return out;

@@ -74,6 +74,13 @@ export LIMO_NO_HUGEPAGES=1
 tmp="$(mktemp -d "${TMPDIR:-/tmp}/limo-sanitize.XXXXXX")"
 trap 'rm -rf "$tmp"' EXIT
 export TMPDIR="$tmp" TEST_TMPDIR="$tmp"
+# The independent reference packages (tests/npm) as scripts/test.sh installs them, so that the
+# bags they write are read under the sanitizers too; without npm those tests skip.
+if command -v npm >/dev/null; then
+  npm ci --prefix "$build_dir/npm" --prefer-offline --no-audit --no-fund --ignore-scripts \
+    --loglevel=error >/dev/null
+  export LIMO_REQUIRE_NPM=1
+fi
 labels=(-LE slow)
 [[ "${LIMO_SANITIZE_ALL:-0}" == 1 ]] && labels=()
 # The sanitized binaries are several times slower than a Release build: a generous per-test

@@ -255,6 +255,87 @@ class ProgressTicker {
 
 }  // namespace
 
+namespace {
+
+/// Decodes the messages of the LiDAR stream, numbered from 1 in the order given (for errors).
+class LidarDecoder {
+ public:
+  LidarDecoder(const std::string& path,
+               const BagStreams& streams,
+               const bag::StoredTopic& topic,
+               const LidarStream& lidar)
+      : path_(path), streams_(streams), topic_(topic), lidar_(lidar) {}
+
+  void Decode(const bag::StoredMessage& m, LidarFrame* f) {
+    ++index_;
+    f->receive_s = bag::NsToSeconds(m.log_ns);
+    try {
+      if (streams_.lidar_type == LidarMessageType::kLivoxCustom) {
+        bag::DecodeLivoxCustom(m.data, m.size, topic_.encoding, lidar_, &state_, f);
+      } else {
+        bag::DecodePointCloud2(m.data, m.size, topic_.encoding, lidar_, &state_, f);
+      }
+    } catch (const Error& e) {
+      throw Error(e.code(),
+                  detail::Where(path_,
+                                streams_.lidar_topic + " message " + std::to_string(index_) +
+                                    " at " + std::to_string(f->receive_s) + " s: " + e.what()));
+    }
+  }
+  std::size_t decoded() const { return index_; }
+  const TimeInterpretation& time() const { return state_.time; }
+
+ private:
+  const std::string& path_;
+  const BagStreams& streams_;
+  const bag::StoredTopic& topic_;
+  const LidarStream& lidar_;
+  bag::LidarDecodeState state_;
+  std::size_t index_ = 0;
+};
+
+/// Decodes the messages of the motor stream, numbered from 1 in the order given (for errors).
+class MotorDecoder {
+ public:
+  MotorDecoder(const std::string& path,
+               const BagStreams& streams,
+               const bag::StoredTopic& topic,
+               const MotorStream& motor)
+      : path_(path),
+        streams_(streams),
+        topic_(topic),
+        motor_(motor),
+        layout_(topic.encoding == bag::MessageEncoding::kRos1
+                    ? bag::ParseStampedIntDefinition(topic.definition)
+                    : bag::StampedIntLayoutOfRos2(topic.type, topic.definition)) {}
+
+  MotorMessage Decode(const bag::StoredMessage& m) {
+    ++index_;
+    MotorMessage mm;
+    mm.receive_s = bag::NsToSeconds(m.log_ns);
+    try {
+      bag::DecodeMotor(
+          streams_.motor_type, layout_, m.data, m.size, topic_.encoding, motor_.joint, &mm);
+    } catch (const Error& e) {
+      throw Error(e.code(),
+                  detail::Where(path_,
+                                streams_.motor_topic + " message " + std::to_string(index_) +
+                                    " at " + std::to_string(mm.receive_s) + " s: " + e.what()));
+    }
+    return mm;
+  }
+
+ private:
+  const std::string& path_;
+  const BagStreams& streams_;
+  const bag::StoredTopic& topic_;
+  const MotorStream& motor_;
+  bag::StampedIntLayout layout_;
+  std::size_t index_ = 0;
+};
+
+}  // namespace
+
 void BagReader::ForEachLidarFrame(const BagStreams& streams,
                                   const LidarStream& lidar,
                                   double begin_s,
@@ -263,32 +344,18 @@ void BagReader::ForEachLidarFrame(const BagStreams& streams,
                                   TimeInterpretation* time,
                                   const ProgressCallback& progress) const {
   std::size_t topic = 0;
-  const bag::StoredTopic& stored = impl_->Topic(streams.lidar_topic, &topic);
+  LidarDecoder decoder(
+      impl_->summary.path, streams, impl_->Topic(streams.lidar_topic, &topic), lidar);
   const std::int64_t begin = bag::SecondsToNs(begin_s), end = bag::SecondsToNs(end_s);
-  bag::LidarDecodeState state;
   LidarFrame f;
-  std::size_t index = 0;
   const ProgressTicker ticker(progress, progress ? impl_->source->Count({topic}, begin, end) : 0);
   impl_->source->Read({topic}, begin, end, [&](const bag::StoredMessage& m) {
-    ++index;
-    f.receive_s = bag::NsToSeconds(m.log_ns);
-    try {
-      if (streams.lidar_type == LidarMessageType::kLivoxCustom) {
-        bag::DecodeLivoxCustom(m.data, m.size, stored.encoding, lidar, &state, &f);
-      } else {
-        bag::DecodePointCloud2(m.data, m.size, stored.encoding, lidar, &state, &f);
-      }
-    } catch (const Error& e) {
-      throw Error(e.code(),
-                  detail::Where(impl_->summary.path,
-                                streams.lidar_topic + " message " + std::to_string(index) + " at " +
-                                    std::to_string(f.receive_s) + " s: " + e.what()));
-    }
-    ticker.Tick(index);
+    decoder.Decode(m, &f);
+    ticker.Tick(decoder.decoded());
     return frame(f);
   });
   ticker.Done();
-  if (time) *time = state.time;
+  if (time) *time = decoder.time();
 }
 
 std::vector<MotorMessage> BagReader::ReadMotor(const BagStreams& streams,
@@ -296,31 +363,77 @@ std::vector<MotorMessage> BagReader::ReadMotor(const BagStreams& streams,
                                                double begin_s,
                                                double end_s) const {
   std::size_t topic = 0;
-  const bag::StoredTopic& stored = impl_->Topic(streams.motor_topic, &topic);
+  MotorDecoder decoder(
+      impl_->summary.path, streams, impl_->Topic(streams.motor_topic, &topic), motor);
   const std::int64_t begin = bag::SecondsToNs(begin_s), end = bag::SecondsToNs(end_s);
   std::vector<MotorMessage> out;
-  const bag::StampedIntLayout layout =
-      stored.encoding == bag::MessageEncoding::kRos1
-          ? bag::ParseStampedIntDefinition(stored.definition)
-          : bag::StampedIntLayoutOfRos2(stored.type, stored.definition);
   out.reserve(impl_->source->Count({topic}, begin, end));
-  std::size_t index = 0;
   impl_->source->Read({topic}, begin, end, [&](const bag::StoredMessage& m) {
-    ++index;
-    MotorMessage mm;
-    mm.receive_s = bag::NsToSeconds(m.log_ns);
-    try {
-      bag::DecodeMotor(
-          streams.motor_type, layout, m.data, m.size, stored.encoding, motor.joint, &mm);
-    } catch (const Error& e) {
-      throw Error(e.code(),
-                  detail::Where(impl_->summary.path,
-                                streams.motor_topic + " message " + std::to_string(index) + " at " +
-                                    std::to_string(mm.receive_s) + " s: " + e.what()));
-    }
-    out.push_back(mm);
+    out.push_back(decoder.Decode(m));
     return true;
   });
+  return out;
+}
+
+std::vector<MotorMessage> BagReader::ReadWindow(const BagStreams& streams,
+                                                const LidarStream& lidar,
+                                                const MotorStream& motor,
+                                                double begin_s,
+                                                double end_s,
+                                                double motor_margin_s,
+                                                const std::function<bool(LidarFrame&)>& frame,
+                                                TimeInterpretation* time,
+                                                const ProgressCallback& progress) const {
+  std::size_t lidar_topic = 0, motor_topic = 0;
+  LidarDecoder lidar_decoder(
+      impl_->summary.path, streams, impl_->Topic(streams.lidar_topic, &lidar_topic), lidar);
+  MotorDecoder motor_decoder(
+      impl_->summary.path, streams, impl_->Topic(streams.motor_topic, &motor_topic), motor);
+  const std::int64_t begin = bag::SecondsToNs(begin_s), end = bag::SecondsToNs(end_s);
+  // One pass over both topics from the margin before the window to the margin after it: every
+  // chunk of a compressed bag is decompressed once. The motor messages are kept from the margin
+  // before the window's start; once the LiDAR is done, the read goes on to the margin after the
+  // last frame and the motor messages are trimmed to the margins around the frames read.
+  const std::int64_t read_begin = bag::SecondsToNs(begin_s - motor_margin_s);
+  const std::int64_t read_end = bag::SecondsToNs(end_s + motor_margin_s);
+  std::vector<MotorMessage> motor_messages;
+  std::vector<std::int64_t> motor_ns;
+  LidarFrame f;
+  bool lidar_done = false, any = false;
+  std::int64_t first_ns = 0, last_ns = 0, stop_ns = read_end;
+  const ProgressTicker ticker(progress,
+                              progress ? impl_->source->Count({lidar_topic}, begin, end) : 0);
+  impl_->source->Read(
+      {lidar_topic, motor_topic}, read_begin, read_end, [&](const bag::StoredMessage& m) {
+        if (lidar_done && m.log_ns > stop_ns) return false;
+        if (m.topic == motor_topic) {
+          motor_messages.push_back(motor_decoder.Decode(m));
+          motor_ns.push_back(m.log_ns);
+          return true;
+        }
+        if (lidar_done || m.log_ns < begin || m.log_ns > end) return true;
+        lidar_decoder.Decode(m, &f);
+        ticker.Tick(lidar_decoder.decoded());
+        if (!any) first_ns = m.log_ns;
+        any = true;
+        last_ns = m.log_ns;
+        if (!frame(f)) {
+          lidar_done = true;
+          stop_ns = bag::SecondsToNs(bag::NsToSeconds(last_ns) + motor_margin_s);
+        }
+        return true;
+      });
+  ticker.Done();
+  if (time) *time = lidar_decoder.time();
+  // The motor messages within the margins around the LiDAR messages read, as ReadMotor over
+  // [first - margin, last + margin] would give them.
+  std::vector<MotorMessage> out;
+  if (!any) return out;
+  const std::int64_t keep_begin = bag::SecondsToNs(bag::NsToSeconds(first_ns) - motor_margin_s);
+  const std::int64_t keep_end = bag::SecondsToNs(bag::NsToSeconds(last_ns) + motor_margin_s);
+  out.reserve(motor_messages.size());
+  for (std::size_t i = 0; i < motor_messages.size(); ++i)
+    if (motor_ns[i] >= keep_begin && motor_ns[i] <= keep_end) out.push_back(motor_messages[i]);
   return out;
 }
 
@@ -389,12 +502,17 @@ BagData ReadBag(const std::string& path,
     scan.times.reserve(cap);
     scan.intensity.reserve(cap);
   }
+  // The motor samples around the LiDAR window (bag time; the stamps may lag or lead a little),
+  // read in the same pass.
+  constexpr double kMotorMargin = 2.0;
   bool first = true;
-  reader.ForEachLidarFrame(
+  const std::vector<MotorMessage> motor = reader.ReadWindow(
       info.streams,
       rig.lidar,
+      rig.motor_stream,
       begin,
       end,
+      kMotorMargin,
       [&](LidarFrame& f) {
         ++info.lidar_messages;
         if (first && cap == 0) {
@@ -440,12 +558,6 @@ BagData ReadBag(const std::string& path,
                                         std::to_string(info.dropped_zero) + " no-return, " +
                                         std::to_string(info.dropped_nonfinite) + " non-finite)"));
   }
-  // The motor samples around the LiDAR window (bag time; the stamps may lag or lead a little).
-  constexpr double kMotorMargin = 2.0;
-  const std::vector<MotorMessage> motor = reader.ReadMotor(info.streams,
-                                                           rig.motor_stream,
-                                                           info.window_begin_s - kMotorMargin,
-                                                           info.window_end_s + kMotorMargin);
   info.motor_messages = motor.size();
   data.encoder = ToEncoderSamples(
       motor, info.streams.motor_stamp, &info.motor_duplicates, &info.motor_reordered);

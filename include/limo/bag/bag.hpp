@@ -150,6 +150,21 @@ class BagReader {
                          TimeInterpretation* time = nullptr,
                          const ProgressCallback& progress = {}) const;
 
+  /// @brief Both streams in one pass over the bag (each chunk of a compressed bag decompressed
+  /// once): `frame` for each LiDAR message with a bag time in [begin_s, end_s] as
+  /// ForEachLidarFrame, and returned, the motor messages with a bag time from `motor_margin_s`
+  /// before the first LiDAR message read to `motor_margin_s` after the last (none if no LiDAR
+  /// message was read), as ReadMotor over that span gives them.
+  std::vector<MotorMessage> ReadWindow(const BagStreams& streams,
+                                       const LidarStream& lidar,
+                                       const MotorStream& motor,
+                                       double begin_s,
+                                       double end_s,
+                                       double motor_margin_s,
+                                       const std::function<bool(LidarFrame&)>& frame,
+                                       TimeInterpretation* time = nullptr,
+                                       const ProgressCallback& progress = {}) const;
+
   /// @brief The motor messages with a bag time in [begin_s, end_s], in bag order.
   std::vector<MotorMessage> ReadMotor(const BagStreams& streams,
                                       const MotorStream& motor,

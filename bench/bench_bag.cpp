@@ -14,6 +14,9 @@
 //    4 MiB chunks, as `ros2 bag record` writes), sqlite3 (a rosbag2 directory holding a .db3).
 //    The ROS 2 bags hold CDR messages, the ROS 1 bag ROS 1 serialisation.
 //  - BM_CalibrateFromBag/livox/<storage>/500000: ReadBag + Calibrate, default config.
+//  - BM_StorageRead/livox/<storage>/<lidar|motor>/500000: bag::MessageSource::Read of the LiDAR
+//    (or the motor) topic of the whole 500k-point bag, no decoding: the storage's share (chunk
+//    reads, decompression, CRC checks) of ReadBag's LiDAR pass and of its motor pass.
 //  - BM_ReadFiles/500000: ReadPointCloud (pcd-binary) + ReadEncoderCsv of the same data.
 // Counter bag_MB: the bag's bytes on disk (all files of a rosbag2 directory).
 // The bags and files are written once, outside the timing, in a temporary directory.
@@ -39,7 +42,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <tuple>
@@ -47,6 +52,7 @@
 
 #include "bench_temp_dir.hpp"
 #include "limo/bag/bag.hpp"
+#include "limo/bag/storage.hpp"
 #include "limo/core/error.hpp"
 #include "limo/io/encoder_csv.hpp"
 #include "limo/io/point_cloud.hpp"
@@ -183,6 +189,34 @@ void BM_CalibrateFromBag(benchmark::State& state, const Storage* storage) {
   Count(state, r.bag_mb, static_cast<std::size_t>(state.range(0)));
 }
 
+/// The storage alone: MessageSource::Read of one topic of the whole bag, no decoding (what
+/// ReadBag's LiDAR pass and motor pass cost before the decoders). range(0): points simulated.
+void BM_StorageRead(benchmark::State& state, const Storage* storage, const char* topic) {
+  const Recording& r = Get(limo::LidarMessageType::kLivoxCustom, state.range(0), *storage);
+  std::size_t bytes = 0, messages = 0;
+  for (auto _ : state) {
+    const std::unique_ptr<limo::bag::MessageSource> src = limo::bag::OpenMessageSource(r.bag);
+    std::vector<std::size_t> wanted;
+    for (std::size_t i = 0; i < src->topics().size(); ++i)
+      if (src->topics()[i].name == topic) wanted.push_back(i);
+    bytes = messages = 0;
+    std::uint8_t sum = 0;
+    src->Read(wanted,
+              std::numeric_limits<std::int64_t>::min(),
+              std::numeric_limits<std::int64_t>::max(),
+              [&](const limo::bag::StoredMessage& m) {
+                bytes += m.size;
+                ++messages;
+                sum ^= m.size ? m.data[m.size - 1] : 0;
+                return true;
+              });
+    benchmark::DoNotOptimize(sum);
+  }
+  Count(state, r.bag_mb, static_cast<std::size_t>(state.range(0)));
+  state.counters["messages"] = static_cast<double>(messages);
+  state.counters["message_MB"] = static_cast<double>(bytes) / 1e6;
+}
+
 /// The same data as the ROS 1 bag, as a binary PCD and a CSV.
 void BM_ReadFiles(benchmark::State& state) {
   const std::int64_t n = state.range(0);
@@ -235,6 +269,15 @@ void RegisterBenchmarks() {
     benchmark::RegisterBenchmark(name.c_str(), BM_CalibrateFromBag, &StorageNamed(s))
         ->Arg(500000)
         ->Apply(Configure);
+  }
+  for (const char* s : {"ros1", "mcap_zstd", "mcap_lz4", "mcap_none"}) {
+    for (const char* topic : {"/livox/lidar", "/rotorpos"}) {
+      const std::string name = std::string("BM_StorageRead/livox/") + s + "/" +
+                               (std::strcmp(topic, "/rotorpos") == 0 ? "motor" : "lidar");
+      benchmark::RegisterBenchmark(name.c_str(), BM_StorageRead, &StorageNamed(s), topic)
+          ->Arg(500000)
+          ->Apply(Configure);
+    }
   }
   benchmark::RegisterBenchmark("BM_ReadFiles", BM_ReadFiles)->Arg(500000)->Apply(Configure);
 }

@@ -67,7 +67,8 @@ out = ["# Bag reading speed", "",
        "Storages: `ros1` a ROS 1 `.bag` (uncompressed, ROS 1 serialisation); `mcap_zstd`,",
        "`mcap_lz4`, `mcap_none` a rosbag2 directory holding one MCAP file (4 MiB chunks, CDR",
        "messages, as `ros2 bag record` writes); `sqlite3` a rosbag2 directory holding a `.db3`.",
-       "bag [MB] is the size on disk (all files of a rosbag2 directory).",
+       "bag [MB] is the size on disk (all files of a rosbag2 directory; for `BM_ReadFiles` the",
+       "PCD and the CSV).",
        "",
        "Machine: %s, %s cores (%s per socket, %s thread(s) per core), Linux %s; run %s." % (
            lscpu("Model name"), lscpu("CPU(s)"), lscpu("Core(s) per socket"),
@@ -89,7 +90,10 @@ for b in med.values():
         note))
 out += ["", "`BM_ReadBag/<lidar>/<storage>/<points>/<max_points>` is what `limo calibrate --bag`",
         "does before calibrating: open the bag, resolve the topics, stream the LiDAR messages until",
-        "`input.max_points` (0: the whole bag), read the motor samples around them.",
+        "`input.max_points` (0: the whole bag), then read the motor samples around them (a second",
+        "pass over the window). `BM_StorageRead/livox/<storage>/<lidar|motor>/500000` is",
+        "`bag::MessageSource::Read` of one topic of the whole bag, no decoding: the storage's",
+        "share (chunk reads, decompression, CRC checks) of each of those two passes.",
         "`BM_ReadFiles` reads the same data from a binary PCD and a CSV.", ""]
 
 # MCAP zstd against ROS 1.
@@ -110,6 +114,18 @@ rz = row("BM_ReadBag/livox/mcap_zstd/2000000/0")
 if r1 and rz:
     out.append("- livox, whole 2M-point bag: mcap_zstd %.1f ms / ros1 %.1f ms = %.2fx." % (
         rz["real_time"], r1["real_time"], rz["real_time"] / r1["real_time"]))
+passes = []
+for st in ("ros1", "mcap_zstd", "mcap_lz4", "mcap_none"):
+    rl = row("BM_StorageRead/livox/%s/lidar/500000" % st)
+    rm = row("BM_StorageRead/livox/%s/motor/500000" % st)
+    rb = row("BM_ReadBag/livox/%s/500000/500000" % st)
+    if rl and rm and rb:
+        passes.append("%s %.1f + %.1f of %.1f ms" % (st, rl["cpu_time"], rm["cpu_time"],
+                                                     rb["cpu_time"]))
+if passes:
+    out.append("- livox, 500k points, CPU time of the storage alone (`BM_StorageRead`, opening the")
+    out.append("  bag included) for the LiDAR pass + the motor pass, of the whole `ReadBag`: %s." %
+               "; ".join(passes))
 out += ["", "<!-- analysis -->", ""]
 
 # Memory.
@@ -166,9 +182,11 @@ if cdr:
 else:
     out += ["(libfastcdr-dev not installed: limo_bench_cdr not built; see bench/bench_cdr.cpp.)"]
 out += ["",
-        "Choice: limo's own decoder. It is as fast or faster (CustomMsg: one bounds check for the",
-        "whole point array, then plain loads at a 20-byte stride, against fastcdr's checked",
-        "`operator>>` per field), needs no copy of the PointCloud2 data, and is safer on damaged",
+        "Choice: limo's own decoder. It is several times faster on CustomMsg (one bounds check",
+        "for the whole point array, then plain loads at a 20-byte stride, against fastcdr's",
+        "checked `operator>>` per field) and about as fast on PointCloud2 (where both spend",
+        "their time in the same per-point field loop; fastcdr first copies the data into a",
+        "`std::vector`), needs no copy of the PointCloud2 data, and is safer on damaged",
         "input: every count is checked against the bytes left before anything is reserved",
         "(fastcdr checks a sequence count only against one byte an element, and a hand-written",
         "struct loop not at all), a string must end with its NUL (fastcdr takes it as is), and the",

@@ -14,9 +14,10 @@
 //    4 MiB chunks, as `ros2 bag record` writes), sqlite3 (a rosbag2 directory holding a .db3).
 //    The ROS 2 bags hold CDR messages, the ROS 1 bag ROS 1 serialisation.
 //  - BM_CalibrateFromBag/livox/<storage>/500000: ReadBag + Calibrate, default config.
-//  - BM_StorageRead/livox/<storage>/<lidar|motor>/500000: bag::MessageSource::Read of the LiDAR
-//    (or the motor) topic of the whole 500k-point bag, no decoding: the storage's share (chunk
-//    reads, decompression, CRC checks) of ReadBag's LiDAR pass and of its motor pass.
+//  - BM_StorageRead/livox/<storage>/<lidar|motor|both>/500000: bag::MessageSource::Read of the
+//    LiDAR topic, the motor topic, or both in one pass, of the whole 500k-point bag, no
+//    decoding: the storage's share (chunk reads, decompression, CRC checks) of ReadBag's LiDAR
+//    pass and of its motor pass, and what one pass for both would cost.
 //  - BM_ReadFiles/500000: ReadPointCloud (pcd-binary) + ReadEncoderCsv of the same data.
 // Counter bag_MB: the bag's bytes on disk (all files of a rosbag2 directory).
 // The bags and files are written once, outside the timing, in a temporary directory.
@@ -189,8 +190,9 @@ void BM_CalibrateFromBag(benchmark::State& state, const Storage* storage) {
   Count(state, r.bag_mb, static_cast<std::size_t>(state.range(0)));
 }
 
-/// The storage alone: MessageSource::Read of one topic of the whole bag, no decoding (what
-/// ReadBag's LiDAR pass and motor pass cost before the decoders). range(0): points simulated.
+/// The storage alone: MessageSource::Read of one topic ("both": the two in one pass) of the whole
+/// bag, no decoding (what ReadBag's LiDAR pass and motor pass cost before the decoders).
+/// range(0): points simulated.
 void BM_StorageRead(benchmark::State& state, const Storage* storage, const char* topic) {
   const Recording& r = Get(limo::LidarMessageType::kLivoxCustom, state.range(0), *storage);
   std::size_t bytes = 0, messages = 0;
@@ -198,7 +200,7 @@ void BM_StorageRead(benchmark::State& state, const Storage* storage, const char*
     const std::unique_ptr<limo::bag::MessageSource> src = limo::bag::OpenMessageSource(r.bag);
     std::vector<std::size_t> wanted;
     for (std::size_t i = 0; i < src->topics().size(); ++i)
-      if (src->topics()[i].name == topic) wanted.push_back(i);
+      if (src->topics()[i].name == topic || std::strcmp(topic, "both") == 0) wanted.push_back(i);
     bytes = messages = 0;
     std::uint8_t sum = 0;
     src->Read(wanted,
@@ -271,9 +273,11 @@ void RegisterBenchmarks() {
         ->Apply(Configure);
   }
   for (const char* s : {"ros1", "mcap_zstd", "mcap_lz4", "mcap_none"}) {
-    for (const char* topic : {"/livox/lidar", "/rotorpos"}) {
-      const std::string name = std::string("BM_StorageRead/livox/") + s + "/" +
-                               (std::strcmp(topic, "/rotorpos") == 0 ? "motor" : "lidar");
+    for (const char* topic : {"/livox/lidar", "/rotorpos", "both"}) {
+      const char* what = std::strcmp(topic, "both") == 0        ? "both"
+                         : std::strcmp(topic, "/rotorpos") == 0 ? "motor"
+                                                                : "lidar";
+      const std::string name = std::string("BM_StorageRead/livox/") + s + "/" + what;
       benchmark::RegisterBenchmark(name.c_str(), BM_StorageRead, &StorageNamed(s), topic)
           ->Arg(500000)
           ->Apply(Configure);

@@ -91,9 +91,10 @@ for b in med.values():
 out += ["", "`BM_ReadBag/<lidar>/<storage>/<points>/<max_points>` is what `limo calibrate --bag`",
         "does before calibrating: open the bag, resolve the topics, stream the LiDAR messages until",
         "`input.max_points` (0: the whole bag), then read the motor samples around them (a second",
-        "pass over the window). `BM_StorageRead/livox/<storage>/<lidar|motor>/500000` is",
-        "`bag::MessageSource::Read` of one topic of the whole bag, no decoding: the storage's",
-        "share (chunk reads, decompression, CRC checks) of each of those two passes.",
+        "pass over the window). `BM_StorageRead/livox/<storage>/<lidar|motor|both>/500000` is",
+        "`bag::MessageSource::Read` of one topic (or both in one pass) of the whole bag, no",
+        "decoding: the storage's share (chunk reads, decompression, CRC checks) of each of those",
+        "two passes.",
         "`BM_ReadFiles` reads the same data from a binary PCD and a CSV.", ""]
 
 # MCAP zstd against ROS 1.
@@ -118,10 +119,11 @@ passes = []
 for st in ("ros1", "mcap_zstd", "mcap_lz4", "mcap_none"):
     rl = row("BM_StorageRead/livox/%s/lidar/500000" % st)
     rm = row("BM_StorageRead/livox/%s/motor/500000" % st)
+    r2 = row("BM_StorageRead/livox/%s/both/500000" % st)
     rb = row("BM_ReadBag/livox/%s/500000/500000" % st)
-    if rl and rm and rb:
-        passes.append("%s %.1f + %.1f of %.1f ms" % (st, rl["cpu_time"], rm["cpu_time"],
-                                                     rb["cpu_time"]))
+    if rl and rm and r2 and rb:
+        passes.append("%s %.1f + %.1f (both in one pass %.1f) of %.1f ms" % (
+            st, rl["cpu_time"], rm["cpu_time"], r2["cpu_time"], rb["cpu_time"]))
 if passes:
     out.append("- livox, 500k points, CPU time of the storage alone (`BM_StorageRead`, opening the")
     out.append("  bag included) for the LiDAR pass + the motor pass, of the whole `ReadBag`: %s." %

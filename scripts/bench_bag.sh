@@ -9,36 +9,45 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR="${BUILD_DIR:-build}"
-cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DLIMO_BUILD_BENCHMARKS=ON >/dev/null
-cmake --build "$BUILD_DIR" -j"$(nproc)" --target limo_bench_bag
-have_cdr=0
-if cmake --build "$BUILD_DIR" -j"$(nproc)" --target limo_bench_cdr >/dev/null 2>&1; then
-  have_cdr=1
-fi
 mkdir -p docs
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
-load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
-echo "load average before: $load_before"
-"$BUILD_DIR/bin/limo_bench_bag" --benchmark_out="$tmp/bag.json" --benchmark_out_format=json "$@"
-echo "memory check (fresh process per read) ..."
-"$BUILD_DIR/bin/limo_bench_bag" --memory | tee "$tmp/memory.json"
-if [ "$have_cdr" = 1 ]; then
-  "$BUILD_DIR/bin/limo_bench_cdr" --benchmark_out="$tmp/cdr.json" --benchmark_out_format=json
+load_before="" load_after=""
+if [ "${BENCH_BAG_REPORT_ONLY:-0}" != 1 ]; then
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DLIMO_BUILD_BENCHMARKS=ON >/dev/null
+  cmake --build "$BUILD_DIR" -j"$(nproc)" --target limo_bench_bag
+  have_cdr=0
+  if cmake --build "$BUILD_DIR" -j"$(nproc)" --target limo_bench_cdr >/dev/null 2>&1; then
+    have_cdr=1
+  fi
+  load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
+  echo "load average before: $load_before"
+  "$BUILD_DIR/bin/limo_bench_bag" --benchmark_out="$tmp/bag.json" --benchmark_out_format=json "$@"
+  echo "memory check (fresh process per read) ..."
+  "$BUILD_DIR/bin/limo_bench_bag" --memory | tee "$tmp/memory.json"
+  if [ "$have_cdr" = 1 ]; then
+    "$BUILD_DIR/bin/limo_bench_cdr" --benchmark_out="$tmp/cdr.json" --benchmark_out_format=json
+  fi
+  load_after="$(cut -d' ' -f1-3 /proc/loadavg)"
+  echo "load average after: $load_after"
 fi
-load_after="$(cut -d' ' -f1-3 /proc/loadavg)"
-echo "load average after: $load_after"
+# BENCH_BAG_REPORT_ONLY=1: no run, docs/bag_speed.md rewritten from docs/bag_speed.json.
 python3 - "$tmp" docs/bag_speed.json docs/bag_speed.md "$load_before" "$load_after" <<'PY'
 import json, os, subprocess, sys
 tmp, out_json, out_md, load_before, load_after = sys.argv[1:6]
-data = json.load(open(os.path.join(tmp, "bag.json")))
-data["memory"] = json.load(open(os.path.join(tmp, "memory.json")))
-cdr_path = os.path.join(tmp, "cdr.json")
-cdr = json.load(open(cdr_path)) if os.path.exists(cdr_path) else None
-if cdr:
-    data["cdr"] = cdr
-data["load_average"] = {"before": load_before, "after": load_after}
-json.dump(data, open(out_json, "w"), indent=1)
+if os.path.exists(os.path.join(tmp, "bag.json")):
+    data = json.load(open(os.path.join(tmp, "bag.json")))
+    data["memory"] = json.load(open(os.path.join(tmp, "memory.json")))
+    cdr_path = os.path.join(tmp, "cdr.json")
+    if os.path.exists(cdr_path):
+        data["cdr"] = json.load(open(cdr_path))
+    data["load_average"] = {"before": load_before, "after": load_after}
+    json.dump(data, open(out_json, "w"), indent=1)
+else:
+    data = json.load(open(out_json))
+    load_before = data["load_average"]["before"]
+    load_after = data["load_average"]["after"]
+cdr = data.get("cdr")
 ctx = data["context"]
 
 def lscpu(field):
@@ -183,6 +192,12 @@ if cdr:
                 t(rf, "cpu_time"), t(rf, "cpu_time") / t(ra, "cpu_time")))
 else:
     out += ["(libfastcdr-dev not installed: limo_bench_cdr not built; see bench/bench_cdr.cpp.)"]
+out += ["",
+        "The first measurement, quoted at the top of bench/bench_cdr.cpp (load 4.3, CPU time,",
+        "median of 5): CustomMsg limo 149 us / fastcdr 574 us (3.8x); PointCloud2 193 / 224 us",
+        "(fastcdr copies the 520 kB data); cut in half: CustomMsg 3.9 / 289 us, PointCloud2",
+        "3.6 / 1.7 us, all throwing. The table above is a second run on the same shared machine:",
+        "the same picture (PointCloud2 within 10-15% either way)."]
 out += ["",
         "Choice: limo's own decoder. It is several times faster on CustomMsg (one bounds check",
         "for the whole point array, then plain loads at a 20-byte stride, against fastcdr's",

@@ -11,7 +11,7 @@
 //    500 Hz), window input.max_points = max_points (0: the whole bag); what
 //    `limo calibrate --bag` does before calibrating. <storage>: ros1 (a ROS 1 `.bag`, no
 //    compression), mcap_zstd / mcap_lz4 / mcap_none (a rosbag2 directory holding an MCAP file,
-//    4 MiB chunks, as `ros2 bag record` writes), sqlite3 (a rosbag2 directory holding a .db3).
+//    768 KiB chunks, as `ros2 bag record` writes), sqlite3 (a rosbag2 directory holding a .db3).
 //    The ROS 2 bags hold CDR messages, the ROS 1 bag ROS 1 serialisation.
 //  - BM_CalibrateFromBag/livox/<storage>/500000: ReadBag + Calibrate, default config.
 //  - BM_StorageRead/livox/<storage>/<lidar|motor|both>/500000: bag::MessageSource::Read of the

@@ -74,7 +74,7 @@ out = ["# Bag reading speed", "",
        "repetitions, wall time). Simulated room scene, seed 1: Livox CustomMsg (or Livox-style",
        "PointCloud2) at 10 Hz and a String motor topic at 500 Hz, as `limo simulate --bag` writes.",
        "Storages: `ros1` a ROS 1 `.bag` (uncompressed, ROS 1 serialisation); `mcap_zstd`,",
-       "`mcap_lz4`, `mcap_none` a rosbag2 directory holding one MCAP file (4 MiB chunks, CDR",
+       "`mcap_lz4`, `mcap_none` a rosbag2 directory holding one MCAP file (768 KiB chunks, CDR",
        "messages, as `ros2 bag record` writes); `sqlite3` a rosbag2 directory holding a `.db3`.",
        "bag [MB] is the size on disk (all files of a rosbag2 directory; for `BM_ReadFiles` the",
        "PCD and the CSV).",
@@ -99,11 +99,10 @@ for b in med.values():
         note))
 out += ["", "`BM_ReadBag/<lidar>/<storage>/<points>/<max_points>` is what `limo calibrate --bag`",
         "does before calibrating: open the bag, resolve the topics, stream the LiDAR messages until",
-        "`input.max_points` (0: the whole bag), then read the motor samples around them (a second",
-        "pass over the window). `BM_StorageRead/livox/<storage>/<lidar|motor|both>/500000` is",
+        "`input.max_points` (0: the whole bag) and, in the same pass, the motor samples from 2 s",
+        "before to 2 s after them. `BM_StorageRead/livox/<storage>/<lidar|motor|both>/500000` is",
         "`bag::MessageSource::Read` of one topic (or both in one pass) of the whole bag, no",
-        "decoding: the storage's share (chunk reads, decompression, CRC checks) of each of those",
-        "two passes.",
+        "decoding: the storage's share (chunk reads, decompression, CRC checks) of the read.",
         "`BM_ReadFiles` reads the same data from a binary PCD and a CSV.", ""]
 
 # MCAP zstd against ROS 1.

@@ -1059,6 +1059,32 @@ const char* const kRos1Float32Definition = "float32 data\n";
 
 // ROS 2 ros2msg schemas: the .msg files of ROS 2 Jazzy (common_interfaces, rcl_interfaces,
 // livox_ros_driver2), dependencies appended as rosbag2 does.
+// The dependency sections of every ROS 2 type with a std_msgs/Header, as rosbag2 appends them
+// (a macro so that each schema stays one string literal for the MessageTypeInfo table).
+#define LIMO_ROS2_HEADER_SECTIONS                                                      \
+  "================================================================================\n" \
+  "MSG: std_msgs/Header\n"                                                             \
+  "# Standard metadata for higher-level stamped data types.\n"                         \
+  "# This is generally used to communicate timestamped data\n"                         \
+  "# in a particular coordinate frame.\n"                                              \
+  "\n"                                                                                 \
+  "# Two-integer timestamp that is expressed as seconds and nanoseconds.\n"            \
+  "builtin_interfaces/Time stamp\n"                                                    \
+  "\n"                                                                                 \
+  "# Transform frame with which this data is associated.\n"                            \
+  "string frame_id\n"                                                                  \
+  "\n"                                                                                 \
+  "================================================================================\n" \
+  "MSG: builtin_interfaces/Time\n"                                                     \
+  "# This message communicates ROS Time defined here:\n"                               \
+  "# https://design.ros2.org/articles/clock_and_time.html\n"                           \
+  "\n"                                                                                 \
+  "# The seconds component, valid over all int32 values.\n"                            \
+  "int32 sec\n"                                                                        \
+  "\n"                                                                                 \
+  "# The nanoseconds component, valid in the range [0, 1e9).\n"                        \
+  "uint32 nanosec\n"
+
 const char* const kRos2LivoxCustomMsgDefinition =
     "# Livox publish pointcloud msg format.\n"
     "\n"
@@ -1082,29 +1108,7 @@ const char* const kRos2LivoxCustomMsgDefinition =
     "uint8 tag               # livox tag\n"
     "uint8 line              # laser number in lidar\n"
     "\n"
-    "\n"
-    "================================================================================\n"
-    "MSG: std_msgs/Header\n"
-    "# Standard metadata for higher-level stamped data types.\n"
-    "# This is generally used to communicate timestamped data\n"
-    "# in a particular coordinate frame.\n"
-    "\n"
-    "# Two-integer timestamp that is expressed as seconds and nanoseconds.\n"
-    "builtin_interfaces/Time stamp\n"
-    "\n"
-    "# Transform frame with which this data is associated.\n"
-    "string frame_id\n"
-    "\n"
-    "================================================================================\n"
-    "MSG: builtin_interfaces/Time\n"
-    "# This message communicates ROS Time defined here:\n"
-    "# https://design.ros2.org/articles/clock_and_time.html\n"
-    "\n"
-    "# The seconds component, valid over all int32 values.\n"
-    "int32 sec\n"
-    "\n"
-    "# The nanoseconds component, valid in the range [0, 1e9).\n"
-    "uint32 nanosec\n";
+    "\n" LIMO_ROS2_HEADER_SECTIONS;
 
 const char* const kRos2PointCloud2Definition =
     "# This message holds a collection of N-dimensional points, which may\n"
@@ -1152,29 +1156,7 @@ const char* const kRos2PointCloud2Definition =
     "uint32 offset    # Offset from start of point struct\n"
     "uint8  datatype  # Datatype enumeration, see above\n"
     "uint32 count     # How many elements in the field\n"
-    "\n"
-    "================================================================================\n"
-    "MSG: std_msgs/Header\n"
-    "# Standard metadata for higher-level stamped data types.\n"
-    "# This is generally used to communicate timestamped data\n"
-    "# in a particular coordinate frame.\n"
-    "\n"
-    "# Two-integer timestamp that is expressed as seconds and nanoseconds.\n"
-    "builtin_interfaces/Time stamp\n"
-    "\n"
-    "# Transform frame with which this data is associated.\n"
-    "string frame_id\n"
-    "\n"
-    "================================================================================\n"
-    "MSG: builtin_interfaces/Time\n"
-    "# This message communicates ROS Time defined here:\n"
-    "# https://design.ros2.org/articles/clock_and_time.html\n"
-    "\n"
-    "# The seconds component, valid over all int32 values.\n"
-    "int32 sec\n"
-    "\n"
-    "# The nanoseconds component, valid in the range [0, 1e9).\n"
-    "uint32 nanosec\n";
+    "\n" LIMO_ROS2_HEADER_SECTIONS;
 
 const char* const kRos2JointStateDefinition =
     "# This is a message that holds data to describe the state of a set of torque controlled "
@@ -1204,29 +1186,7 @@ const char* const kRos2JointStateDefinition =
     "float64[] position\n"
     "float64[] velocity\n"
     "float64[] effort\n"
-    "\n"
-    "================================================================================\n"
-    "MSG: std_msgs/Header\n"
-    "# Standard metadata for higher-level stamped data types.\n"
-    "# This is generally used to communicate timestamped data\n"
-    "# in a particular coordinate frame.\n"
-    "\n"
-    "# Two-integer timestamp that is expressed as seconds and nanoseconds.\n"
-    "builtin_interfaces/Time stamp\n"
-    "\n"
-    "# Transform frame with which this data is associated.\n"
-    "string frame_id\n"
-    "\n"
-    "================================================================================\n"
-    "MSG: builtin_interfaces/Time\n"
-    "# This message communicates ROS Time defined here:\n"
-    "# https://design.ros2.org/articles/clock_and_time.html\n"
-    "\n"
-    "# The seconds component, valid over all int32 values.\n"
-    "int32 sec\n"
-    "\n"
-    "# The nanoseconds component, valid in the range [0, 1e9).\n"
-    "uint32 nanosec\n";
+    "\n" LIMO_ROS2_HEADER_SECTIONS;
 
 const char* const kRos2StringDefinition =
     "# This was originally provided as an example message.\n"
@@ -1259,29 +1219,7 @@ const char* const kRos2StampedInt32Definition =
     "# A motor angle in encoder counts with its time stamp (written by limo).\n"
     "std_msgs/Header header\n"
     "int32 data\n"
-    "\n"
-    "================================================================================\n"
-    "MSG: std_msgs/Header\n"
-    "# Standard metadata for higher-level stamped data types.\n"
-    "# This is generally used to communicate timestamped data\n"
-    "# in a particular coordinate frame.\n"
-    "\n"
-    "# Two-integer timestamp that is expressed as seconds and nanoseconds.\n"
-    "builtin_interfaces/Time stamp\n"
-    "\n"
-    "# Transform frame with which this data is associated.\n"
-    "string frame_id\n"
-    "\n"
-    "================================================================================\n"
-    "MSG: builtin_interfaces/Time\n"
-    "# This message communicates ROS Time defined here:\n"
-    "# https://design.ros2.org/articles/clock_and_time.html\n"
-    "\n"
-    "# The seconds component, valid over all int32 values.\n"
-    "int32 sec\n"
-    "\n"
-    "# The nanoseconds component, valid in the range [0, 1e9).\n"
-    "uint32 nanosec\n";
+    "\n" LIMO_ROS2_HEADER_SECTIONS;
 
 }  // namespace
 

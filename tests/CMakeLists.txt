@@ -111,15 +111,15 @@ endif()
 limo_add_test(test_report LINK limo::report limo::sim SLOW Chromium.*)
 
 # any message between ROS 1 serialisation and ROS 2 CDR, by its definition: the real rosbag2
-# recordings of ../shared/data/ros2 (libsqlite3), and messages of Debian's ROS 1 headers when found
+# recordings of data/ros2 (libsqlite3), and messages of Debian's ROS 1 headers when found
 limo_add_test(test_transcode LINK limo::bag_messages SQLite::SQLite3
               $<$<BOOL:${LIMO_HAVE_ROSBAG}>:RosbagStorage::RosbagStorage>)
 target_compile_definitions(test_transcode PRIVATE $<$<BOOL:${LIMO_HAVE_ROSBAG}>:LIMO_HAVE_ROSBAG>)
 limo_use_npm(test_transcode)
-# ROS 2 bags: the MCAP reader and writer (real rosbag2-written files in ../shared/data/ros2)
+# ROS 2 bags: the MCAP reader and writer (real rosbag2-written files in data/ros2)
 limo_add_test(test_mcap LINK limo::bag_storage)
 # rosbag2 without ROS 2: the sqlite3 storage, metadata.yaml and bag directories (real rosbag2
-# files in ../shared/data/ros2, files written and read by python3's sqlite3 module)
+# files in data/ros2, files written and read by python3's sqlite3 module)
 limo_add_test(test_rosbag2 LINK limo::bag_storage yaml-cpp zstd::libzstd_shared)
 # ROS 2 bags of independent writers (tests/npm: @mcap/core, @foxglove/rosmsg2-serialization,
 # python3's sqlite3) read by limo, and limo's read by them; calibrating from them = from the

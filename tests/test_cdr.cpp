@@ -3,7 +3,7 @@
 //
 // ROS 2 CDR (XCDR1) and the message decoders/encoders in both encodings: CdrReader on bytes
 // built by hand (big-endian too) and on the messages rosbag2 itself wrote (test_msgs BasicTypes
-// and Arrays in ../shared/data/ros2/cdr_test_sqlite3, read with libsqlite3), every decoder on
+// and Arrays in data/ros2/cdr_test_sqlite3, read with libsqlite3), every decoder on
 // what the encoders write, truncation at every byte, the rejected encapsulation kinds, huge
 // counts; the ROS 1 encodings, MD5s and definitions against Debian's ROS 1 message headers
 // (when found); the ros2msg schemas against one rosbag2 wrote. With LIMO_CDR_NPM_DIR set
@@ -48,7 +48,7 @@ using bag::CdrWriter;
 using bag::MessageEncoding;
 using Bytes = std::vector<std::uint8_t>;
 
-const std::string kRos2Data = std::string(LIMO_SOURCE_DIR) + "/../shared/data/ros2";
+const std::string kRos2Data = std::string(LIMO_DATA_DIR) + "/ros2";
 
 std::optional<Error> ErrorOf(const std::function<void()>& f) {
   try {

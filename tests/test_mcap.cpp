@@ -31,7 +31,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kRos2Data = std::string(LIMO_SOURCE_DIR) + "/../shared/data/ros2";
+const std::string kRos2Data = std::string(LIMO_DATA_DIR) + "/ros2";
 
 /// A fresh directory, removed at the end of the test.
 class TempDir {

@@ -2,7 +2,7 @@
 // Copyright (c) 2026 the limo-calib authors
 //
 // rosbag2 without ROS 2: the sqlite3 storage, metadata.yaml and bag directories. Real bags
-// written by rosbag2 itself (../shared/data/ros2), files written by an independent writer
+// written by rosbag2 itself (data/ros2), files written by an independent writer
 // (python3's sqlite3 module) and checked by it, round trips of the writers, split bags, and
 // damaged files and directories.
 
@@ -36,7 +36,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kRos2 = LIMO_SOURCE_DIR "/../shared/data/ros2";
+const std::string kRos2 = LIMO_DATA_DIR "/ros2";
 constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
 constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
 

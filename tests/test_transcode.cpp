@@ -4,7 +4,7 @@
 // The definition-driven transcoder between ROS 1 serialisation and ROS 2 CDR
 // (limo/bag/transcode.hpp): the definition parser; the ROS 1 md5sum against Debian's ROS 1
 // message headers; ROS 1 -> CDR -> ROS 1 on messages serialised by Debian's roscpp_serialization;
-// CDR -> ROS 1 -> CDR on the real rosbag2 recordings of ../shared/data/ros2 (schemas from the
+// CDR -> ROS 1 -> CDR on the real rosbag2 recordings of data/ros2 (schemas from the
 // MCAP files, messages from the sqlite3 copies); big-endian CDR, hand-computed CDR bytes, and
 // damage (truncation at every byte, garbage, trailing bytes, other encapsulations, missing or
 // recursive types).
@@ -45,7 +45,7 @@ namespace {
 
 using Bytes = std::vector<std::uint8_t>;
 
-const std::string kRos2Data = LIMO_SOURCE_DIR "/../shared/data/ros2";
+const std::string kRos2Data = LIMO_DATA_DIR "/ros2";
 
 /// Runs `f`; expects a limo::Error of `code` whose message contains every one of `parts`.
 template <class F>

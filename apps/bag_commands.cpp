@@ -37,8 +37,10 @@ Rig RigOrDefault(const std::string& path) { return path.empty() ? Rig{} : ReadRi
 
 void AddInspect(CLI::App* app, InspectOptions* o) {
   CLI::App* c = app->add_subcommand(
-      "inspect", "summarise a ROS1 bag: topics, rates, motor speed, clocks, and warnings");
-  c->add_option("bag", o->bag, "the bag")->required();
+      "inspect",
+      "summarise a bag (ROS 1 or ROS 2): topics, rates, motor speed, clocks, and warnings");
+  c->add_option("bag", o->bag, "a ROS 1 .bag, a rosbag2 directory, or an .mcap or .db3 file")
+      ->required();
   c->add_option("--rig", o->rig, "rig YAML (topics, time settings and motor units)");
   c->add_option("--lidar-topic", o->lidar_topic, "LiDAR topic (default: the only one)");
   c->add_option("--motor-topic", o->motor_topic, "motor topic (default: the only one)");
@@ -129,7 +131,8 @@ int RunInspect(const InspectOptions& o) {
 void AddExtract(CLI::App* app, ExtractOptions* o) {
   CLI::App* c = app->add_subcommand(
       "extract", "write a bag's LiDAR points (with times) and encoder stream as plain files");
-  c->add_option("bag", o->in.bag, "the bag")->required();
+  c->add_option("bag", o->in.bag, "a ROS 1 .bag, a rosbag2 directory, or an .mcap or .db3 file")
+      ->required();
   c->add_option("--out", o->out, "output directory (points.pcd|ply, encoder.csv, rig.yaml)")
       ->capture_default_str();
   c->add_option("--rig", o->rig, "rig YAML (topics, time settings); copied to the output");

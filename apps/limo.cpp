@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // Copyright (c) 2026 the limo-calib authors
 //
-// `limo`: LiDAR-motor calibration from ROS1 bags or plain files, and the ground-truth simulator.
+// `limo`: LiDAR-motor calibration from ROS 1 / ROS 2 bags or plain files, and the ground-truth
+// simulator.
 //   limo calibrate --points scan.pcd --encoder encoder.csv --rig rig.yaml --output result.yaml
 //   limo calibrate --bag scan.bag --rig rig.yaml --output result.yaml
 //   limo inspect scan.bag | limo extract scan.bag --out dir/ | limo assemble --bag ... --out-bag

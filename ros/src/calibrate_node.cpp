@@ -18,10 +18,8 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <mutex>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -31,6 +29,7 @@
 #include "limo/core/format.hpp"
 #include "limo/core/units.hpp"
 #include "limo/io/config_yaml.hpp"
+#include "limo/io/files.hpp"
 #include "limo/io/result_yaml.hpp"
 #include "limo/io/rig_yaml.hpp"
 #include "limo/pipeline/calibrate.hpp"
@@ -61,25 +60,6 @@ diagnostic_msgs::KeyValue Kv(const std::string& key, const std::string& value) {
   kv.key = key;
   kv.value = value;
   return kv;
-}
-
-/// Writes the result YAML atomically: to <path>.partial, then renamed over <path>.
-/// @return the file's text
-std::string WriteResultAtomically(const std::string& path,
-                                  const CalibrationResult& result,
-                                  const CalibrationConfig& config) {
-  const std::string tmp = path + ".partial";
-  WriteResult(tmp, result, config);
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw Error(ErrorCode::kIo, "cannot write " + path + ": " + ec.message());
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 /// The result in lines a person reads in the log (as `limo calibrate` prints it).
@@ -326,7 +306,8 @@ void CalibrateNode::Run(Scan scan, EncoderSamples encoder, int run) {
           "previous calibration stays published";
     } else {
       try {
-        const std::string yaml = WriteResultAtomically(settings_.output, *result, config_);
+        const std::string yaml = ResultText(*result, config_);
+        WriteFileAtomic(settings_.output, yaml);
         PublishResult(*result, yaml);
         ROS_INFO("limo: calibration %d written to %s and published",
                  run,

@@ -494,16 +494,20 @@ CalibrationResult ParseResultText(const std::string& text) {
 }  // namespace
 }  // namespace detail
 
-void WriteResult(const std::string& path,
-                 const CalibrationResult& result,
-                 const CalibrationConfig& config) {
+std::string ResultText(const CalibrationResult& result, const CalibrationConfig& config) {
   detail::Writer w;
   w.Comment("limo-calib result; readable as a rig file (--rig)");
   detail::WriteRigSections(&w, result.rig);
   detail::WriteMatrix(&w, result.rig.extrinsic);
   detail::ResultWriter v(&w, config);
   v.Section("calibration", result);
-  detail::WriteText(path, w.Take());
+  return w.Take();
+}
+
+void WriteResult(const std::string& path,
+                 const CalibrationResult& result,
+                 const CalibrationConfig& config) {
+  detail::WriteText(path, ResultText(result, config));
 }
 
 CalibrationResult ReadResult(const std::string& path) {

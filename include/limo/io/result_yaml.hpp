@@ -18,6 +18,9 @@ void WriteResult(const std::string& path,
                  const CalibrationResult& result,
                  const CalibrationConfig& config);
 
+/// @brief The text WriteResult writes (for a node that also publishes it).
+std::string ResultText(const CalibrationResult& result, const CalibrationConfig& config);
+
 /// @brief Reads a result file written by WriteResult back into a CalibrationResult (for
 /// `limo report`): rig, initial rig, counts, costs, passes with their iteration costs,
 /// uncertainty (names, stddev, verdict), warnings, runtime; the diagnostics' normals are

@@ -87,6 +87,8 @@ if(NOT LIMO_WITH_ROSBAG STREQUAL "OFF")
   endif()
 endif()
 add_subdirectory(src/bag)
+# The libraries, headers, config/ and the CMake package (cmake --install).
+include(LimoInstall)
 if(LIMO_BUILD_APPS)
   limo_require(CLI11 "" libcli11-dev)
   add_subdirectory(apps)

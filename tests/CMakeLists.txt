@@ -188,3 +188,16 @@ if(Python3_Interpreter_FOUND)
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_layers.py
                    ${PROJECT_SOURCE_DIR})
 endif()
+
+# The installed CMake package: `cmake --install` into a fresh prefix, a separate project
+# (tests/package/consumer) found with find_package(limo_calib CONFIG), linked to limo::limo and
+# limo::sim, installed there and run away from the source tree: it simulates a scan from the
+# installed data and calibrates it. It builds a project of its own: slow.
+set(package_flags "")
+if(LIMO_SANITIZE)
+  set(package_flags "-fsanitize=${LIMO_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all")
+endif()
+add_test(NAME package_consumer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/test_package.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_COMMAND} ${CMAKE_CXX_COMPILER} "${package_flags}")
+set_tests_properties(package_consumer PROPERTIES LABELS slow TIMEOUT 900)

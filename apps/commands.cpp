@@ -14,6 +14,8 @@
 #include "limo/bag/bag.hpp"
 #include "limo/core/units.hpp"
 #include "limo/io/config_yaml.hpp"
+#include "limo/io/export.hpp"
+#include "limo/io/files.hpp"
 #include "limo/io/result_yaml.hpp"
 #include "limo/io/rig_yaml.hpp"
 #include "limo/pipeline/assemble.hpp"
@@ -478,6 +480,39 @@ void AddConfig(CLI::App* app, ConfigOptions* o) {
 
 int RunConfig(const ConfigOptions& o) {
   std::cout << DumpConfig(o.method == "vanilla" ? MakeVanillaConfig() : CalibrationConfig{});
+  return kExitOk;
+}
+
+void AddExport(CLI::App* app, ExportOptions* o) {
+  CLI::App* c =
+      app->add_subcommand("export",
+                          "the calibrated motor -> lidar transform as a URDF joint, a xacro macro, "
+                          "static_transform_publisher lines (ROS 1 and ROS 2) or JSON");
+  c->add_option("file", o->file, "a result file (limo calibrate --output) or a rig file")
+      ->required();
+  c->add_option("--as", o->as, "urdf | xacro | static-tf | json")
+      ->required()
+      ->check(CLI::IsMember({"urdf", "xacro", "static-tf", "json"}));
+  c->add_option("--parent", o->parent, "parent link / frame")->capture_default_str();
+  c->add_option("--child", o->child, "child link / frame")->capture_default_str();
+  c->add_option("--name", o->name, "joint name (urdf, xacro)")->capture_default_str();
+  c->add_option("-o,--output", o->output, "write to this file (default: stdout)");
+}
+
+int RunExport(const ExportOptions& o) {
+  limo::ExportFormat format = limo::ExportFormat::kUrdf;
+  if (!FromString(o.as, &format))
+    throw Error(ErrorCode::kInvalidInput, "--as must be urdf, xacro, static-tf or json");
+  limo::ExportOptions e;
+  e.parent = o.parent;
+  e.child = o.child;
+  e.joint_name = o.name;
+  const std::string text = ExportFile(o.file, format, e);
+  if (o.output.empty()) {
+    std::cout << text;
+  } else {
+    WriteFileAtomic(o.output, text);
+  }
   return kExitOk;
 }
 

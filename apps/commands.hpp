@@ -109,6 +109,10 @@ struct StabilityOptions : ExperimentOptions {
   std::vector<std::string> methods = {"limo", "vanilla"};
   int batches = 5;
 };
+/// `limo export`: the calibrated motor -> lidar transform for a robot description or tf.
+struct ExportOptions {
+  std::string file, as, parent = "motor", child = "lidar", name = "limo_lidar_joint", output;
+};
 struct ReportCommandOptions {
   InputOptions in;
   std::string result, truth;
@@ -133,6 +137,8 @@ void AddEvaluate(CLI::App* app, EvaluateOptions* o);
 void AddSweep(CLI::App* app, SweepOptions* o);
 void AddStability(CLI::App* app, StabilityOptions* o);
 void AddReport(CLI::App* app, ReportCommandOptions* o);
+void AddExport(CLI::App* app, ExportOptions* o);
+int RunExport(const ExportOptions& o);
 int RunEvaluate(const EvaluateOptions& o);
 int RunSweep(const SweepOptions& o);
 int RunStability(const StabilityOptions& o);

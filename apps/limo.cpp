@@ -7,6 +7,7 @@
 //   limo calibrate --bag scan.bag --rig rig.yaml --output result.yaml
 //   limo inspect scan.bag | limo extract scan.bag --out dir/ | limo assemble --bag ... --out-bag
 //   limo simulate --scene room --out sim/
+//   limo export result.yaml --as urdf|xacro|static-tf|json
 //   limo demo            (simulate a scene, calibrate it, compare with the truth)
 
 #include <malloc.h>
@@ -56,6 +57,7 @@ int main(int argc, char** argv) {
   limo::cli::SweepOptions sweep;
   limo::cli::StabilityOptions stability;
   limo::cli::ReportCommandOptions report;
+  limo::cli::ExportOptions export_options;
   limo::cli::AddCalibrate(&app, &calibrate);
   limo::cli::AddSimulate(&app, &simulate);
   limo::cli::AddDemo(&app, &demo);
@@ -67,6 +69,7 @@ int main(int argc, char** argv) {
   limo::cli::AddSweep(&app, &sweep);
   limo::cli::AddStability(&app, &stability);
   limo::cli::AddReport(&app, &report);
+  limo::cli::AddExport(&app, &export_options);
   limo::cli::SetInvocation(argc, argv);
   try {
     app.parse(argc, argv);
@@ -86,6 +89,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("sweep")) return limo::cli::RunSweep(sweep);
     if (app.got_subcommand("stability")) return limo::cli::RunStability(stability);
     if (app.got_subcommand("report")) return limo::cli::RunReport(report);
+    if (app.got_subcommand("export")) return limo::cli::RunExport(export_options);
   } catch (const limo::Error& e) {
     std::cerr << "limo: " << limo::ToString(e.code()) << ": " << e.what() << "\n";
     return limo::cli::ExitCodeOf(e.code());

@@ -69,6 +69,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 limo_add_test(test_io LINK limo::io)
 limo_add_test(test_rig_io LINK limo::io limo::pipeline yaml-cpp ${cli})
+limo_add_test(test_export LINK limo::io limo::pipeline yaml-cpp ${cli})
 # the pipeline's stages (test_residuals: analytic Jacobians against Ceres' automatic
 # differentiation; test_solve_reduced: against a Ceres solve of the same blocks, threads limited
 # with tbb::global_control)

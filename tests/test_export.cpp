@@ -171,7 +171,11 @@ TEST(Export, UrdfComposesBack) {
     EXPECT_NE(xml.find("gauge"), std::string::npos);
     EXPECT_NE(xml.find("Rz(yaw) Ry(pitch) Rx(roll)"), std::string::npos);
     // XML comments may not hold "--".
-    EXPECT_EQ(xml.find("--"), std::string::npos) << xml;
+    const std::regex comment("<!--(.*?)-->");
+    int comments = 0;
+    for (std::sregex_iterator it(xml.begin(), xml.end(), comment), end; it != end; ++it, ++comments)
+      EXPECT_EQ((*it)[1].str().find("--"), std::string::npos) << xml;
+    EXPECT_EQ(comments, 3);
   }
 }
 
@@ -277,7 +281,7 @@ TEST(Export, JsonOfAResultHasVerdictAndStddevNanAsNull) {
 }
 
 TEST(Export, BadNamesAreRejected) {
-  for (const std::string bad : {"", "a b", "a\"b", "<x>", "$(rm)", "a;b"}) {
+  for (const std::string bad : {"", "a b", "a\"b", "<x>", "$(rm)", "a;b", "a--b", "-x"}) {
     limo::ExportOptions o;
     o.child = bad;
     try {

@@ -64,10 +64,11 @@ std::string JsonString(const std::string& s) {
   return out + "\"";
 }
 
-/// Names go into XML attributes, xacro defaults and shell lines unquoted: keep them to ROS's
-/// characters.
+/// Names go into XML attributes and comments, xacro defaults and shell lines unquoted: keep them
+/// to ROS's characters, with no "--" (which ends no XML comment but is not allowed in one) and no
+/// leading '-' (a flag to static_transform_publisher).
 void CheckName(const std::string& what, const std::string& name) {
-  bool ok = !name.empty();
+  bool ok = !name.empty() && name[0] != '-' && name.find("--") == std::string::npos;
   for (const char c : name) {
     ok = ok && ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
                 c == '_' || c == '.' || c == '/' || c == '-');
@@ -75,7 +76,8 @@ void CheckName(const std::string& what, const std::string& name) {
   if (!ok)
     throw Error(ErrorCode::kInvalidInput,
                 "the " + what + " name '" + name +
-                    "' may only hold letters, digits and _ . / - (and not be empty)");
+                    "' may only hold letters, digits and _ . / - (not empty, not starting with - "
+                    "and without --)");
 }
 
 struct Values {

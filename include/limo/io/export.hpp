@@ -46,7 +46,8 @@ struct ExportOptions {
 /// rpy (fixed axes X, then Y, then Z) and tf2's setRPY are limo's convention. Every form but
 /// JSON says in a comment that yaw and z are the rig's held values (gauge freedoms), not
 /// calibrated; JSON says it in a "note". Frame and joint names may hold letters, digits and
-/// `_ . / -` (they go into XML, xacro and shell lines unquoted).
+/// `_ . / -` (they go into XML, xacro and shell lines unquoted), not start with `-` and not
+/// hold `--`.
 /// @return the text, ending in a newline. Throws limo::Error(kInvalidInput) for a bad name.
 std::string ExportTransform(const Rig& rig, ExportFormat format, const ExportOptions& options);
 

@@ -4,7 +4,7 @@
 # (scripts/build_sanitize.sh: built first if it is not there or not up to date). Any sanitizer
 # report fails the test that hit it. Needs the dependencies of scripts/install_deps.sh.
 #
-# Left out: the 20 tests labelled `slow` (SLOW in tests/CMakeLists.txt; `ctest -L slow -N` lists
+# Left out: the 26 tests labelled `slow` (SLOW in tests/CMakeLists.txt; `ctest -L slow -N` lists
 # them). Each is a whole calibration run again -- or several -- on a path the kept tests already
 # run under the sanitizers, so the sanitizers would see nothing new, and together they were 3/4 of
 # the suite's time here (about 620 of 830 test-seconds). The Release suite (scripts/test.sh) runs
@@ -27,8 +27,16 @@
 #   test_eval_cli    EvalCli.EvaluateRanksTheRigsOnTheSameRegions,
 #                    EvalCli.SweepAndStabilityWriteTheirFilesAndReport (many calibrations through
 #                    the CLI; EvalCli.CalibrateWritesAReportAndReportRebuildsIt is kept)
-#   test_bag_cli     BagCli.EveryMessageTypeCalibratesLikeThePlainFiles (a calibration per
-#                    message type; the bag decoding itself is in test_bag and the other BagCli tests)
+#   test_bag_cli     BagCli.EveryMessageTypeCalibratesLikeThePlainFiles,
+#                    BagCli.Ros2BagsCalibrateInspectExtractAndAssemble (a calibration per message
+#                    type / storage; the bag decoding itself is in test_bag and the other BagCli
+#                    tests)
+#   test_bag         EveryStorage/BagVsFiles.* (a calibration per storage; each storage's reading
+#                    is kept in EveryLidarLayout/BagKinds.*)
+#   test_bag_independent  IndependentBags.CalibrateLikeThePlainFiles (calibrations of the
+#                    independently written bags; reading them exactly is kept)
+#   package_consumer the installed CMake package, built and run by a separate project (packaging,
+#                    not memory safety; a calibration of its own)
 #   test_cli_determinism  CliDeterminism.SameInputAndSeedGiveIdenticalFiles (the same CLI run
 #                    twice; CliDeterminism.WithoutTheFlagTheFilesCarryRunTimes is kept)
 #   test_readme      Readme.* (the README's example and the CLI on one scan: the default

@@ -25,6 +25,7 @@
 #include "limo/core/units.hpp"
 #include "limo/io/config_yaml.hpp"
 #include "limo/io/encoder_csv.hpp"
+#include "limo/io/export.hpp"
 #include "limo/io/point_cloud.hpp"
 #include "limo/io/result_yaml.hpp"
 #include "limo/io/rig_yaml.hpp"

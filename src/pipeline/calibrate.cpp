@@ -319,4 +319,23 @@ CalibrationResult Calibrate(const Scan& scan,
   return arena.execute([&] { return CalibrateInArena(scan, encoder, initial, config, log); });
 }
 
+CalibrationResult Calibrate(const std::vector<const Recording*>& recordings,
+                            const Rig& initial,
+                            const CalibrationConfig& config,
+                            const LogCallback& log) {
+  // TEMPORARY (joint solve in progress this session)
+  if (recordings.size() != 1 || !recordings[0])
+    throw Error(ErrorCode::kInvalidInput, "joint calibration: not yet available");
+  return Calibrate(recordings[0]->scan, recordings[0]->encoder, initial, config, log);
+}
+
+CalibrationResult Calibrate(const std::vector<Recording>& recordings,
+                            const Rig& initial,
+                            const CalibrationConfig& config,
+                            const LogCallback& log) {
+  std::vector<const Recording*> list;
+  for (const Recording& r : recordings) list.push_back(&r);
+  return Calibrate(list, initial, config, log);
+}
+
 }  // namespace limo

@@ -94,6 +94,31 @@ struct StartsReport {
   std::vector<double> cost;      ///< per start: cost per residual at the end (NaN: failed)
 };
 
+/// @brief What one recording of a calibration contributed (one entry per recording; a joint
+/// calibration of several recordings says here which recording constrains what).
+struct RecordingReport {
+  std::string name;              ///< as given (Recording::name), or "recording <i>"
+  std::size_t input_points = 0;  ///< points in its scan
+  std::size_t used_points = 0;   ///< left after preprocessing
+  double rotation_deg = 0.0;     ///< motor travel over its used points [deg]
+  std::string speed;             ///< its motor speed profile, in words
+  std::size_t planes = 0;        ///< final pass: primitives passing the planarity filters
+  std::size_t selected = 0;      ///< final pass: primitives entering the solve
+  std::size_t residuals = 0;     ///< final pass
+  /// Per parameter (indexed as Uncertainty::parameters): its share of the joint information
+  /// H_r(i,i) / H(i,i) in [0, 1] (the shares of the recordings sum to 1).
+  std::vector<double> information_share;
+  /// Per parameter: H_r(i,i) / residuals_r, as Uncertainty::sensitivity (near 0: this recording
+  /// does not constrain that parameter).
+  std::vector<double> sensitivity;
+  /// Per parameter: the 1-sigma this recording alone would give at the joint solution (its own
+  /// information and residual variance), in the units of Uncertainty::stddev; infinite when its
+  /// information alone is singular.
+  std::vector<double> stddev_alone;
+  /// Per parameter: the verdict of this recording alone (ObservabilityConfig's tests).
+  std::vector<ParameterVerdict> verdict_alone;
+};
+
 /// @brief Result of Calibrate().
 struct CalibrationResult {
   Rig rig;                 ///< calibrated rig (yaw, z and the motor model kept)
@@ -127,6 +152,9 @@ struct CalibrationResult {
   std::vector<std::string> warnings;
   double runtime_s = 0.0;  ///< wall time of Calibrate()
   Diagnostics diagnostics;
+  /// One per recording, in the order given (one for a single-scan calibration). The counts
+  /// above (input_points, used_points, kernels, ...) are the sums over the recordings.
+  std::vector<RecordingReport> recordings;
 };
 
 /// @brief Receives one line per stage and pass. Called from the calling thread only.

@@ -1,13 +1,17 @@
 // SPDX-License-Identifier: Apache-2.0
 // Copyright (c) 2026 the limo-calib authors
 //
-// The orchestrator: LiMo-Calib as the paper describes it (Sec. IV), in named steps:
-//   Prepare    stages 0-1: the motor angle theta(t) of every point (eq. 1's Rz(theta(t))), the
-//              range / coverage / crop filters, whether the time offset is observable
+// The orchestrator: LiMo-Calib as the paper describes it (Sec. IV), in named steps, on one
+// recording or jointly on several recordings of one rig:
+//   Prepare    stages 0-1, per recording: the motor angle theta(t) of every point (eq. 1's
+//              Rz(theta(t))), the range / coverage / crop filters; then whether the time offset
+//              is observable (DecideTimeOffset)
 //   RunStarts  stage 9's first level (IV-A..D: kernels, eq. 6 neighbourhoods, eqs. 7-8 planes,
-//              homogenization, eq. 4 correspondences, eqs. 9-12 solve) from several starts
+//              homogenization, eq. 4 correspondences per recording; eqs. 9-12 one joint solve)
+//              from several starts
 //   RunLevels  the finer levels, coarse to fine, from the chosen start's end
-//   MakeResult the calibrated rig, the counts and costs, the covariance (eq. 12's information)
+//   MakeResult the calibrated rig, the counts and costs, the covariance (eq. 12's information),
+//              what each recording contributes (its share of that information)
 //   Diagnose   the verdict, the parameters held, hints and warnings (diagnose.cpp)
 
 #include "limo/pipeline/calibrate.hpp"
@@ -16,6 +20,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -51,14 +57,46 @@ void CheckScan(const Scan& scan) {
     throw Error(ErrorCode::kInvalidInput, "scan: intensity count differs from point count");
 }
 
-// Data-dependent decision of SolverConfig::time_offset (auto: only when observable).
-bool DecideTimeOffset(const PreparedScan& scan, const SolverConfig& c, std::string* note) {
+// One recording as the calibration reads it (the caller's data, not copied).
+struct Input {
+  const Scan* scan;
+  const EncoderSamples* encoder;
+  std::string name;  ///< "" for a single scan
+};
+
+// "recording 2 (name): " before a message about one recording of several; "" for one.
+std::string Prefix(const Input& in, std::size_t index, std::size_t count) {
+  if (count <= 1) return "";
+  return Format("recording %zu", index + 1) + (in.name.empty() ? "" : " (" + in.name + ")") + ": ";
+}
+
+// The motor speed of a recording in words, and whether it varies enough to observe a time
+// offset (SolverConfig::min_speed_variation, or both directions).
+struct Speed {
+  std::string text;
+  bool observable = false;
+};
+Speed DescribeSpeed(const PreparedScan& scan, const SolverConfig& c) {
   const SpeedProfile sp = MeasureSpeed(scan);
-  const std::string speed = Format("motor speed %.3f rad/s, variation %.1f %%%s",
-                                   sp.mean,
-                                   100.0 * sp.variation,
-                                   sp.both_directions ? ", both directions" : "");
-  const bool observable = sp.variation >= c.min_speed_variation || sp.both_directions;
+  return {Format("motor speed %.3f rad/s, variation %.1f %%%s",
+                 sp.mean,
+                 100.0 * sp.variation,
+                 sp.both_directions ? ", both directions" : ""),
+          sp.variation >= c.min_speed_variation || sp.both_directions};
+}
+
+// Data-dependent decision of SolverConfig::time_offset (auto: only when observable). One offset
+// for all recordings (it belongs to the rig): observable when any recording's speed varies.
+bool DecideTimeOffset(const std::vector<Speed>& speeds,
+                      const std::vector<Input>& inputs,
+                      const SolverConfig& c,
+                      std::string* note) {
+  std::string speed;
+  bool observable = false;
+  for (std::size_t r = 0; r < speeds.size(); ++r) {
+    speed += (r ? "; " : "") + Prefix(inputs[r], r, speeds.size()) + speeds[r].text;
+    observable = observable || speeds[r].observable;
+  }
   switch (c.time_offset) {
     case TimeOffsetMode::kOff:
       *note = "held at the rig value (solver.time_offset: off); " + speed;
@@ -83,11 +121,12 @@ double TravelDeg(const PreparedScan& prepared) {
   return RadToDeg(*hi - *lo);
 }
 
-// Stages 0-1: what the outer loop needs, from the scan, the encoder and the initial rig.
+// Stages 0-1 of one recording: what the outer loop needs from its scan and encoder.
 struct Prepared {
   MotorTrajectory motor;  ///< theta(t) = sign * angle + offset, unwrapped
   PreparedScan scan;      ///< the usable points with their motor angles
-  bool estimate_dt = false;
+  PreprocessStats stats;
+  Speed speed;
 };
 
 // Throws when the prepared points cannot calibrate anything: too few, or a motor that turned
@@ -125,33 +164,28 @@ void CheckUsable(const Scan& scan,
   }
 }
 
-Prepared Prepare(const Scan& scan,
-                 const EncoderSamples& encoder,
-                 const Rig& initial,
-                 const CalibrationConfig& config,
-                 Workspace* ws,
-                 CalibrationResult* result) {
+std::unique_ptr<Prepared> PrepareRecording(const Scan& scan,
+                                           const EncoderSamples& encoder,
+                                           const Rig& initial,
+                                           const CalibrationConfig& config,
+                                           Workspace* ws) {
   const Clock clock;
   CheckScan(scan);
   // theta(t) = sign * angle + offset from the encoder, unwrapped, interpolated per point.
-  Prepared p{MotorTrajectory(encoder, initial.motor), {}, false};
-  CheckPlausibility(scan, p.motor, initial.motor, config.preprocess, config.input);
-  CheckCoverage(scan, p.motor, initial.motor.time_offset_s, config.input.max_uncovered_fraction);
-  PreprocessStats pstats;
-  p.scan = Preprocess(scan,
-                      p.motor,
-                      initial.motor.time_offset_s,
-                      config.solver.max_time_offset_step_s,
-                      config.preprocess,
-                      initial.extrinsic,  // base-frame crop boxes are placed with the initial guess
-                      &pstats);
+  auto p =
+      std::make_unique<Prepared>(Prepared{MotorTrajectory(encoder, initial.motor), {}, {}, {}});
+  CheckPlausibility(scan, p->motor, initial.motor, config.preprocess, config.input);
+  CheckCoverage(scan, p->motor, initial.motor.time_offset_s, config.input.max_uncovered_fraction);
+  PreprocessStats& pstats = p->stats;
+  p->scan =
+      Preprocess(scan,
+                 p->motor,
+                 initial.motor.time_offset_s,
+                 config.solver.max_time_offset_step_s,
+                 config.preprocess,
+                 initial.extrinsic,  // base-frame crop boxes are placed with the initial guess
+                 &pstats);
   ws->timings.Add("preprocess", clock.Seconds());
-  result->input_points = scan.size();
-  result->used_points = pstats.kept;
-  result->dropped_range = pstats.range + pstats.nonfinite;
-  result->dropped_no_encoder = pstats.no_encoder;
-  result->dropped_speed = pstats.speed;
-  result->dropped_crop = pstats.cropped;
   if (ws->log)
     ws->log(
         Format("preprocess: %zu points, kept %zu (range %zu, no encoder %zu, speed %zu, "
@@ -163,11 +197,45 @@ Prepared Prepare(const Scan& scan,
                pstats.speed,
                pstats.nonfinite,
                clock.Seconds()));
-  CheckUsable(scan, p, pstats, config);
-  p.estimate_dt = DecideTimeOffset(p.scan, config.solver, &result->time_offset_note);
-  result->time_offset_estimated = p.estimate_dt;
-  if (ws->log) ws->log("time offset: " + result->time_offset_note);
+  CheckUsable(scan, *p, pstats, config);
+  p->speed = DescribeSpeed(p->scan, config.solver);
   return p;
+}
+
+// Stages 0-1 of every recording (an error names the recording it is about), the counts of the
+// result (summed) and the time offset decision.
+std::vector<std::unique_ptr<Prepared>> Prepare(const std::vector<Input>& inputs,
+                                               const Rig& initial,
+                                               const CalibrationConfig& config,
+                                               Workspace* ws,
+                                               CalibrationResult* result,
+                                               bool* estimate_dt) {
+  std::vector<std::unique_ptr<Prepared>> prepared;
+  std::vector<Speed> speeds;
+  for (std::size_t r = 0; r < inputs.size(); ++r) {
+    const std::string prefix = Prefix(inputs[r], r, inputs.size());
+    if (ws->log && !prefix.empty()) ws->log(prefix.substr(0, prefix.size() - 2));
+    try {
+      prepared.push_back(
+          PrepareRecording(*inputs[r].scan, *inputs[r].encoder, initial, config, ws));
+    } catch (const Error& e) {
+      if (prefix.empty()) throw;
+      throw Error(e.code(), prefix + e.what());
+    }
+    const PreprocessStats& st = prepared.back()->stats;
+    result->input_points += inputs[r].scan->size();
+    result->used_points += st.kept;
+    result->dropped_range += st.range + st.nonfinite;
+    result->dropped_no_encoder += st.no_encoder;
+    result->dropped_speed += st.speed;
+    result->dropped_crop += st.cropped;
+    speeds.push_back(prepared.back()->speed);
+    ws->recordings.push_back({&prepared.back()->motor, &prepared.back()->scan, {}});
+  }
+  *estimate_dt = DecideTimeOffset(speeds, inputs, config.solver, &result->time_offset_note);
+  result->time_offset_estimated = *estimate_dt;
+  if (ws->log) ws->log("time offset: " + result->time_offset_note);
+  return prepared;
 }
 
 // The levels of the outer loop (coarse to fine); one level of the stage-2 voxel size when none
@@ -225,11 +293,8 @@ LevelRun RunStarts(const LevelConfig& level,
                      result->starts.total,
                      result->starts.chosen + 1));
     // Motor angles as the chosen start left them, so that it continues exactly as if alone.
-    if (ws->prepared->time_offset_s != run.prepared_offset_s) {
-      const Clock clock;
-      UpdateMotorAngles(*lc.motor, run.prepared_offset_s, ws->prepared);
-      ws->timings.Add("preprocess", clock.Seconds());
-    }
+    if (ws->recordings.front().prepared->time_offset_s != run.prepared_offset_s)
+      ws->UpdateMotorAngles(run.prepared_offset_s);
   }
   return run;
 }
@@ -244,7 +309,40 @@ void RunLevels(const std::vector<LevelConfig>& levels,
     run->passes.insert(run->passes.end(), next.passes.begin(), next.passes.end());
     run->state = next.state;
     run->last_solve = next.last_solve;
+    run->last_counts = next.last_counts;
     run->converged = next.converged;
+  }
+}
+
+// What each recording contributes, from its part of the last solve: its share of the joint
+// information per parameter, its sensitivity, and the 1-sigma and verdict it would give alone.
+void AddRecordingReports(const LevelRun& run, const LevelContext& lc, CalibrationResult* result) {
+  const SolveReport& joint = run.last_solve;
+  const Eigen::VectorXd total = joint.information.diagonal();
+  for (std::size_t r = 0; r < result->recordings.size(); ++r) {
+    RecordingReport& rep = result->recordings[r];
+    if (r < run.last_counts.size()) {
+      rep.planes = run.last_counts[r].planes;
+      rep.selected = run.last_counts[r].selected;
+      rep.residuals = run.last_counts[r].residuals;
+    }
+    if (r >= joint.part_information.size()) continue;
+    const Eigen::MatrixXd& H = joint.part_information[r];
+    // Alone: the recording's own information and residual variance at the joint solution.
+    SolveReport alone;
+    alone.information = H;
+    alone.sigma2 = joint.part_sigma2[r];
+    alone.residuals = joint.part_residuals[r];
+    const Uncertainty u =
+        EstimateUncertainty(alone, run.state, lc.yaw0, lc.estimate_dt, lc.config->observability);
+    for (Eigen::Index i = 0; i < H.rows(); ++i) {
+      rep.information_share.push_back(total(i) > 0.0 ? H(i, i) / total(i) : 0.0);
+      rep.sensitivity.push_back(H(i, i) /
+                                std::max<double>(1.0, static_cast<double>(alone.residuals)));
+      const bool have = static_cast<std::size_t>(i) < u.stddev.size();
+      rep.stddev_alone.push_back(have ? u.stddev[i] : std::numeric_limits<double>::infinity());
+      rep.verdict_alone.push_back(have ? u.verdict[i] : ParameterVerdict::kUnconstrained);
+    }
   }
 }
 
@@ -274,10 +372,10 @@ void MakeResult(LevelRun run, const LevelContext& lc, CalibrationResult* result)
   result->residuals = last.residuals;
   result->uncertainty = EstimateUncertainty(
       run.last_solve, run.state, lc.yaw0, lc.estimate_dt, lc.config->observability);
+  AddRecordingReports(run, lc, result);
 }
 
-CalibrationResult CalibrateInArena(const Scan& scan,
-                                   const EncoderSamples& encoder,
+CalibrationResult CalibrateInArena(const std::vector<Input>& inputs,
                                    const Rig& initial,
                                    const CalibrationConfig& config,
                                    const LogCallback& log) {
@@ -286,22 +384,46 @@ CalibrationResult CalibrateInArena(const Scan& scan,
   result.initial = initial;
   Workspace ws;
   ws.log = log;
-  Prepared prepared = Prepare(scan, encoder, initial, config, &ws, &result);
-  ws.prepared = &prepared.scan;
+  bool estimate_dt = false;
+  const std::vector<std::unique_ptr<Prepared>> prepared =
+      Prepare(inputs, initial, config, &ws, &result, &estimate_dt);
+  double travel_deg = 0.0;  // the best motor travel of the recordings
+  for (std::size_t r = 0; r < inputs.size(); ++r) {
+    RecordingReport rep;
+    rep.name = inputs[r].name.empty() ? Format("recording %zu", r + 1) : inputs[r].name;
+    rep.input_points = inputs[r].scan->size();
+    rep.used_points = prepared[r]->stats.kept;
+    rep.rotation_deg = TravelDeg(prepared[r]->scan);
+    rep.speed = prepared[r]->speed.text;
+    travel_deg = std::max(travel_deg, rep.rotation_deg);
+    result.recordings.push_back(std::move(rep));
+  }
   const std::vector<LevelConfig> levels = LevelsOf(config);
-  const LevelContext lc{&prepared.motor,
-                        &config,
-                        prepared.estimate_dt,
+  const LevelContext lc{&config,
+                        estimate_dt,
                         initial.motor.time_offset_s,
                         config.solver.max_time_offset_step_s,
                         initial.extrinsic.yaw_rad};
   LevelRun run = RunStarts(levels[0], detail::StateOf(initial), lc, &ws, &result);
   RunLevels(levels, lc, &ws, &run);
   MakeResult(std::move(run), lc, &result);
-  Diagnose(config, TravelDeg(prepared.scan), &result);
+  Diagnose(config, travel_deg, &result);
   result.timings = ws.timings.list();
   result.runtime_s = total.Seconds();
   return result;
+}
+
+CalibrationResult CalibrateInputs(const std::vector<Input>& inputs,
+                                  const Rig& initial,
+                                  const CalibrationConfig& config,
+                                  const LogCallback& log) {
+  Validate(config);
+  if (inputs.empty()) throw Error(ErrorCode::kInvalidInput, "no recordings to calibrate");
+  // Every parallel stage runs in this arena, so solver.threads bounds the whole calibration.
+  const int threads =
+      config.solver.threads > 0 ? config.solver.threads : tbb::this_task_arena::max_concurrency();
+  tbb::task_arena arena(threads);
+  return arena.execute([&] { return CalibrateInArena(inputs, initial, config, log); });
 }
 
 }  // namespace
@@ -311,22 +433,21 @@ CalibrationResult Calibrate(const Scan& scan,
                             const Rig& initial,
                             const CalibrationConfig& config,
                             const LogCallback& log) {
-  Validate(config);
-  // Every parallel stage runs in this arena, so solver.threads bounds the whole calibration.
-  const int threads =
-      config.solver.threads > 0 ? config.solver.threads : tbb::this_task_arena::max_concurrency();
-  tbb::task_arena arena(threads);
-  return arena.execute([&] { return CalibrateInArena(scan, encoder, initial, config, log); });
+  return CalibrateInputs({Input{&scan, &encoder, ""}}, initial, config, log);
 }
 
 CalibrationResult Calibrate(const std::vector<const Recording*>& recordings,
                             const Rig& initial,
                             const CalibrationConfig& config,
                             const LogCallback& log) {
-  // TEMPORARY (joint solve in progress this session)
-  if (recordings.size() != 1 || !recordings[0])
-    throw Error(ErrorCode::kInvalidInput, "joint calibration: not yet available");
-  return Calibrate(recordings[0]->scan, recordings[0]->encoder, initial, config, log);
+  std::vector<Input> inputs;
+  for (std::size_t r = 0; r < recordings.size(); ++r) {
+    if (!recordings[r])
+      throw Error(ErrorCode::kInvalidInput, Format("recording %zu is a null pointer", r + 1));
+    inputs.push_back({&recordings[r]->scan, &recordings[r]->encoder, recordings[r]->name});
+  }
+  CalibrationResult result = CalibrateInputs(inputs, initial, config, log);
+  return result;
 }
 
 CalibrationResult Calibrate(const std::vector<Recording>& recordings,

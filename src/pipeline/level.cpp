@@ -38,7 +38,6 @@ std::vector<std::uint32_t> SampleSubset(std::size_t n, double fraction, std::uin
 }
 
 struct PassContext {
-  const PreparedScan* scan;
   const CalibrationConfig* config;
   const LevelConfig* level;
   bool estimate_dt;
@@ -47,78 +46,138 @@ struct PassContext {
   Diagnostics* diagnostics;  ///< filled by this pass when set (the run's first pass)
 };
 
-// One outer pass: eq. 1 assembly, IV-A kernels, eq. 6 neighbourhoods, eqs. 7-8 planes,
-// homogenization, eq. 4 correspondences, eqs. 9-12 solve.
-PassReport RunPass(const PassContext& ctx,
-                   Workspace* ws,
-                   SolveState* state,
-                   SolveReport* solve_report) {
+// One recording's primitives of a pass: what its part of the solve points into.
+struct Primitives {
+  std::vector<Plane> planes;
+  Neighborhoods members;  // the neighbourhoods without the members trimmed off their plane
+  std::vector<std::uint32_t> selected;
+  std::vector<PointPair> pairs;
+};
+
+// The seed of recording r's random choices in a pass: the pass's seed for the first (so that
+// one recording draws as a single scan does), mixed with r for the others.
+std::uint64_t RecordingSeed(std::uint64_t seed, std::size_t r) {
+  return r == 0 ? seed : Mix(seed, 0x5EC0'0000ull + r);
+}
+
+// One recording's share of a pass, up to the solve: eq. 1 assembly, IV-A kernels, eq. 6
+// neighbourhoods, eqs. 7-8 planes, homogenization, eq. 4 correspondences. Adds its counts to
+// *rep and *fit_stats, and sets *counts but for the residuals (the solve's).
+void ExtractPrimitives(const PassContext& ctx,
+                       std::uint64_t seed,
+                       const SolveState& state,
+                       RecordingWork* rw,
+                       Workspace* ws,
+                       PassReport* rep,
+                       PlaneFitStats* fit_stats,
+                       RecordingCounts* counts,
+                       Primitives* out) {
   const CalibrationConfig& cfg = *ctx.config;
-  PassReport rep;
-  rep.voxel_size_m = ctx.level->voxel_size_m;
-  Clock pass_clock, clock;
+  const PreparedScan& scan = *rw->prepared;
+  Clock clock;
   const auto lap = [&](const char* name) {
     ws->timings.Add(name, clock.Seconds());
     clock = Clock();
   };
   // Eq. 1: every point into B with the current estimate and its interpolated motor angle.
-  std::vector<Eigen::Vector3d>& p_base = ws->p_base;
-  AssembleBase(*ctx.scan, state->q_motor_lidar.toRotationMatrix(), state->t_motor_lidar, &p_base);
+  std::vector<Eigen::Vector3d>& p_base = rw->p_base;
+  AssembleBase(scan, state.q_motor_lidar.toRotationMatrix(), state.t_motor_lidar, &p_base);
   lap("assemble");
   // IV-A: kernels are the centroids of the occupied voxels (of this level's |P|).
   const std::vector<std::uint32_t> subset =
-      SampleSubset(p_base.size(), ctx.level->sample_fraction, Mix(ctx.seed, 1));
-  rep.points = subset.empty() ? p_base.size() : subset.size();
+      SampleSubset(p_base.size(), ctx.level->sample_fraction, Mix(seed, 1));
+  const std::size_t points = subset.empty() ? p_base.size() : subset.size();
   const VoxelGrid grid(p_base, subset, ctx.level->voxel_size_m);
   const std::vector<Kernel> kernels = SelectKernels(grid, p_base, cfg.kernels);
-  rep.kernels = kernels.size();
   lap("kernels");
   // Eq. 6: k = min(k_max, floor(gamma |P|)) nearest neighbours of each kernel.
-  rep.k = AdaptiveK(cfg.neighbors, rep.points);
+  if (rep->points == 0) rep->k = AdaptiveK(cfg.neighbors, points);
   const Neighborhoods nb =
-      FindNeighborhoods(grid, kernels, ctx.level->neighborhood, cfg.neighbors, rep.points);
+      FindNeighborhoods(grid, kernels, ctx.level->neighborhood, cfg.neighbors, points);
   lap("neighbors");
   // Eqs. 7-8: distance-weighted covariance, normal, planarity alpha and the filters.
-  PlaneFitStats fit_stats;
-  Neighborhoods members;  // the neighbourhoods without the members trimmed off their plane
-  const std::vector<Plane> planes = FitPlanes(p_base, nb, cfg.plane, &fit_stats, &members);
-  rep.planes = planes.size();
+  PlaneFitStats stats;
+  out->planes = FitPlanes(p_base, nb, cfg.plane, &stats, &out->members);
   lap("plane_fit");
   // IV-A: normal homogenization decides which primitives enter the solver.
   HomogenizeConfig homogenize = cfg.homogenize;
   homogenize.enabled = homogenize.enabled && ctx.level->homogenize;
   HomogenizeStats hstats;
-  std::vector<std::uint32_t> selected = Homogenize(planes, homogenize, Mix(ctx.seed, 2), &hstats);
-  const std::vector<std::uint32_t> hstats_selected =
-      ctx.diagnostics ? selected : std::vector<std::uint32_t>{};
-  rep.selected = selected.size();
-  rep.occupied_bins = hstats.occupied_bins;
+  out->selected = Homogenize(out->planes, homogenize, Mix(seed, 2), &hstats);
+  if (ctx.diagnostics) {
+    // Fig. 8: the primitives' normals before and after homogenization (first pass only).
+    Diagnostics& d = *ctx.diagnostics;
+    d.kernels += kernels.size();
+    for (const Plane& pl : out->planes) d.normals_before.push_back(pl.normal.cast<float>());
+    for (std::uint32_t i : out->selected)
+      d.normals_after.push_back(out->planes[i].normal.cast<float>());
+  }
+  rep->selected += out->selected.size();
+  rep->occupied_bins += hstats.occupied_bins;
+  counts->selected = out->selected.size();
+  counts->planes = out->planes.size();
   lap("homogenize");
   // Eq. 4: points of one primitive seen at motor angles at least the gap apart.
-  std::vector<PointPair> pairs;
   if (ctx.level->residual == ResidualModel::kPointPair)
-    pairs = BuildPairs(planes, selected, members, *ctx.scan, cfg.correspondences, Mix(ctx.seed, 3));
+    out->pairs = BuildPairs(
+        out->planes, out->selected, out->members, scan, cfg.correspondences, Mix(seed, 3));
   else
-    selected = PlanesWithAngleSpread(planes, selected, members, *ctx.scan, cfg.correspondences);
+    out->selected =
+        PlanesWithAngleSpread(out->planes, out->selected, out->members, scan, cfg.correspondences);
   lap("correspondences");
+  rep->points += points;
+  rep->kernels += kernels.size();
+  rep->planes += out->planes.size();
+  fit_stats->planarity += stats.planarity;
+  fit_stats->trimmed += stats.trimmed;
+  fit_stats->trimmed_points += stats.trimmed_points;
+}
+
+// One outer pass: every recording's primitives (ExtractPrimitives), then one joint solve of
+// eqs. 9-12 over all of them.
+PassReport RunPass(const PassContext& ctx,
+                   Workspace* ws,
+                   SolveState* state,
+                   SolveReport* solve_report,
+                   std::vector<RecordingCounts>* counts) {
+  const CalibrationConfig& cfg = *ctx.config;
+  PassReport rep;
+  rep.voxel_size_m = ctx.level->voxel_size_m;
+  const Clock pass_clock;
+  PlaneFitStats fit_stats;
+  std::vector<Primitives> primitives(ws->recordings.size());
+  std::vector<SolveProblem> parts;
+  counts->assign(primitives.size(), {});
+  for (std::size_t r = 0; r < ws->recordings.size(); ++r) {
+    ExtractPrimitives(ctx,
+                      RecordingSeed(ctx.seed, r),
+                      *state,
+                      &ws->recordings[r],
+                      ws,
+                      &rep,
+                      &fit_stats,
+                      &(*counts)[r],
+                      &primitives[r]);
+    const Primitives& pr = primitives[r];
+    parts.push_back(SolveProblem{ws->recordings[r].prepared,
+                                 &pr.planes,
+                                 &pr.members,
+                                 &pr.selected,
+                                 &pr.pairs,
+                                 cfg.plane.planarity_weights});
+  }
   // Eqs. 9-12: weighted (w_i = alpha_i), Huber-robust Levenberg-Marquardt in Ceres.
-  SolveProblem problem{ctx.scan, &planes, &members, &selected, &pairs, cfg.plane.planarity_weights};
+  const Clock solve_clock;
   *solve_report =
-      Solve(problem, ctx.level->residual, cfg.solver, ctx.estimate_dt, ctx.dt_lo, ctx.dt_hi, state);
-  lap("solve");
+      Solve(parts, ctx.level->residual, cfg.solver, ctx.estimate_dt, ctx.dt_lo, ctx.dt_hi, state);
+  ws->timings.Add("solve", solve_clock.Seconds());
+  for (std::size_t r = 0; r < counts->size() && r < solve_report->part_residuals.size(); ++r)
+    (*counts)[r].residuals = solve_report->part_residuals[r];
   rep.residuals = solve_report->residuals;
   rep.cost_before = solve_report->cost_before;
   rep.cost_after = solve_report->cost_after;
   rep.solver_iterations = solve_report->iterations;
   rep.iteration_costs = solve_report->iteration_costs;
-  if (ctx.diagnostics) {
-    // Fig. 8: the primitives' normals before and after homogenization (first pass only).
-    Diagnostics& d = *ctx.diagnostics;
-    d.kernels = kernels.size();
-    for (const Plane& pl : planes) d.normals_before.push_back(pl.normal.cast<float>());
-    for (std::uint32_t i : hstats_selected)
-      d.normals_after.push_back(planes[i].normal.cast<float>());
-  }
   rep.seconds = pass_clock.Seconds();
   if (ws->log) {
     ws->log(
@@ -163,6 +222,12 @@ bool PassConverged(const Extrinsic& a,
 
 }  // namespace
 
+void Workspace::UpdateMotorAngles(double dt) {
+  const Clock clock;
+  for (RecordingWork& rw : recordings) limo::UpdateMotorAngles(*rw.motor, dt, rw.prepared);
+  timings.Add("preprocess", clock.Seconds());
+}
+
 // Stage 9 at one level: re-assemble, re-extract and re-solve until the pass converges.
 LevelRun RunLevel(std::size_t li,
                   const LevelConfig& level,
@@ -172,7 +237,7 @@ LevelRun RunLevel(std::size_t li,
                   Diagnostics* diagnostics,
                   const StopRule& stop) {
   const CalibrationConfig& config = *lc.config;
-  PreparedScan* prepared = ws->prepared;
+  const PreparedScan* prepared = ws->recordings.front().prepared;  // every one at one offset
   const LogCallback& log = ws->log;
   LevelRun run;
   for (int pass = 0; pass < level.max_outer_iterations && !run.converged; ++pass) {
@@ -187,14 +252,11 @@ LevelRun RunLevel(std::size_t li,
     // exact to well below a microradian, so the look-up is skipped.
     if (lc.estimate_dt &&
         std::abs(prepared->time_offset_s - state.time_offset_s) > kRelookupStepS) {
-      const Clock clock;
-      UpdateMotorAngles(*lc.motor, state.time_offset_s, prepared);
-      ws->timings.Add("preprocess", clock.Seconds());
+      ws->UpdateMotorAngles(state.time_offset_s);
     }
     const Extrinsic before = ExtrinsicOf(state);
     const double dt_before = state.time_offset_s;
-    const PassContext ctx{prepared,
-                          &config,
+    const PassContext ctx{&config,
                           &level,
                           lc.estimate_dt,
                           lc.dt0 - lc.margin,
@@ -202,7 +264,8 @@ LevelRun RunLevel(std::size_t li,
                           Mix(config.seed, li),
                           run.passes.empty() ? diagnostics : nullptr};
     SolveReport solve;
-    PassReport rep = RunPass(ctx, ws, &state, &solve);
+    std::vector<RecordingCounts> counts;
+    PassReport rep = RunPass(ctx, ws, &state, &solve, &counts);
     if (!solve.usable) {
       throw Error(solve.residuals == 0 ? ErrorCode::kDegenerate : ErrorCode::kNotConverged,
                   Format("level %zu pass %d: %s (%zu planes, %zu residuals); the scene may lack "
@@ -238,6 +301,7 @@ LevelRun RunLevel(std::size_t li,
                  rep.seconds));
     run.passes.push_back(rep);
     run.last_solve = solve;
+    run.last_counts = std::move(counts);
     // A displaced start ends as soon as it agrees with a start that already ended.
     if (stop && stop(rep.estimate)) run.converged = true;
   }

@@ -71,28 +71,42 @@ inline Extrinsic ExtrinsicOf(const SolveState& s) {
   return Extrinsic::FromRotation(s.q_motor_lidar.toRotationMatrix(), s.t_motor_lidar);
 }
 
-/// What every pass of a run works on: the prepared points (their motor angles follow the time
-/// offset), the base-frame buffer reused by every pass (re-faulting tens of MB per pass costs more
-/// than the maths), the stage timings and the progress sink.
-struct Workspace {
+/// One recording as the passes see it: its motor trajectory, its prepared points (their motor
+/// angles follow the time offset) and its base-frame buffer, reused by every pass (re-faulting
+/// tens of MB per pass costs more than the maths).
+struct RecordingWork {
+  const MotorTrajectory* motor = nullptr;
   PreparedScan* prepared = nullptr;
   std::vector<Eigen::Vector3d> p_base;
+};
+
+/// What every pass of a run works on: the recordings (one for a single scan), the stage
+/// timings and the progress sink.
+struct Workspace {
+  std::vector<RecordingWork> recordings;
   Timings timings;
   LogCallback log;
+  /// The motor angles of every recording looked up again at time offset `dt`.
+  void UpdateMotorAngles(double dt);
 };
 
 /// What the outer passes of one level need besides the state.
 struct LevelContext {
-  const MotorTrajectory* motor;
   const CalibrationConfig* config;
   bool estimate_dt;
   double dt0, margin, yaw0;
+};
+
+/// What one recording's primitives were in a pass (its share of the PassReport's counts).
+struct RecordingCounts {
+  std::size_t planes = 0, selected = 0, residuals = 0;
 };
 
 /// The passes of one level (or of every level, once the finer ones are appended).
 struct LevelRun {
   std::vector<PassReport> passes;
   SolveReport last_solve;
+  std::vector<RecordingCounts> last_counts;  ///< per recording, of the last pass
   SolveState state;
   bool converged = false;
   double prepared_offset_s = 0.0;  ///< the time offset the prepared angles were looked up with

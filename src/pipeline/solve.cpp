@@ -56,7 +56,6 @@ std::size_t AddPlaneResiduals(const SolveProblem& sp,
                               ceres::Problem* problem) {
   std::size_t count = 0;
   const Neighborhoods& nb = *sp.neighborhoods;
-  normals->reserve(sp.selected->size());  // no reallocation: the Problem keeps raw pointers
   for (const std::uint32_t p : *sp.selected) {
     const Plane& plane = (*sp.planes)[p];
     std::vector<PointObservation> obs;
@@ -79,10 +78,13 @@ std::size_t AddPlaneResiduals(const SolveProblem& sp,
 
 // Robust Gauss-Newton information J^T J of the calibration parameters (the first
 // `num_calib` tangent columns), with every other block (the primitives' normals, 2 columns each,
-// one per residual block) eliminated by its Schur complement.
+// one per residual block) eliminated by its Schur complement; and the same per part, where
+// part p owns the next part_rows[p] rows (residual blocks are evaluated in the order added).
 void Information(ceres::Problem* problem,
                  const std::vector<double*>& blocks,
                  int num_calib,
+                 const std::vector<std::size_t>& part_rows,
+                 const std::vector<std::size_t>& part_normals,
                  SolveReport* report) {
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = blocks;
@@ -93,16 +95,26 @@ void Information(ceres::Problem* problem,
   if (!problem->Evaluate(eo, &cost, &residuals, nullptr, &J)) return;
   const int nc = num_calib;
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nc, nc);
+  std::vector<Eigen::MatrixXd> H_part(part_rows.size(), Eigen::MatrixXd::Zero(nc, nc));
+  std::vector<std::size_t> part_end;  // cumulative row ends
+  for (const std::size_t n : part_rows)
+    part_end.push_back((part_end.empty() ? 0 : part_end.back()) + n);
   // Rows of one primitive are contiguous; accumulate its blocks, then eliminate its normal.
   Eigen::MatrixXd A_B = Eigen::MatrixXd::Zero(nc, 2);
   Eigen::Matrix2d B_B = Eigen::Matrix2d::Zero();
   int current = -1;
+  std::size_t part = 0, current_part = 0;
   const auto flush = [&]() {
-    if (current >= 0 && B_B.determinant() > 1e-300) H -= A_B * B_B.inverse() * A_B.transpose();
+    if (current >= 0 && B_B.determinant() > 1e-300) {
+      const Eigen::MatrixXd schur = A_B * B_B.inverse() * A_B.transpose();
+      H -= schur;
+      if (!H_part.empty()) H_part[current_part] -= schur;
+    }
     A_B.setZero();
     B_B.setZero();
   };
   for (int r = 0; r < J.num_rows; ++r) {
+    while (part + 1 < part_end.size() && static_cast<std::size_t>(r) >= part_end[part]) ++part;
     Eigen::VectorXd a = Eigen::VectorXd::Zero(nc);
     Eigen::Vector2d b = Eigen::Vector2d::Zero();
     int block = -1;
@@ -117,8 +129,10 @@ void Information(ceres::Problem* problem,
     if (block != current) {
       flush();
       current = block;
+      current_part = part;
     }
     H += a * a.transpose();
+    if (!H_part.empty()) H_part[part] += a * a.transpose();
     if (block >= 0) {
       A_B += a * b.transpose();
       B_B += b * b.transpose();
@@ -128,6 +142,18 @@ void Information(ceres::Problem* problem,
   report->information = H;
   const double dof = static_cast<double>(residuals.size()) - static_cast<double>(J.num_cols);
   report->sigma2 = dof > 0 ? 2.0 * cost / dof : 0.0;
+  // Per part: its rows' cost over its rows less its parameters (its normals and the calibration).
+  std::size_t begin = 0;
+  for (std::size_t p = 0; p < part_rows.size(); ++p) {
+    double sum_sq = 0.0;
+    for (std::size_t i = begin; i < part_end[p] && i < residuals.size(); ++i)
+      sum_sq += residuals[i] * residuals[i];
+    const double cols = static_cast<double>(nc) + 2.0 * static_cast<double>(part_normals[p]);
+    const double part_dof = static_cast<double>(part_rows[p]) - cols;
+    report->part_sigma2.push_back(part_dof > 0 ? sum_sq / part_dof : 0.0);
+    begin = part_end[p];
+  }
+  report->part_information = std::move(H_part);
 }
 
 }  // namespace
@@ -147,8 +173,24 @@ SolveReport Solve(const SolveProblem& sp,
                   double time_offset_lo,
                   double time_offset_hi,
                   SolveState* state) {
+  return Solve(std::vector<SolveProblem>{sp},
+               residual,
+               config,
+               estimate_time_offset,
+               time_offset_lo,
+               time_offset_hi,
+               state);
+}
+
+SolveReport Solve(const std::vector<SolveProblem>& parts,
+                  ResidualModel residual,
+                  const SolverConfig& config,
+                  bool estimate_time_offset,
+                  double time_offset_lo,
+                  double time_offset_hi,
+                  SolveState* state) {
   if (residual == ResidualModel::kPointToPlane && config.refine_solver == RefineSolver::kReduced)
-    return SolveReduced(sp, config, estimate_time_offset, time_offset_lo, time_offset_hi, state);
+    return SolveReduced(parts, config, estimate_time_offset, time_offset_lo, time_offset_hi, state);
   SolveReport report;
   double q[4], t[3], dt[1];
   Eigen::Map<Eigen::Quaterniond> q_map(q);
@@ -162,11 +204,22 @@ SolveReport Solve(const SolveProblem& sp,
   ceres::Problem::Options po;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
-  if (residual == ResidualModel::kPointPair) {
-    report.residuals = AddPairResiduals(sp, config, q, t, dt, &losses, &problem);
-  } else {
-    report.residuals = AddPlaneResiduals(sp, config, q, t, dt, &normals, &problem);
+  // Every part's blocks, in order (Information() attributes rows to parts by that order).
+  if (residual == ResidualModel::kPointToPlane) {
+    std::size_t blocks = 0;
+    for (const SolveProblem& sp : parts) blocks += sp.selected->size();
+    normals.reserve(blocks);  // no reallocation: the Problem keeps raw pointers
   }
+  std::vector<std::size_t> part_rows, part_normals;
+  for (const SolveProblem& sp : parts) {
+    const std::size_t before = normals.size();
+    part_rows.push_back(residual == ResidualModel::kPointPair
+                            ? AddPairResiduals(sp, config, q, t, dt, &losses, &problem)
+                            : AddPlaneResiduals(sp, config, q, t, dt, &normals, &problem));
+    part_normals.push_back(normals.size() - before);
+  }
+  for (const std::size_t n : part_rows) report.residuals += n;
+  report.part_residuals = part_rows;
   if (report.residuals == 0) {
     report.message = "no residuals";
     return report;
@@ -224,7 +277,7 @@ SolveReport Solve(const SolveProblem& sp,
   if (estimate_time_offset) blocks.push_back(dt);
   const int num_calib = estimate_time_offset ? 5 : 4;
   for (auto& n : normals) blocks.push_back(n.data());
-  Information(&problem, blocks, num_calib, &report);
+  Information(&problem, blocks, num_calib, part_rows, part_normals, &report);
   return report;
 }
 

@@ -77,6 +77,8 @@ struct Members {
   std::vector<std::size_t> offsets{0};   // primitive i owns obs[offsets[i], offsets[i + 1])
   std::vector<double> weights;           // w_p
   std::vector<Eigen::Vector3d> normals;  // the starting normals (unit)
+  std::vector<double> dt_ref;            // per primitive: the offset its angles were looked up with
+  std::vector<std::size_t> part_end{};   // part k owns primitives [part_end[k-1], part_end[k])
   std::size_t max_points = 0;
   std::size_t size() const { return weights.size(); }
 };
@@ -122,31 +124,40 @@ struct Scratch {
 
 struct Context {
   double huber_m = 0.0;
-  double dt_ref = 0.0;  // the offset the motor angles were looked up with
   double dt_lo = 0.0, dt_hi = 0.0;
 };
 
-// The primitives with at least one member, in the order of problem.selected.
-Members GatherMembers(const SolveProblem& sp) {
+// The primitives with at least one member, part after part, each in the order of its selected.
+Members GatherMembers(const std::vector<SolveProblem>& parts) {
   Members m;
-  if (!sp.scan || !sp.planes || !sp.neighborhoods || !sp.selected) return m;
-  const Neighborhoods& nb = *sp.neighborhoods;
-  std::vector<std::uint32_t> first;
-  for (const std::uint32_t p : *sp.selected) {
-    const Plane& plane = (*sp.planes)[p];
-    const std::size_t count = nb.count(plane.neighborhood);
-    if (count == 0) continue;
-    first.push_back(nb.offsets[plane.neighborhood]);
-    m.offsets.push_back(m.offsets.back() + count);
-    m.weights.push_back(sp.planarity_weights ? plane.planarity : 1.0);
-    m.normals.push_back(plane.normal.normalized());
-    m.max_points = std::max(m.max_points, count);
+  std::vector<std::uint32_t> first;  // per primitive: its first member in its neighbourhoods
+  std::vector<std::size_t> part_of;  // per primitive: its part
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const SolveProblem& sp = parts[k];
+    if (sp.scan && sp.planes && sp.neighborhoods && sp.selected) {
+      const Neighborhoods& nb = *sp.neighborhoods;
+      for (const std::uint32_t p : *sp.selected) {
+        const Plane& plane = (*sp.planes)[p];
+        const std::size_t count = nb.count(plane.neighborhood);
+        if (count == 0) continue;
+        first.push_back(nb.offsets[plane.neighborhood]);
+        part_of.push_back(k);
+        m.offsets.push_back(m.offsets.back() + count);
+        m.weights.push_back(sp.planarity_weights ? plane.planarity : 1.0);
+        m.normals.push_back(plane.normal.normalized());
+        m.dt_ref.push_back(sp.scan->time_offset_s);
+        m.max_points = std::max(m.max_points, count);
+      }
+    }
+    m.part_end.push_back(m.size());
   }
   m.obs.resize(m.offsets.back());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m.size(), 16), [&](const auto& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i)
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const SolveProblem& sp = parts[part_of[i]];
       for (std::size_t k = m.offsets[i]; k < m.offsets[i + 1]; ++k)
-        m.obs[k] = Observe(*sp.scan, nb.index[first[i] + (k - m.offsets[i])]);
+        m.obs[k] = Observe(*sp.scan, sp.neighborhoods->index[first[i] + (k - m.offsets[i])]);
+    }
   });
   return m;
 }
@@ -178,12 +189,13 @@ void LinearizePrimitive(const PointObservation* obs,
                         std::size_t count,
                         double weight,
                         const Eigen::Vector3d& n,
+                        double dt_ref,
                         const Estimate& x,
                         const Context& ctx,
                         Scratch<K>* s,
                         Block<K>* out) {
   // Pass 1: base-frame points and calibration rows, and their means (the centroid moves).
-  const double ddt = x.dt - ctx.dt_ref;
+  const double ddt = x.dt - dt_ref;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   VecK<K> a_mean = VecK<K>::Zero();
   PointJacobian J;
@@ -249,6 +261,7 @@ class Linearizer {
                                     m_.offsets[p + 1] - begin,
                                     m_.weights[p],
                                     x.normals[p],
+                                    m_.dt_ref[p],
                                     x,
                                     ctx_,
                                     &s,
@@ -398,15 +411,37 @@ double Norm(const Estimate& x) {
 
 // Schur-reduced Gauss-Newton information of x_c (as solve.cpp's Information() computes from the
 // Ceres Jacobian) and sigma^2 = 2 F / (rows - cols), cols = k + 2 primitives.
+// Per part the same over its own primitives (the parts' information matrices sum to H).
 template <int K>
-void Information(const Linearization<K>& lin, std::size_t rows, SolveReport* report) {
+void Information(const Linearization<K>& lin, const Members& m, SolveReport* report) {
+  const auto reduced = [&](const Block<K>& b) -> MatK<K> {
+    return b.H_nn.determinant() > 1e-300 ? MatK<K>(b.H_nc.transpose() * b.H_nn.inverse() * b.H_nc)
+                                         : MatK<K>::Zero();
+  };
   MatK<K> H = lin.H_cc;
   for (const Block<K>& b : lin.blocks)
     if (b.H_nn.determinant() > 1e-300)
       H.noalias() -= b.H_nc.transpose() * b.H_nn.inverse() * b.H_nc;
   report->information = H;
+  const std::size_t rows = m.obs.size();
   const double dof = static_cast<double>(rows) - static_cast<double>(K + 2 * lin.blocks.size());
   report->sigma2 = dof > 0 ? 2.0 * lin.cost / dof : 0.0;
+  std::size_t begin = 0;
+  for (const std::size_t end : m.part_end) {
+    MatK<K> H_part = MatK<K>::Zero();
+    double cost = 0.0;
+    for (std::size_t p = begin; p < end; ++p) {
+      H_part += lin.blocks[p].H_cc - reduced(lin.blocks[p]);
+      cost += lin.blocks[p].cost;
+    }
+    const std::size_t part_rows = m.offsets[end] - m.offsets[begin];
+    const double part_dof =
+        static_cast<double>(part_rows) - static_cast<double>(K + 2 * (end - begin));
+    report->part_information.push_back(H_part);
+    report->part_sigma2.push_back(part_dof > 0 ? 2.0 * cost / part_dof : 0.0);
+    report->part_residuals.push_back(part_rows);
+    begin = end;
+  }
 }
 
 std::string Message(const char* why, int iterations, double cost) {
@@ -492,7 +527,7 @@ SolveReport Minimize(const Members& m,
   report.usable = true;
   report.message =
       Message(why ? why : "maximum number of iterations reached", iterations, lm.lin.cost);
-  Information(lm.lin, report.residuals, &report);
+  Information(lm.lin, m, &report);
   return report;
 }
 
@@ -504,13 +539,27 @@ SolveReport SolveReduced(const SolveProblem& problem,
                          double time_offset_lo,
                          double time_offset_hi,
                          SolveState* state) {
-  const Members members = GatherMembers(problem);
+  return SolveReduced(std::vector<SolveProblem>{problem},
+                      config,
+                      estimate_time_offset,
+                      time_offset_lo,
+                      time_offset_hi,
+                      state);
+}
+
+SolveReport SolveReduced(const std::vector<SolveProblem>& parts,
+                         const SolverConfig& config,
+                         bool estimate_time_offset,
+                         double time_offset_lo,
+                         double time_offset_hi,
+                         SolveState* state) {
+  const Members members = GatherMembers(parts);
   if (members.size() == 0) {
     SolveReport report;
     report.message = "no primitives with points (nothing to solve)";
     return report;
   }
-  const Context ctx{config.huber_m, problem.scan->time_offset_s, time_offset_lo, time_offset_hi};
+  const Context ctx{config.huber_m, time_offset_lo, time_offset_hi};
   Estimate x;
   x.q = state->q_motor_lidar.normalized();
   x.R = x.q.toRotationMatrix();

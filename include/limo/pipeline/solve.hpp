@@ -56,6 +56,12 @@ struct SolveReport {
   /// at the solution, and the residual variance estimate.
   Eigen::MatrixXd information;
   double sigma2 = 0.0;
+  /// Per part of a joint solve (one per SolveProblem, in order): its share of `information`
+  /// (the parts' information matrices sum to it: every primitive belongs to one part), its
+  /// residual variance estimate and its residual count.
+  std::vector<Eigen::MatrixXd> part_information;
+  std::vector<double> part_sigma2;
+  std::vector<std::size_t> part_residuals;
 };
 
 /// @brief Minimises sum_i w_i rho(r_i^2) over roll/pitch (motor frame), x, y and optionally the
@@ -63,6 +69,17 @@ struct SolveReport {
 /// kPointToPlane with SolverConfig::refine_solver == kReduced is handed to SolveReduced.
 /// @param time_offset_bounds [lo, hi] box for the time offset when estimated.
 SolveReport Solve(const SolveProblem& problem,
+                  ResidualModel residual,
+                  const SolverConfig& config,
+                  bool estimate_time_offset,
+                  double time_offset_lo,
+                  double time_offset_hi,
+                  SolveState* state);
+
+/// @brief The joint solve of several parts (one per recording of a joint calibration): one
+/// state for all, each part with its own points, primitives and correspondences; the cost is
+/// the sum of the parts' costs. With one part it is Solve(parts[0], ...).
+SolveReport Solve(const std::vector<SolveProblem>& parts,
                   ResidualModel residual,
                   const SolverConfig& config,
                   bool estimate_time_offset,
@@ -85,6 +102,15 @@ SolveReport Solve(const SolveProblem& problem,
 /// information = the Schur-reduced Gauss-Newton information of the calibration parameters);
 /// usable is false, with a message, when no primitive has points or the start is not finite.
 SolveReport SolveReduced(const SolveProblem& problem,
+                         const SolverConfig& config,
+                         bool estimate_time_offset,
+                         double time_offset_lo,
+                         double time_offset_hi,
+                         SolveState* state);
+
+/// @brief SolveReduced over several parts (see the joint Solve): the primitives of every part
+/// in one system, summed in part then primitive order.
+SolveReport SolveReduced(const std::vector<SolveProblem>& parts,
                          const SolverConfig& config,
                          bool estimate_time_offset,
                          double time_offset_lo,

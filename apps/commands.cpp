@@ -12,6 +12,7 @@
 
 #include "input.hpp"
 #include "limo/bag/bag.hpp"
+#include "limo/core/format.hpp"
 #include "limo/core/units.hpp"
 #include "limo/io/config_yaml.hpp"
 #include "limo/io/export.hpp"
@@ -180,7 +181,9 @@ int ExitCodeOf(ErrorCode code) {
 
 void AddCalibrate(CLI::App* app, CalibrateOptions* o) {
   CLI::App* c = app->add_subcommand(
-      "calibrate", "calibrate T_motor_lidar from one scan (a bag, or a point file + encoder CSV)");
+      "calibrate",
+      "calibrate T_motor_lidar from one scan (a bag, or a point file + encoder CSV), or jointly "
+      "from several recordings of the rig (repeat --points/--encoder and --bag)");
   o->in.Add(c);
   c->add_option("--rig", o->rig, "initial rig YAML (extrinsic + motor); a result file works too")
       ->required();
@@ -207,20 +210,77 @@ void AddCalibrate(CLI::App* app, CalibrateOptions* o) {
   c->add_flag("--quiet,-q", o->quiet, "print nothing but errors");
 }
 
+// What each recording of a joint calibration contributes: its share of the information per
+// parameter, and the 1-sigma and verdict it would give alone.
+void PrintRecordings(const CalibrationResult& r) {
+  if (r.recordings.size() < 2) return;
+  const Uncertainty& u = r.uncertainty;
+  std::printf(
+      "\n  what each recording contributes (share of the joint information; 1-sigma "
+      "alone):\n  %-28s %9s %7s",
+      "recording",
+      "points",
+      "turn");
+  for (const Parameter p : u.parameters) std::printf(" %21s", ToString(p));
+  std::printf("\n");
+  for (const RecordingReport& rec : r.recordings) {
+    std::string name = rec.name;
+    if (name.size() > 28) name = "..." + name.substr(name.size() - 25);
+    std::printf("  %-28s %9zu %3.0f deg", name.c_str(), rec.used_points, rec.rotation_deg);
+    for (std::size_t i = 0; i < u.parameters.size(); ++i) {
+      if (i >= rec.information_share.size()) {
+        std::printf(" %21s", "n/a");
+        continue;
+      }
+      const double sd = rec.stddev_alone[i];
+      const double shown = i < 2 ? sd : sd * 1e3;  // deg; m -> mm, s -> ms
+      const char* unit = i < 2 ? "deg" : u.parameters[i] == Parameter::kTimeOffset ? "ms" : "mm";
+      std::printf(" %4.0f%% %s",
+                  100.0 * rec.information_share[i],
+                  std::isfinite(sd) ? Format("%9.4f %-3s", shown, unit).c_str()
+                                    : Format("%9s %-3s", "inf", "").c_str());
+      std::printf("%c",
+                  rec.verdict_alone[i] == ParameterVerdict::kOk     ? ' '
+                  : rec.verdict_alone[i] == ParameterVerdict::kWeak ? 'w'
+                                                                    : 'u');
+    }
+    std::printf("\n");
+  }
+  std::printf("  (w: weak alone, u: unconstrained alone)\n");
+}
+
+// --deskewed with several recordings: one file per recording, <stem>-<i><ext>.
+std::string DeskewedPath(const std::string& path, std::size_t index, std::size_t count) {
+  if (count < 2) return path;
+  const std::filesystem::path p(path);
+  return (p.parent_path() /
+          (p.stem().string() + "-" + std::to_string(index + 1) + p.extension().string()))
+      .string();
+}
+
 int RunCalibrate(const CalibrateOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  CheckSources(o.in);
+  const std::vector<InputOptions> inputs = o.in.Split();
   CalibrationConfig config = BuildConfig(o);
-  config.input = WithOverrides(config.input, o.in);
+  const InputConfig input_config = config.input;
+  config.input = WithOverrides(input_config, inputs.front());
   Validate(config);
-  const Rig rig = WithOverrides(ReadRig(o.rig), o.in);
+  const Rig rig_file = ReadRig(o.rig);
+  // The result's rig carries the first recording's stream settings.
+  const Rig rig = WithOverrides(rig_file, inputs.front());
   const bool tty = StderrIsTerminal();
-  const LoadedInput in = LoadInput(o.in, rig, config.input, tty && !o.quiet);
-  const Scan& scan = in.scan;
-  const EncoderSamples& encoder = in.encoder;
+  std::vector<Recording> recordings;
+  std::string source, details;
+  for (const InputOptions& io : inputs) {
+    LoadedInput in = LoadInput(
+        io, WithOverrides(rig_file, io), WithOverrides(input_config, io), tty && !o.quiet);
+    source += (source.empty() ? "" : ", ") + in.source;
+    details += (details.empty() ? "" : "\n") + in.details;
+    recordings.push_back({std::move(in.scan), std::move(in.encoder), in.source});
+  }
   const double load_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (o.verbose) std::cerr << in.details << " in " << load_s << " s\n";
+  if (o.verbose) std::cerr << details << " in " << load_s << " s\n";
   LogCallback log;
   if (o.verbose) {
     log = [](const std::string& line) { std::cerr << line << "\n"; };
@@ -229,13 +289,14 @@ int RunCalibrate(const CalibrateOptions& o) {
       if (line.rfind("level", 0) == 0) std::cerr << "\r" << line << "   " << std::flush;
     };
   }
-  CalibrationResult result = Calibrate(scan, encoder, rig, config, log);
+  CalibrationResult result = Calibrate(recordings, rig, config, log);
   if (tty && !o.quiet && !o.verbose) std::cerr << "\r" << std::string(60, ' ') << "\r";
   std::unique_ptr<Rig> truth;
   if (!o.truth.empty()) truth = std::make_unique<Rig>(ReadRig(o.truth));
   if (!o.quiet) {
-    std::printf("limo calibrate (%s): %s\n", config.method.c_str(), in.source.c_str());
+    std::printf("limo calibrate (%s): %s\n", config.method.c_str(), source.c_str());
     PrintResult(result, truth.get());
+    PrintRecordings(result);
     if (o.verbose) {
       std::printf("  sensitivity (information per residual):");
       for (std::size_t i = 0; i < result.uncertainty.sensitivity.size(); ++i)
@@ -253,9 +314,13 @@ int RunCalibrate(const CalibrateOptions& o) {
     WriteResult(o.output, result, config);
     if (!o.quiet) std::printf("  wrote %s\n", o.output.c_str());
   }
-  if (!o.deskewed.empty()) WriteDeskewed(o.deskewed, scan, encoder, result.rig);
+  for (std::size_t i = 0; !o.deskewed.empty() && i < recordings.size(); ++i)
+    WriteDeskewed(DeskewedPath(o.deskewed, i, recordings.size()),
+                  recordings[i].scan,
+                  recordings[i].encoder,
+                  result.rig);
   if (!o.report.path.empty()) {
-    WriteRunReport(o.report, "", in.source, scan, encoder, result, truth.get());
+    WriteRunReport(o.report, "", source, recordings, result, truth.get());
     if (!o.quiet) std::printf("  wrote %s\n", o.report.path.c_str());
   }
   if (Unconstrained(result)) {
@@ -462,8 +527,8 @@ int RunDemo(const DemoOptions& o) {
   s.config.num_points = o.points;
   const SimulatedFiles f = WriteSimulation(s);
   CalibrateOptions c;
-  c.in.points = f.points;
-  c.in.encoder = f.encoder;
+  c.in.points = {f.points};
+  c.in.encoders = {f.encoder};
   c.rig = f.initial;
   c.truth = f.truth;
   c.method = o.method;

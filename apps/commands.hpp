@@ -47,8 +47,21 @@ struct ReportOptions {
   std::string sweep, stability;  // JSON files of limo sweep / limo stability to include
   std::string regions;           // region boxes (YAML); empty: found automatically
 };
+/// calibrate's data: one recording, or several calibrated jointly (repeated --points/--encoder
+/// pairs and --bag). Per-recording settings are given once (for all) or once per recording.
+struct RecordingsOptions {
+  std::vector<std::string> points, encoders, bags;
+  std::vector<std::string> lidar_topics, motor_topics;  // once, or once per --bag
+  std::vector<double> starts, durations;                // once, or once per recording
+  std::string time_field, time_unit;
+  std::int64_t max_points = -1;
+  void Add(CLI::App* c);
+  /// One InputOptions per recording: the --points/--encoder pairs in order, then the --bag
+  /// files in order. Throws kInvalidConfig when the counts do not fit.
+  std::vector<InputOptions> Split() const;
+};
 struct CalibrateOptions {
-  InputOptions in;
+  RecordingsOptions in;
   std::string rig, output, config, truth, method = "limo";
   std::string time_offset, deskewed;
   ReportOptions report;
@@ -158,6 +171,14 @@ void WriteRunReport(const ReportOptions& o,
                     const std::string& source,
                     const Scan& scan,
                     const EncoderSamples& encoder,
+                    const CalibrationResult& result,
+                    const Rig* truth);
+/// The same for a calibration of several recordings: the first one's clouds and plane error
+/// (the regions are of its scene), and every recording's clouds.
+void WriteRunReport(const ReportOptions& o,
+                    const std::string& command,
+                    const std::string& source,
+                    const std::vector<Recording>& recordings,
                     const CalibrationResult& result,
                     const Rig* truth);
 

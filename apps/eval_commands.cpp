@@ -220,13 +220,18 @@ void SetInvocation(int argc, char** argv) {
 // The report of one calibration.
 // ---------------------------------------------------------------------------------------------
 
-void WriteRunReport(const ReportOptions& o,
-                    const std::string& command,
-                    const std::string& source,
-                    const Scan& scan,
-                    const EncoderSamples& encoder,
-                    const CalibrationResult& result,
-                    const Rig* truth) {
+namespace {
+
+// The report of a calibration of `scan` (the regions, the evaluation, the clouds) and, with
+// several recordings, every recording's clouds.
+void WriteReportOf(const ReportOptions& o,
+                   const std::string& command,
+                   const std::string& source,
+                   const std::vector<Recording>& recordings,
+                   const Scan& scan,
+                   const EncoderSamples& encoder,
+                   const CalibrationResult& result,
+                   const Rig* truth) {
   const MotorTrajectory motor(encoder, result.initial.motor);
   const EvaluationConfig ec;
   // Regions chosen once, in the best cloud available: the truth's, else the calibrated one.
@@ -255,6 +260,13 @@ void WriteRunReport(const ReportOptions& o,
   if (!sel.regions.empty()) in.evaluation = EvaluateRigs(scan, motor, sel, rigs, truth, ec);
   in.before = Sample(scan, motor, result.initial);
   in.after = Sample(scan, motor, result.rig);
+  for (std::size_t i = 0; recordings.size() > 1 && i < recordings.size(); ++i) {
+    const MotorTrajectory m(recordings[i].encoder, result.initial.motor);
+    in.recordings.push_back(
+        {i < result.recordings.size() ? result.recordings[i].name : recordings[i].name,
+         Sample(recordings[i].scan, m, result.initial),
+         Sample(recordings[i].scan, m, result.rig)});
+  }
   SweepResult sweep;
   StabilityResult stability;
   if (!o.sweep.empty()) {
@@ -266,6 +278,34 @@ void WriteRunReport(const ReportOptions& o,
     in.stability = &stability;
   }
   WriteReport(o.path, in);
+}
+
+}  // namespace
+
+void WriteRunReport(const ReportOptions& o,
+                    const std::string& command,
+                    const std::string& source,
+                    const Scan& scan,
+                    const EncoderSamples& encoder,
+                    const CalibrationResult& result,
+                    const Rig* truth) {
+  WriteReportOf(o, command, source, {}, scan, encoder, result, truth);
+}
+
+void WriteRunReport(const ReportOptions& o,
+                    const std::string& command,
+                    const std::string& source,
+                    const std::vector<Recording>& recordings,
+                    const CalibrationResult& result,
+                    const Rig* truth) {
+  WriteReportOf(o,
+                command,
+                source,
+                recordings,
+                recordings.front().scan,
+                recordings.front().encoder,
+                result,
+                truth);
 }
 
 // ---------------------------------------------------------------------------------------------

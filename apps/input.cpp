@@ -11,6 +11,7 @@
 
 #include "limo/bag/bag.hpp"
 #include "limo/core/error.hpp"
+#include "limo/core/format.hpp"
 #include "limo/io/encoder_csv.hpp"
 #include "limo/io/point_cloud.hpp"
 #include "limo/pipeline/preprocess.hpp"
@@ -146,6 +147,98 @@ void InputOptions::Add(CLI::App* c) {
   c->add_option("--duration", duration, "[s] read this much (0: to the end)");
   c->add_option(
       "--max-points", max_points, "keep the first N points (0: all; default input.max_points)");
+}
+
+void RecordingsOptions::Add(CLI::App* c) {
+  c->add_option("--points",
+                points,
+                "scan: PCD (ascii/binary/binary_compressed) or PLY; repeat with --encoder for a "
+                "joint calibration of several recordings");
+  c->add_option("--encoder", encoders, "encoder CSV with header time,angle (one per --points)");
+  c->add_option("--bag",
+                bags,
+                "bag with the LiDAR and motor topics (instead of files): a ROS 1 .bag, a rosbag2 "
+                "directory, or an .mcap or .db3 file; repeat for a joint calibration");
+  c->add_option("--lidar-topic",
+                lidar_topics,
+                "bag LiDAR topic (default: rig lidar.topic, or the only one); once, or once per "
+                "--bag");
+  c->add_option("--motor-topic",
+                motor_topics,
+                "bag motor topic (default: rig motor.topic, or the only one); once, or once per "
+                "--bag");
+  c->add_option("--time-field",
+                time_field,
+                "per-point time field (default: rig lidar.time_field, or detected)");
+  c->add_option("--time-unit", time_unit, "auto|s|ms|us|ns (auto: integers are ns)")
+      ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}));
+  c->add_option("--start",
+                starts,
+                "[s] skip this much from the start (bag: of the bag; files: of the first point); "
+                "once, or once per recording");
+  c->add_option(
+      "--duration", durations, "[s] read this much (0: to the end); once, or once per recording");
+  c->add_option(
+      "--max-points", max_points, "keep the first N points (0: all; default input.max_points)");
+}
+
+namespace {
+
+// The value of a per-recording option for recording i of n: given once (for all) or n times.
+template <class T>
+T PerRecording(const std::vector<T>& values,
+               std::size_t i,
+               std::size_t n,
+               const char* flag,
+               const char* what,
+               T fallback) {
+  if (values.empty()) return fallback;
+  if (values.size() == 1) return values.front();
+  if (values.size() != n)
+    throw Error(ErrorCode::kInvalidConfig,
+                Format("%s is given %zu times for %zu %s: give it once (for all) or once per "
+                       "%s, in order (the --points files first, then the --bag files)",
+                       flag,
+                       values.size(),
+                       n,
+                       n == 1 ? what : (std::string(what) + "s").c_str(),
+                       what));
+  return values[i];
+}
+
+}  // namespace
+
+std::vector<InputOptions> RecordingsOptions::Split() const {
+  if (points.size() != encoders.size())
+    throw Error(ErrorCode::kInvalidConfig,
+                Format("give one --encoder per --points (got %zu --points and %zu --encoder)",
+                       points.size(),
+                       encoders.size()));
+  const std::size_t n = points.size() + bags.size();
+  if (n == 0) throw Error(ErrorCode::kInvalidConfig, "give --bag, or --points with --encoder");
+  if (bags.empty() && (!lidar_topics.empty() || !motor_topics.empty()))
+    throw Error(ErrorCode::kInvalidConfig, "--lidar-topic and --motor-topic need a --bag");
+  std::vector<InputOptions> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    InputOptions& o = out[i];
+    if (i < points.size()) {
+      o.points = points[i];
+      o.encoder = encoders[i];
+    } else {
+      const std::size_t b = i - points.size();
+      o.bag = bags[b];
+      o.lidar_topic =
+          PerRecording(lidar_topics, b, bags.size(), "--lidar-topic", "bag", std::string());
+      o.motor_topic =
+          PerRecording(motor_topics, b, bags.size(), "--motor-topic", "bag", std::string());
+    }
+    o.time_field = time_field;
+    o.time_unit = time_unit;
+    o.start = PerRecording(starts, i, n, "--start", "recording", -1.0);
+    o.duration = PerRecording(durations, i, n, "--duration", "recording", -1.0);
+    o.max_points = max_points;
+  }
+  return out;
 }
 
 }  // namespace limo::cli

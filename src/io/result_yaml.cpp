@@ -71,6 +71,11 @@ IfIs<S, CalibrationResult> Fields(V& v, S& r) {
   v.List("hints", r.hints);
   v.Section("uncertainty", r.uncertainty);
   v.Section("starts", r.starts, "the first level from several guesses (starts.count)");
+  v.Recordings("recordings",
+               r.recordings,
+               "a joint calibration: what each recording contributes (information_share: its "
+               "share of the information per parameter; stddev_alone: the 1-sigma it would give "
+               "alone)");
   v.List("passes", r.passes, "one entry per outer pass");
   v.Section("diagnostics",
             r.diagnostics,
@@ -108,6 +113,25 @@ IfIs<S, Uncertainty> Fields(V& v, S& u) {
   v("information_eigenvalues", u.information_eigenvalues);
   v.PerParameter("verdict", u.parameters, u.verdict, "ok | weak | unconstrained");
   v.PerParameter("sensitivity", u.parameters, u.sensitivity, "information per residual");
+}
+
+template <class V, class S>
+IfIs<S, RecordingReport> Fields(V& v, S& r) {
+  v.Quoted("name", r.name);
+  v("input_points", r.input_points);
+  v("used_points", r.used_points);
+  v("rotation_deg", r.rotation_deg, "motor travel over the points used");
+  v.Quoted("speed", r.speed);
+  v("planes", r.planes, "final pass");
+  v("selected", r.selected, "final pass");
+  v("residuals", r.residuals, "final pass");
+  v.PerParameter("information_share",
+                 r.parameters,
+                 r.information_share,
+                 "of the joint information, per parameter (the recordings sum to 1)");
+  v.PerParameter("sensitivity", r.parameters, r.sensitivity, "information per residual");
+  v.PerParameter("stddev_alone", r.parameters, r.stddev_alone, "1 sigma from this one alone");
+  v.PerParameter("verdict_alone", r.parameters, r.verdict_alone, "ok | weak | unconstrained");
 }
 
 template <class V, class S>
@@ -215,6 +239,12 @@ class ResultWriter {
   template <class T>
   void List(const char* key, const std::vector<T>& items, const char* comment = "") {
     w_->List(key, items, comment, [this](const T& item) { Item(item); });
+  }
+  /// Written for a joint calibration only (one recording: the result says it all already).
+  void Recordings(const char* key,
+                  const std::vector<RecordingReport>& recordings,
+                  const char* comment) {
+    if (recordings.size() > 1) List(key, recordings, comment);
   }
   void Timings(const char* key,
                const std::vector<StageTiming>& timings,
@@ -386,6 +416,9 @@ class ResultReader {
       parsed.push_back(Item<T>(item, Join(path_, key) + "[" + std::to_string(parsed.size()) + "]"));
     }
     items = std::move(parsed);
+  }
+  void Recordings(const char* key, std::vector<RecordingReport>& recordings, const char* c) {
+    List(key, recordings, c);
   }
   void Timings(const char* key, std::vector<StageTiming>& timings, const char*, const char*) {
     YAML::Node n;

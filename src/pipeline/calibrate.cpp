@@ -335,6 +335,7 @@ void AddRecordingReports(const LevelRun& run, const LevelContext& lc, Calibratio
     alone.residuals = joint.part_residuals[r];
     const Uncertainty u =
         EstimateUncertainty(alone, run.state, lc.yaw0, lc.estimate_dt, lc.config->observability);
+    rep.parameters = result->uncertainty.parameters;
     for (Eigen::Index i = 0; i < H.rows(); ++i) {
       rep.information_share.push_back(total(i) > 0.0 ? H(i, i) / total(i) : 0.0);
       rep.sensitivity.push_back(H(i, i) /

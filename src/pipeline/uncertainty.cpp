@@ -70,12 +70,26 @@ Uncertainty EstimateUncertainty(const SolveReport& report,
                           config.weak_translation_m,
                           config.weak_time_offset_s};
   const double residuals = std::max<double>(1.0, static_cast<double>(report.residuals));
+  // The geometric sensitivity of a joint solve is its best recording's: a parameter one
+  // recording sees well is constrained, however many residuals of another do not see it (a mean
+  // over all residuals would let a large floor-only recording dilute a good one).
+  const auto sensitivity = [&](int i) {
+    if (report.part_information.size() < 2) return H(i, i) / residuals;
+    double best = 0.0;
+    for (std::size_t r = 0; r < report.part_information.size(); ++r) {
+      const Eigen::MatrixXd& Hr = report.part_information[r];
+      if (Hr.rows() != n || r >= report.part_residuals.size()) continue;
+      best = std::max(
+          best, Hr(i, i) / std::max<double>(1.0, static_cast<double>(report.part_residuals[r])));
+    }
+    return best;
+  };
   for (int i = 0; i < n; ++i) {
     double sd = std::sqrt(std::max(0.0, u.covariance(i, i)));
     if (i < 2) sd *= kRadToDeg;
     if (!invertible) sd = std::numeric_limits<double>::infinity();
     u.stddev.push_back(sd);
-    u.sensitivity.push_back(H(i, i) / residuals);
+    u.sensitivity.push_back(sensitivity(i));
     // Two views: the 1-sigma against the thresholds, and the geometry (a parameter the residuals
     // barely see is unconstrained even if noise makes its 1-sigma look small).
     int level = sd > config.unconstrained_factor * weak[i] ? 2 : sd > weak[i] ? 1 : 0;

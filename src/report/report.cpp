@@ -521,6 +521,74 @@ std::string RenderClouds(const ReportInput& in) {
   return s;
 }
 
+// A joint calibration: what each recording contributes (its share of the information per
+// parameter, the 1-sigma and verdict it would give alone) and its clouds from above.
+std::string RenderRecordings(const ReportInput& in) {
+  const CalibrationResult* r = in.result;
+  if (!r || r->recordings.size() < 2) return "";
+  const Uncertainty& u = r->uncertainty;
+  std::string s = "<section id=\"recordings\">\n<h2>Recordings</h2>\n";
+  s += "<p>" + Int(r->recordings.size()) +
+       " recordings of the rig calibrated jointly: one extrinsic and one time offset for all, "
+       "each recording with its own scene. Per parameter: the recording's share of the joint "
+       "information (the diagonal of eq. 12's J<sup>T</sup>J; the shares sum to 100 %) and the "
+       "1-sigma it would give alone, with its verdict alone.</p>\n";
+  s += "<table class=\"recordings\">\n<tr>" + Head("recording") + Head("points used") +
+       Head("motor travel [deg]") + Head("planes") + Head("residuals");
+  for (const Parameter p : u.parameters) s += Head(ToString(p));
+  s += "</tr>\n";
+  for (const RecordingReport& rec : r->recordings) {
+    s += "<tr>" + Cell(rec.name) + Cell(Int(rec.used_points), "num") +
+         Cell(Fixed(rec.rotation_deg, 0), "num") + Cell(Int(rec.planes), "num") +
+         Cell(Int(rec.residuals), "num");
+    for (std::size_t i = 0; i < u.parameters.size(); ++i) {
+      if (i >= rec.information_share.size() || i >= rec.stddev_alone.size()) {
+        s += Cell("n/a");
+        continue;
+      }
+      const double sd = rec.stddev_alone[i];
+      const bool angle = i < 2;
+      const std::string sigma =
+          std::isfinite(sd)
+              ? (angle ? Fixed(sd, 4) + " deg" : Fixed(sd * 1e3, 3) + (i < 4 ? " mm" : " ms"))
+              : "inf";
+      s += Cell(Fixed(100.0 * rec.information_share[i], 0) + " %, alone " + sigma + " (" +
+                    ToString(rec.verdict_alone[i]) + ")",
+                "num");
+    }
+    s += "</tr>\n";
+  }
+  s += "</table>\n";
+  // Each recording's cloud from above, before and after, on its own axes.
+  for (std::size_t i = 0; i < in.recordings.size(); ++i) {
+    const RecordingClouds& rc = in.recordings[i];
+    if (rc.after.points.empty()) continue;
+    double lo[3], hi[3];
+    RobustBox(rc.after, lo, hi);
+    const double span = std::max(hi[0] - lo[0], hi[1] - lo[1]);
+    const double cx = 0.5 * (lo[0] + hi[0]), cy = 0.5 * (lo[1] + hi[1]);
+    const Range2 top{cx - 0.5 * span, cx + 0.5 * span, cy - 0.5 * span, cy + 0.5 * span};
+    std::vector<double> zs;
+    for (const auto& p : rc.after.points)
+      if (Finite(p)) zs.push_back(p.z());
+    const double zlo = Quantile(zs, 0.01), zhi = Quantile(zs, 0.99);
+    const double z0 = std::isfinite(zlo) ? zlo : lo[2];
+    const double z1 = std::isfinite(zhi) && zhi > z0 ? zhi : z0 + 1.0;
+    s += "<h3>" + Escape(rc.name) + "</h3>\n<div class=\"clouds\"><div class=\"row\">\n";
+    for (const auto& [cloud, which] :
+         {std::pair<const CloudSample*, const char*>{&rc.before, "before"}, {&rc.after, "after"}}) {
+      if (cloud->points.empty()) continue;
+      const std::string id = "recording-" + Int(i + 1) + "-top-" + which;
+      const std::string title =
+          std::string("Top view (x-y), ") + which + " (" + Int(cloud->points.size()) + " points)";
+      s +=
+          Figure(RenderCloudView(*cloud, id, false, top, kRasterSize, z0, z1, false, title), title);
+    }
+    s += "</div></div>\n";
+  }
+  return s + "</section>\n";
+}
+
 // ---------------------------------------------------------------------------------------------
 // 4. Plane-fitting error
 
@@ -1188,6 +1256,7 @@ std::string RenderReport(const ReportInput& input) {
   std::vector<Part> parts;
   parts.push_back({"result", "Result", RenderResult(input)});
   parts.push_back({"clouds", "Clouds", RenderClouds(input)});
+  parts.push_back({"recordings", "Recordings", RenderRecordings(input)});
   parts.push_back({"plane-error", "Plane-fitting error", RenderPlaneError(input)});
   parts.push_back({"cost", "Cost", RenderCost(input)});
   parts.push_back({"normals", "Normals", RenderNormals(input)});

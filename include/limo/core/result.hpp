@@ -77,7 +77,8 @@ struct Uncertainty {
   std::vector<ParameterVerdict> verdict;        ///< per parameter
   /// Per parameter: the mean squared sensitivity of a residual to it, information / residuals
   /// (1/rad^2, 1/m^2, 1/s^2). A translation is geometrically unconstrained when this is near 0
-  /// (every plane faces up or down), however small its 1-sigma looks.
+  /// (every plane faces up or down), however small its 1-sigma looks. Of a joint calibration:
+  /// the largest of the recordings' (RecordingReport::sensitivity).
   std::vector<double> sensitivity;
 
   /// @brief Position of `p` in `parameters`, or -1 when it was not estimated.
@@ -105,7 +106,9 @@ struct RecordingReport {
   std::size_t planes = 0;        ///< final pass: primitives passing the planarity filters
   std::size_t selected = 0;      ///< final pass: primitives entering the solve
   std::size_t residuals = 0;     ///< final pass
-  /// Per parameter (indexed as Uncertainty::parameters): its share of the joint information
+  /// The estimated parameters (as Uncertainty::parameters); the lists below are indexed so.
+  std::vector<Parameter> parameters;
+  /// Per parameter: its share of the joint information
   /// H_r(i,i) / H(i,i) in [0, 1] (the shares of the recordings sum to 1).
   std::vector<double> information_share;
   /// Per parameter: H_r(i,i) / residuals_r, as Uncertainty::sensitivity (near 0: this recording

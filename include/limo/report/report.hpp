@@ -28,6 +28,13 @@ struct CloudSample {
   std::vector<float> motor_angle;       ///< [rad] theta of each point (for colouring)
 };
 
+/// @brief One recording of a joint calibration: its cloud before and after (the report shows
+/// them with CalibrationResult::recordings, what each recording contributes).
+struct RecordingClouds {
+  std::string name;
+  CloudSample before, after;
+};
+
 /// @brief Everything a report shows. Pointers may be null: that part is left out.
 struct ReportInput {
   std::string title = "limo-calib report";
@@ -44,6 +51,8 @@ struct ReportInput {
   std::vector<RigEvaluation> evaluation;      ///< per rig (initial first, calibrated last)
   CloudSample before;  ///< the same points assembled with the initial rig ...
   CloudSample after;   ///< ... and with the calibrated rig
+  /// A joint calibration: every recording's clouds (the first is also `before` / `after`).
+  std::vector<RecordingClouds> recordings;
   const SweepResult* sweep = nullptr;
   const StabilityResult* stability = nullptr;
 };

@@ -65,7 +65,8 @@ set(LIMO_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 file(MAKE_DIRECTORY "${PROJECT_BINARY_DIR}/share/limo_calib")
 file(CREATE_LINK "${LIMO_DATA_DIR}" "${PROJECT_BINARY_DIR}/share/limo_calib/data" SYMBOLIC)
 include(GNUInstallDirs)
-install(DIRECTORY "${LIMO_DATA_DIR}/livox" DESTINATION "${CMAKE_INSTALL_DATADIR}/limo_calib/data")
+install(DIRECTORY "${LIMO_DATA_DIR}/livox" DESTINATION "${CMAKE_INSTALL_DATADIR}/limo_calib/data"
+        COMPONENT runtime)
 
 add_subdirectory(src)
 # The HTML report (zlib for the PNG cloud views): a layer above the evaluation.
@@ -89,6 +90,8 @@ endif()
 add_subdirectory(src/bag)
 # The libraries, headers, config/ and the CMake package (cmake --install).
 include(LimoInstall)
+# `cpack -G DEB` (scripts/package_deb.sh): the packages limo-calib and limo-calib-dev.
+include(LimoPackage)
 if(LIMO_BUILD_APPS)
   limo_require(CLI11 "" libcli11-dev)
   add_subdirectory(apps)

@@ -5,4 +5,4 @@ set_target_properties(limo_cli PROPERTIES OUTPUT_NAME limo RUNTIME_OUTPUT_DIRECT
 target_link_libraries(limo_cli PRIVATE limo::limo limo::sim limo::eval limo::report limo::bag
                                        CLI11::CLI11)
 limo_set_warnings(limo_cli)
-install(TARGETS limo_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS limo_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)

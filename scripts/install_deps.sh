@@ -7,7 +7,7 @@ if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
-  build-essential cmake \
+  build-essential cmake dpkg-dev file \
   libeigen3-dev libceres-dev libtbb-dev libyaml-cpp-dev libcli11-dev libnanoflann-dev liblzf-dev \
   libgtest-dev libgmock-dev libbenchmark-dev clang-format \
   librosbag-storage-dev libsensor-msgs-dev libstd-msgs-dev \

@@ -87,8 +87,10 @@ trap 'exit 143' TERM
 # The Python module: the package must have it when the build made one.
 deb_module=$(dpkg-deb -c "$runtime_deb" | awk '{print $NF}' |
   grep -E '/dist-packages/limo_calib([./]|$)' | head -1 || true)
-build_module=$(compgen -G "$build/python/limo_calib*.so" || compgen -G "$build/python/limo_calib/" ||
-  true)
+shopt -s nullglob
+build_modules=("$build"/python/limo_calib*.so "$build"/python/limo_calib/*.so)
+shopt -u nullglob
+build_module=${build_modules[0]:-}
 if [[ -n $build_module && -z $deb_module ]]; then
   fail "$build has the Python module ($build_module) but $(basename "$runtime_deb") lacks it" \
     "(install it with COMPONENT runtime to \${LIMO_PYTHON_INSTALL_DIR})"
@@ -119,7 +121,7 @@ run limo --version
 
 # A small simulated room (known truth, a mount error within the CLI's default bounds), then its
 # calibration from the written files: exit 0 and the error against the truth small.
-run limo simulate --scene room --points 60000 --seed 3 --out sim --quiet
+run limo simulate --scene room --points 100000 --speed-rpm 120 --seed 3 --out sim --quiet
 rc=0
 run limo calibrate --points sim/scan.pcd --encoder sim/encoder.csv --rig sim/initial.yaml \
   --truth sim/truth.yaml --output result.yaml --threads 2 >calibrate.log 2>&1 || rc=$?
@@ -134,10 +136,10 @@ awk -v fail=0 '
     printf "  %-11s error %.5f (tolerance %g)\n", name, err, tol
     if (err > tol) fail = 1
   }
-  /^ *roll \[deg\]/  { check("roll [deg]", $NF, 0.1); n++ }
-  /^ *pitch \[deg\]/ { check("pitch [deg]", $NF, 0.1); n++ }
-  /^ *x \[m\]/       { check("x [m]", $NF, 0.005); n++ }
-  /^ *y \[m\]/       { check("y [m]", $NF, 0.005); n++ }
+  /^ *roll \[deg\]/  { check("roll [deg]", $NF, 0.05); n++ }
+  /^ *pitch \[deg\]/ { check("pitch [deg]", $NF, 0.05); n++ }
+  /^ *x \[m\]/       { check("x [m]", $NF, 0.003); n++ }
+  /^ *y \[m\]/       { check("y [m]", $NF, 0.003); n++ }
   END { if (n != 4) { print "expected the roll, pitch, x and y rows"; fail = 1 } exit fail }
 ' calibrate.log || fail "the calibration is not close to the simulated truth (above)"
 

@@ -43,7 +43,8 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
-set(CPACK_DEBIAN_COMPRESSION_TYPE xz)
+# gzip: xz would make limo-calib 1.2 MB smaller (1.7 MB) but double cpack's time in CI.
+set(CPACK_DEBIAN_COMPRESSION_TYPE gzip)
 
 # limo-calib: the CLI (its shared-library Depends from dpkg-shlibdeps), the data, config/ and
 # the Python module, built for Debian 12's Python 3.11.

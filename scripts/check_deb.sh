@@ -77,7 +77,11 @@ cleanup() {
     fi
   fi
   rm -rf "$work"
-  ((rc == 0)) && echo "check_deb.sh: passed (packages installed, checked and removed)"
+  if ((rc == 0)); then
+    echo "check_deb.sh: passed (packages installed, checked and removed)"
+  else
+    echo "check_deb.sh: FAILED (exit $rc)" >&2
+  fi
   exit "$rc"
 }
 trap cleanup EXIT

@@ -14,6 +14,11 @@
 # Included from the root CMakeLists.txt after LimoInstall: every component's install() calls
 # may come before or after this file, cpack reads them from the build tree.
 
+# Only for limo-calib itself: a project that adds it with add_subdirectory keeps its own CPack.
+if(NOT PROJECT_IS_TOP_LEVEL)
+  return()
+endif()
+
 set(LIMO_PACKAGE_MAINTAINER "the limo-calib authors <limo-calib@example.org>"
     CACHE STRING "Maintainer field of the Debian packages (name <email>)")
 set(LIMO_PACKAGE_HOMEPAGE "https://example.org/limo-calib"

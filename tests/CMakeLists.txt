@@ -88,6 +88,13 @@ limo_add_test(test_trust LINK limo::pipeline limo::sim
                    Degenerate.LongNarrowCorridorIsHonest)
 limo_add_test(test_robustness LINK limo::limo limo::sim SLOW DisturbedSite.*)
 limo_add_test(test_bad_input LINK limo::limo limo::sim)
+# Joint calibration of several recordings (library and, with the CLI, repeated inputs).
+limo_add_test(test_joint LINK limo::limo limo::sim ${cli}
+              SLOW Joint.AFloorAndACorridorAddUpAndSayWhoConstrainsWhat
+                   Joint.TwoWeakQuarterTurnsGiveOk Joint.OneTimeOffsetForAllRecordings
+                   Joint.IsDeterministic Joint.OneRecordingIsTheSingleScanCalibrationBitForBit
+                   JointCli.RepeatedInputsCalibrateJointlyAsTheLibraryDoes
+                   JointCli.RepeatedBagsWithTheirOwnTopicsAndWindows)
 # the evaluation and the experiments
 limo_add_test(test_evaluate LINK limo::eval limo::sim)
 limo_add_test(test_experiments LINK limo::eval limo::io limo::sim SLOW Sweep.* Stability.*)

@@ -125,6 +125,8 @@ IfIs<S, RecordingReport> Fields(V& v, S& r) {
   v("planes", r.planes, "final pass");
   v("selected", r.selected, "final pass");
   v("residuals", r.residuals, "final pass");
+  v("noise_m", r.noise_m, "1 sigma of its residuals");
+  v("weight", r.weight, "of its residuals in the joint solve (pooled variance / its own)");
   v.PerParameter("information_share",
                  r.parameters,
                  r.information_share,

@@ -268,6 +268,7 @@ LevelRun RunStarts(const LevelConfig& level,
         if (ok[j] && detail::Agree(e, ExtrinsicOf(first[j].state), config.starts)) return true;
       return false;
     };
+    ws->SetWeights(std::vector<double>(ws->recordings.size(), 1.0));  // each start from scratch
     try {
       first[si] =
           detail::RunLevel(0,
@@ -286,6 +287,7 @@ LevelRun RunStarts(const LevelConfig& level,
   result->starts = detail::GroupStarts(begins, first, ok, config.starts);
   if (result->starts.chosen < 0) throw first_error;  // every start failed
   LevelRun run = std::move(first[static_cast<std::size_t>(result->starts.chosen)]);
+  ws->SetWeights(run.weights);  // the recordings' weights as the chosen start left them
   if (begins.size() > 1) {
     if (ws->log)
       ws->log(Format("starts: %d of %d agreed; start %d goes on",
@@ -328,6 +330,9 @@ void AddRecordingReports(const LevelRun& run, const LevelContext& lc, Calibratio
     }
     if (r >= joint.part_information.size()) continue;
     const Eigen::MatrixXd& H = joint.part_information[r];
+    const double w = r < joint.part_weight.size() ? joint.part_weight[r] : 1.0;
+    rep.weight = w;
+    rep.noise_m = std::sqrt(std::max(0.0, joint.part_sigma2[r] / w));
     // Alone: the recording's own information and residual variance at the joint solution.
     SolveReport alone;
     alone.information = H;
@@ -338,7 +343,7 @@ void AddRecordingReports(const LevelRun& run, const LevelContext& lc, Calibratio
     rep.parameters = result->uncertainty.parameters;
     for (Eigen::Index i = 0; i < H.rows(); ++i) {
       rep.information_share.push_back(total(i) > 0.0 ? H(i, i) / total(i) : 0.0);
-      rep.sensitivity.push_back(H(i, i) /
+      rep.sensitivity.push_back(H(i, i) / w /
                                 std::max<double>(1.0, static_cast<double>(alone.residuals)));
       const bool have = static_cast<std::size_t>(i) < u.stddev.size();
       rep.stddev_alone.push_back(have ? u.stddev[i] : std::numeric_limits<double>::infinity());
@@ -447,8 +452,14 @@ CalibrationResult Calibrate(const std::vector<const Recording*>& recordings,
       throw Error(ErrorCode::kInvalidInput, Format("recording %zu is a null pointer", r + 1));
     inputs.push_back({&recordings[r]->scan, &recordings[r]->encoder, recordings[r]->name});
   }
-  CalibrationResult result = CalibrateInputs(inputs, initial, config, log);
-  return result;
+  return CalibrateInputs(inputs, initial, config, log);
+}
+
+CalibrationResult Calibrate(std::initializer_list<const Recording*> recordings,
+                            const Rig& initial,
+                            const CalibrationConfig& config,
+                            const LogCallback& log) {
+  return Calibrate(std::vector<const Recording*>(recordings), initial, config, log);
 }
 
 CalibrationResult Calibrate(const std::vector<Recording>& recordings,

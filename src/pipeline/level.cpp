@@ -4,6 +4,7 @@
 // Stage 9 of the paper (Sec. IV): one outer pass re-assembles the cloud with the current
 // estimate, re-extracts the primitives and re-solves; a level repeats passes until they converge.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -164,7 +165,8 @@ PassReport RunPass(const PassContext& ctx,
                                  &pr.members,
                                  &pr.selected,
                                  &pr.pairs,
-                                 cfg.plane.planarity_weights});
+                                 cfg.plane.planarity_weights,
+                                 ws->recordings[r].weight});
   }
   // Eqs. 9-12: weighted (w_i = alpha_i), Huber-robust Levenberg-Marquardt in Ceres.
   const Clock solve_clock;
@@ -220,7 +222,39 @@ bool PassConverged(const Extrinsic& a,
   return params || within_noise || rel < c.relative_cost_tolerance;
 }
 
+// A joint solve weights each recording by the inverse of its residual noise variance (a noisier
+// scene, far walls or rough surfaces, must not dilute a cleaner one), normalised by the pooled
+// variance; the variances are the last solve's (iteratively reweighted over the passes).
+void UpdateWeights(const SolveReport& solve, Workspace* ws) {
+  const std::size_t n = ws->recordings.size();
+  if (n < 2 || solve.part_sigma2.size() != n || solve.part_weight.size() != n) return;
+  std::vector<double> raw(n, 0.0);
+  double sum = 0.0, count = 0.0;
+  for (std::size_t r = 0; r < n; ++r) {
+    raw[r] = solve.part_weight[r] > 0.0 ? solve.part_sigma2[r] / solve.part_weight[r] : 0.0;
+    if (!(raw[r] > 0.0) || !std::isfinite(raw[r])) continue;
+    const double residuals = static_cast<double>(solve.part_residuals[r]);
+    sum += residuals * raw[r];
+    count += residuals;
+  }
+  if (!(count > 0.0)) return;
+  const double pooled = sum / count;
+  for (std::size_t r = 0; r < n; ++r)
+    if (raw[r] > 0.0 && std::isfinite(raw[r]))
+      ws->recordings[r].weight = std::clamp(pooled / raw[r], 1e-2, 1e2);
+}
+
 }  // namespace
+
+std::vector<double> Workspace::Weights() const {
+  std::vector<double> w;
+  for (const RecordingWork& rw : recordings) w.push_back(rw.weight);
+  return w;
+}
+
+void Workspace::SetWeights(const std::vector<double>& w) {
+  for (std::size_t r = 0; r < recordings.size() && r < w.size(); ++r) recordings[r].weight = w[r];
+}
 
 void Workspace::UpdateMotorAngles(double dt) {
   const Clock clock;
@@ -302,11 +336,13 @@ LevelRun RunLevel(std::size_t li,
     run.passes.push_back(rep);
     run.last_solve = solve;
     run.last_counts = std::move(counts);
+    UpdateWeights(solve, ws);
     // A displaced start ends as soon as it agrees with a start that already ended.
     if (stop && stop(rep.estimate)) run.converged = true;
   }
   run.state = state;
   run.prepared_offset_s = prepared->time_offset_s;
+  run.weights = ws->Weights();
   return run;
 }
 

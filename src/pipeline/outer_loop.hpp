@@ -78,6 +78,9 @@ struct RecordingWork {
   const MotorTrajectory* motor = nullptr;
   PreparedScan* prepared = nullptr;
   std::vector<Eigen::Vector3d> p_base;
+  /// Weight of its residuals in the joint solve: the pooled noise variance over its own, from
+  /// the last pass (1 for a single recording, and at the start of every start).
+  double weight = 1.0;
 };
 
 /// What every pass of a run works on: the recordings (one for a single scan), the stage
@@ -88,6 +91,9 @@ struct Workspace {
   LogCallback log;
   /// The motor angles of every recording looked up again at time offset `dt`.
   void UpdateMotorAngles(double dt);
+  /// Every recording's weight.
+  std::vector<double> Weights() const;
+  void SetWeights(const std::vector<double>& w);
 };
 
 /// What the outer passes of one level need besides the state.
@@ -107,6 +113,7 @@ struct LevelRun {
   std::vector<PassReport> passes;
   SolveReport last_solve;
   std::vector<RecordingCounts> last_counts;  ///< per recording, of the last pass
+  std::vector<double> weights;               ///< per recording, for the next pass
   SolveState state;
   bool converged = false;
   double prepared_offset_s = 0.0;  ///< the time offset the prepared angles were looked up with

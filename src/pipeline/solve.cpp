@@ -32,7 +32,7 @@ std::size_t AddPairResiduals(const SolveProblem& sp,
       // The Problem does not own the losses (DO_NOT_TAKE_OWNERSHIP): `losses` does.
       losses->push_back(std::make_unique<ceres::ScaledLoss>(
           new ceres::HuberLoss(config.huber_m),
-          sp.planarity_weights ? planes[pair.plane].planarity : 1.0,
+          (sp.planarity_weights ? planes[pair.plane].planarity : 1.0) * sp.weight,
           ceres::TAKE_OWNERSHIP));
       loss = losses->back().get();
     }
@@ -66,10 +66,11 @@ std::size_t AddPlaneResiduals(const SolveProblem& sp,
     count += obs.size();
     normals->push_back(plane.normal);
     double* n = normals->back().data();
-    auto* cost = new detail::PointToPlaneResidual(std::move(obs),
-                                                  sp.planarity_weights ? plane.planarity : 1.0,
-                                                  config.huber_m,
-                                                  sp.scan->time_offset_s);
+    auto* cost =
+        new detail::PointToPlaneResidual(std::move(obs),
+                                         (sp.planarity_weights ? plane.planarity : 1.0) * sp.weight,
+                                         config.huber_m,
+                                         sp.scan->time_offset_s);
     problem->AddResidualBlock(cost, nullptr, {q, t, dt, n});  // the Problem owns `cost`
     problem->SetManifold(n, new ceres::SphereManifold<3>);    // and the manifold
   }
@@ -220,6 +221,7 @@ SolveReport Solve(const std::vector<SolveProblem>& parts,
   }
   for (const std::size_t n : part_rows) report.residuals += n;
   report.part_residuals = part_rows;
+  for (const SolveProblem& sp : parts) report.part_weight.push_back(sp.weight);
   if (report.residuals == 0) {
     report.message = "no residuals";
     return report;

@@ -143,7 +143,7 @@ Members GatherMembers(const std::vector<SolveProblem>& parts) {
         first.push_back(nb.offsets[plane.neighborhood]);
         part_of.push_back(k);
         m.offsets.push_back(m.offsets.back() + count);
-        m.weights.push_back(sp.planarity_weights ? plane.planarity : 1.0);
+        m.weights.push_back((sp.planarity_weights ? plane.planarity : 1.0) * sp.weight);
         m.normals.push_back(plane.normal.normalized());
         m.dt_ref.push_back(sp.scan->time_offset_s);
         m.max_points = std::max(m.max_points, count);
@@ -566,8 +566,9 @@ SolveReport SolveReduced(const std::vector<SolveProblem>& parts,
   x.t = state->t_motor_lidar;
   x.dt = state->time_offset_s;
   x.normals = members.normals;
-  const SolveReport report = estimate_time_offset ? Minimize<5>(members, ctx, config, &x)
-                                                  : Minimize<4>(members, ctx, config, &x);
+  SolveReport report = estimate_time_offset ? Minimize<5>(members, ctx, config, &x)
+                                            : Minimize<4>(members, ctx, config, &x);
+  for (const SolveProblem& sp : parts) report.part_weight.push_back(sp.weight);
   if (!report.usable) return report;
   state->q_motor_lidar = x.q.normalized();
   state->t_motor_lidar = x.t;

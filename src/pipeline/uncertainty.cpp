@@ -79,8 +79,10 @@ Uncertainty EstimateUncertainty(const SolveReport& report,
     for (std::size_t r = 0; r < report.part_information.size(); ++r) {
       const Eigen::MatrixXd& Hr = report.part_information[r];
       if (Hr.rows() != n || r >= report.part_residuals.size()) continue;
+      const double w = r < report.part_weight.size() ? report.part_weight[r] : 1.0;
       best = std::max(
-          best, Hr(i, i) / std::max<double>(1.0, static_cast<double>(report.part_residuals[r])));
+          best,
+          Hr(i, i) / w / std::max<double>(1.0, static_cast<double>(report.part_residuals[r])));
     }
     return best;
   };

@@ -106,6 +106,11 @@ struct RecordingReport {
   std::size_t planes = 0;        ///< final pass: primitives passing the planarity filters
   std::size_t selected = 0;      ///< final pass: primitives entering the solve
   std::size_t residuals = 0;     ///< final pass
+  /// [m] 1-sigma of its point-to-plane residuals (robust), final pass
+  double noise_m = 0.0;
+  /// Weight of its residuals in the joint solve: the pooled noise variance over its own (a
+  /// noisier recording counts less); 1 for a single recording.
+  double weight = 1.0;
   /// The estimated parameters (as Uncertainty::parameters); the lists below are indexed so.
   std::vector<Parameter> parameters;
   /// Per parameter: its share of the joint information

@@ -6,6 +6,7 @@
 /// @brief The library's entry point: LiMo-Calib on one scan and its encoder stream, or jointly
 /// on several recordings of one rig.
 
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,12 @@ struct Recording {
 /// @throws limo::Error as the one-recording Calibrate; kInvalidInput when the list is empty, and
 /// errors about one recording's data name it.
 CalibrationResult Calibrate(const std::vector<const Recording*>& recordings,
+                            const Rig& initial,
+                            const CalibrationConfig& config,
+                            const LogCallback& log = {});
+
+/// @brief Calibrate over `recordings` (see above), e.g. Calibrate({&floor, &corridor}, ...).
+CalibrationResult Calibrate(std::initializer_list<const Recording*> recordings,
                             const Rig& initial,
                             const CalibrationConfig& config,
                             const LogCallback& log = {});

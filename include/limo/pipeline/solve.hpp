@@ -41,6 +41,9 @@ struct SolveProblem {
   /// kPointPair: the correspondences.
   const std::vector<PointPair>* pairs = nullptr;
   bool planarity_weights = true;  ///< eq. 9: w_i = alpha_i (false: w_i = 1)
+  /// A joint solve: every residual of this part weighted by it (1 / the part's noise variance,
+  /// normalised; 1 for a single part).
+  double weight = 1.0;
 };
 
 /// @brief Outcome of one solve.
@@ -58,10 +61,11 @@ struct SolveReport {
   double sigma2 = 0.0;
   /// Per part of a joint solve (one per SolveProblem, in order): its share of `information`
   /// (the parts' information matrices sum to it: every primitive belongs to one part), its
-  /// residual variance estimate and its residual count.
+  /// residual variance estimate and its residual count, both of its weighted residuals.
   std::vector<Eigen::MatrixXd> part_information;
   std::vector<double> part_sigma2;
   std::vector<std::size_t> part_residuals;
+  std::vector<double> part_weight;  ///< SolveProblem::weight of each part
 };
 
 /// @brief Minimises sum_i w_i rho(r_i^2) over roll/pitch (motor frame), x, y and optionally the

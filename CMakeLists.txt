@@ -13,6 +13,9 @@ set_property(CACHE LIMO_WITH_ROSBAG PROPERTY STRINGS ON OFF AUTO)
 set(LIMO_WITH_ROS AUTO CACHE STRING
     "Build the ROS1 nodes in ros/ (limo_calibrate_node, limo_assemble_node): ON, OFF or AUTO")
 set_property(CACHE LIMO_WITH_ROS PROPERTY STRINGS ON OFF AUTO)
+set(LIMO_BUILD_PYTHON AUTO CACHE STRING
+    "Build the Python module limo_calib (pybind11, python3-dev, numpy): ON, OFF or AUTO")
+set_property(CACHE LIMO_BUILD_PYTHON PROPERTY STRINGS ON OFF AUTO)
 set(LIMO_SANITIZE "" CACHE STRING
     "Sanitizers for every target of the project, e.g. address,undefined (empty: none)")
 if(LIMO_SANITIZE)
@@ -59,6 +62,11 @@ if(NOT TARGET PkgConfig::LZ4)
                       "(or run scripts/install_deps.sh)")
 endif()
 
+# Position-independent code for every target, always (not only when the Python module is
+# built): the static layers link into the Python extension (python/), and every build compiles
+# the same code.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
 set(LIMO_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 # Programs find the data at run time in <an ancestor of their directory>/share/limo_calib/data
 # (limo::FindDataFile): in the build tree that is a link to the source's data/.
@@ -98,6 +106,10 @@ if(LIMO_BUILD_TESTS)
   limo_require(GTest "" libgtest-dev)
   add_subdirectory(tests)
 endif()
+# The Python module limo_calib (pybind11; python/): built when pybind11, Python 3 and numpy
+# are found (LIMO_BUILD_PYTHON AUTO), a layer above the bag layer. After the tests: python/
+# adds its pytest suite.
+add_subdirectory(python)
 # ROS1 nodes (roscpp, tf2_ros, topic_tools, ...; ros/): a layer above the bag layer, whose
 # decoders they feed with the bytes of live messages. After the tests: ros/ adds its own.
 if(NOT LIMO_WITH_ROS STREQUAL "OFF")

@@ -2,27 +2,57 @@
 // Copyright (c) 2026 the limo-calib authors
 #include "limo/core/data_files.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
 #include <system_error>
 
 #include "limo/core/error.hpp"
 
 namespace limo {
 
+namespace {
+
+std::mutex& RootsMutex() {
+  static std::mutex m;
+  return m;
+}
+
+std::vector<std::string>& ExtraRoots() {
+  static std::vector<std::string> roots;
+  return roots;
+}
+
+// <d>/share/limo_calib/data for `start` and every ancestor <d> of it.
+void AddAncestors(const std::filesystem::path& start, std::vector<std::string>* dirs) {
+  for (std::filesystem::path d = start; !d.empty(); d = d.parent_path()) {
+    dirs->push_back((d / "share" / "limo_calib" / "data").string());
+    if (d == d.root_path()) break;
+  }
+}
+
+}  // namespace
+
+void AddDataSearchRoot(const std::string& directory) {
+  const std::lock_guard<std::mutex> lock(RootsMutex());
+  std::vector<std::string>& roots = ExtraRoots();
+  if (std::find(roots.begin(), roots.end(), directory) == roots.end())
+    roots.push_back(directory);
+}
+
 std::vector<std::string> DataDirectories() {
   namespace fs = std::filesystem;
   std::vector<std::string> dirs;
   if (const char* env = std::getenv("LIMO_DATA_DIR"); env != nullptr && *env != '\0')
     dirs.emplace_back(env);
+  {
+    const std::lock_guard<std::mutex> lock(RootsMutex());
+    for (const std::string& root : ExtraRoots()) AddAncestors(fs::path(root), &dirs);
+  }
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    for (fs::path d = exe.parent_path(); !d.empty(); d = d.parent_path()) {
-      dirs.push_back((d / "share" / "limo_calib" / "data").string());
-      if (d == d.root_path()) break;
-    }
-  }
+  if (!ec) AddAncestors(exe.parent_path(), &dirs);
   return dirs;
 }
 

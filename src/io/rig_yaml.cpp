@@ -391,10 +391,12 @@ Rig ParseRig(const std::string& yaml_text, const std::string& source_name) {
 
 Rig ReadRig(const std::string& path) { return ParseRig(detail::ReadText(path), path); }
 
-void WriteRig(const std::string& path, const Rig& rig) {
+std::string RigText(const Rig& rig) {
   detail::Writer w;
   detail::WriteRigSections(&w, rig);
-  detail::WriteText(path, w.Take());
+  return w.Take();
 }
+
+void WriteRig(const std::string& path, const Rig& rig) { detail::WriteText(path, RigText(rig)); }
 
 }  // namespace limo

@@ -4,7 +4,7 @@
 # against the installed CMake package (find_package(limo_calib CONFIG)), installs it under the
 # same prefix and runs it away from the source and build trees (LIMO_DATA_DIR unset), so the
 # simulator must find the installed data. Also checks that no installed file names the source or
-# build tree, and runs the installed CLI.
+# build tree, and runs the installed CLI and (when it was built) the installed Python module.
 # Usage: test_package.sh <build dir> <source dir> <cmake> <c++ compiler> [<extra flags>]
 set -euo pipefail
 build=$(cd "$1" && pwd -P)
@@ -39,3 +39,16 @@ if [[ -x $prefix/bin/limo ]]; then
   env -u LIMO_DATA_DIR "$prefix/bin/limo" --version
 fi
 env -u LIMO_DATA_DIR "$prefix/bin/limo_consumer"
+# The Python module, when it was built: imported from the prefix (no build tree on the path),
+# finding the installed data next to it.
+if compgen -G "$build/python/limo_calib*.so" > /dev/null; then
+  python=python3
+  [[ -x /usr/bin/python3 ]] && python=/usr/bin/python3  # the interpreter CMake built it for
+  site=$prefix/lib/python3/dist-packages
+  [[ -f $site/limo_calib.pyi ]] || { echo "not installed: lib/python3/dist-packages/limo_calib.pyi"; exit 1; }
+  env -u LIMO_DATA_DIR PYTHONPATH="$site" "$python" -c "
+import limo_calib
+assert limo_calib.__file__.startswith('$site'), limo_calib.__file__
+sim = limo_calib.simulate(points=2000, seed=1)
+print('python:', limo_calib.__file__, len(sim.recording), 'points simulated')"
+fi

@@ -32,5 +32,7 @@ Rig ParseRig(const std::string& yaml_text, const std::string& source_name = "<st
 /// @brief Writes the rig alone (the simulator's truth and initial files), every key of the
 /// three sections, so ReadRig reads it back (if its values are within ReadRig's bounds).
 void WriteRig(const std::string& path, const Rig& rig);
+/// @brief The text WriteRig writes.
+std::string RigText(const Rig& rig);
 
 }  // namespace limo

@@ -51,7 +51,9 @@ if(limo_python_missing)
 endif()
 message(STATUS "limo: Python module limo_calib for ${Python3_EXECUTABLE}")
 
-pybind11_add_module(limo_calib_python MODULE src/module.cpp src/convert.cpp)
+# NO_EXTRAS: no LTO (its serial link step warns on every build; the layers are not LTO objects)
+# and no strip (`cmake --install --strip` does it).
+pybind11_add_module(limo_calib_python MODULE NO_EXTRAS src/module.cpp src/convert.cpp)
 set_target_properties(limo_calib_python PROPERTIES
   OUTPUT_NAME limo_calib
   LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/python"

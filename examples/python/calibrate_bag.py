@@ -39,6 +39,9 @@ for ax, cloud, title in ((axes[0], before, "initial guess"), (axes[1], after, "c
     ax.scatter(cloud[keep, 0], cloud[keep, 1], s=0.05, c=cloud[keep, 2], cmap="viridis")
     ax.set_title(f"{title}: top view (x, y [m])")
     ax.set_aspect("equal")
+lo, hi = np.percentile(after[:, :2], [0.2, 99.8], axis=0)  # outliers and stray returns left out
+axes[0].set_xlim(lo[0] - 1, hi[0] + 1)
+axes[0].set_ylim(lo[1] - 1, hi[1] + 1)
 fig.tight_layout()
 fig.savefig(os.path.join(out, "clouds.png"), dpi=120)
 print("wrote", os.path.join(out, "clouds.png"))

@@ -19,8 +19,8 @@ YAML::Node ToNode(const py::handle& v, const std::string& what, const std::strin
   // bool before int: True is an int to Python.
   if (py::isinstance<py::bool_>(v)) return YAML::Node(v.cast<bool>() ? "true" : "false");
   if (py::isinstance<py::str>(v)) return YAML::Node(v.cast<std::string>());
-  if (PyLong_Check(v.ptr()) || (!PyFloat_Check(v.ptr()) && py::hasattr(v, "__index__") &&
-                                !py::hasattr(v, "__len__"))) {
+  if (PyLong_Check(v.ptr()) ||
+      (!PyFloat_Check(v.ptr()) && py::hasattr(v, "__index__") && !py::hasattr(v, "__len__"))) {
     return YAML::Node(py::str(py::int_(py::reinterpret_borrow<py::object>(v))).cast<std::string>());
   }
   if (PyFloat_Check(v.ptr()) || py::hasattr(v, "__float__")) {
@@ -35,8 +35,8 @@ YAML::Node ToNode(const py::handle& v, const std::string& what, const std::strin
     for (const auto& item : py::reinterpret_borrow<py::dict>(v)) {
       if (!py::isinstance<py::str>(item.first)) {
         throw Error(ErrorCode::kInvalidConfig,
-                    what + ": key " + py::repr(item.first).cast<std::string>() + (at.empty() ? "" : " in " + at) +
-                        " is not a string");
+                    what + ": key " + py::repr(item.first).cast<std::string>() +
+                        (at.empty() ? "" : " in " + at) + " is not a string");
       }
       const std::string key = item.first.cast<std::string>();
       map[key] = ToNode(item.second, what, at.empty() ? key : at + "." + key);

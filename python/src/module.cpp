@@ -49,19 +49,22 @@ struct ErrorClass {
 };
 
 constexpr ErrorClass kErrorClasses[] = {
-    {ErrorCode::kInvalidConfig, "ConfigError",
+    {ErrorCode::kInvalidConfig,
+     "ConfigError",
      "A bad parameter, option or config/rig key (the CLI's exit code 3)."},
     {ErrorCode::kIo, "IoError", "A file that cannot be read or written (exit code 4)."},
     {ErrorCode::kParse, "ParseError", "A malformed file: YAML, PCD, PLY, CSV, bag (exit code 5)."},
-    {ErrorCode::kInvalidInput, "InputError",
+    {ErrorCode::kInvalidInput,
+     "InputError",
      "Unusable data: wrong shapes, NaN, an encoder that does not cover the points, a missing "
      "topic (exit code 6)."},
-    {ErrorCode::kDegenerate, "DegenerateError",
+    {ErrorCode::kDegenerate,
+     "DegenerateError",
      "Too few planes or normal directions to calibrate (exit code 7)."},
     {ErrorCode::kNotConverged, "NotConvergedError", "The solver failed (exit code 8)."},
 };
 
-PyObject* g_error = nullptr;                                   // limo_calib.Error
+PyObject* g_error = nullptr;                               // limo_calib.Error
 PyObject* g_error_classes[std::size(kErrorClasses)] = {};  // its subclasses, as kErrorClasses
 
 PyObject* ErrorClassOf(ErrorCode code) {
@@ -109,18 +112,19 @@ void MakeReadOnly(py::array& a) { a.attr("setflags")("write"_a = false); }
 // A read-only view of `data` (n rows of `cols` values of T, rows `row_bytes` apart) kept alive
 // by `base`.
 template <class T>
-py::array View(const T* data, std::size_t n, std::size_t cols, std::size_t row_bytes,
-               py::handle base) {
+py::array View(
+    const T* data, std::size_t n, std::size_t cols, std::size_t row_bytes, py::handle base) {
   static const T kEmpty{};
   if (!data) data = &kEmpty;
   py::array a;
   if (cols == 0) {
-    a = py::array_t<T>({static_cast<py::ssize_t>(n)}, {static_cast<py::ssize_t>(row_bytes)},
-                       data, base);
+    a = py::array_t<T>(
+        {static_cast<py::ssize_t>(n)}, {static_cast<py::ssize_t>(row_bytes)}, data, base);
   } else {
     a = py::array_t<T>({static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(cols)},
                        {static_cast<py::ssize_t>(row_bytes), static_cast<py::ssize_t>(sizeof(T))},
-                       data, base);
+                       data,
+                       base);
   }
   MakeReadOnly(a);
   return a;
@@ -140,7 +144,8 @@ py::array OwnedPoints(std::vector<Eigen::Vector3d>&& v) {
   static const double kEmpty = 0.0;
   return py::array_t<double>({static_cast<py::ssize_t>(p->size()), py::ssize_t{3}},
                              {sizeof(Eigen::Vector3d), sizeof(double)},
-                             p->empty() ? &kEmpty : p->front().data(), owner);
+                             p->empty() ? &kEmpty : p->front().data(),
+                             owner);
 }
 
 std::string ShapeText(const py::array& a) {
@@ -167,9 +172,8 @@ void CopyPoints(const py::array& a, std::vector<Eigen::Vector3d>* out) {
   const py::ssize_t n = r.shape(0);
   out->resize(static_cast<std::size_t>(n));
   for (py::ssize_t i = 0; i < n; ++i) {
-    (*out)[static_cast<std::size_t>(i)] = {static_cast<double>(r(i, 0)),
-                                           static_cast<double>(r(i, 1)),
-                                           static_cast<double>(r(i, 2))};
+    (*out)[static_cast<std::size_t>(i)] = {
+        static_cast<double>(r(i, 0)), static_cast<double>(r(i, 1)), static_cast<double>(r(i, 2))};
   }
 }
 
@@ -201,15 +205,18 @@ std::vector<Eigen::Vector3d> ToPoints(const py::handle& obj) {
 
 // A 1-D array of n (or any, for n < 0) values as T, one pass.
 template <class T>
-std::vector<T> ToVector(const py::handle& obj, const char* what, py::ssize_t n,
+std::vector<T> ToVector(const py::handle& obj,
+                        const char* what,
+                        py::ssize_t n,
                         const char* n_what) {
   py::array a = AsArray(obj, what);
   if (a.ndim() != 1)
     Throw(ErrorCode::kInvalidInput,
           std::string(what) + ": expected a 1-D array, got shape " + ShapeText(a));
   if (n >= 0 && a.shape(0) != n)
-    Throw(ErrorCode::kInvalidInput, std::string(what) + ": " + std::to_string(a.shape(0)) +
-                                        " values for " + std::to_string(n) + " " + n_what);
+    Throw(ErrorCode::kInvalidInput,
+          std::string(what) + ": " + std::to_string(a.shape(0)) + " values for " +
+              std::to_string(n) + " " + n_what);
   const auto t = py::array_t<T, py::array::forcecast>::ensure(a);
   if (!t) Throw(ErrorCode::kInvalidInput, std::string(what) + ": expected numbers");
   const auto r = t.template unchecked<1>();
@@ -258,8 +265,10 @@ Rig RigOf(const py::handle& obj, const char* what = "rig") {
 }
 
 // The CLI's BuildConfig (apps/commands.cpp): method, --config over it, the overrides, Validate.
-CalibrationConfig BuildConfig(const py::handle& config, const std::string& method,
-                              std::optional<int> threads, std::optional<long long> seed,
+CalibrationConfig BuildConfig(const py::handle& config,
+                              const std::string& method,
+                              std::optional<int> threads,
+                              std::optional<long long> seed,
                               const std::optional<std::string>& time_offset) {
   if (method != "limo" && method != "vanilla")
     Throw(ErrorCode::kInvalidConfig, "method must be limo or vanilla, got " + method);
@@ -303,9 +312,9 @@ struct PyRecording {
 
 void CheckEncoder(const EncoderSamples& e) {
   if (e.times.size() != e.angles.size())
-    Throw(ErrorCode::kInvalidInput, "encoder_angles: " + std::to_string(e.angles.size()) +
-                                        " values for " + std::to_string(e.times.size()) +
-                                        " encoder_times");
+    Throw(ErrorCode::kInvalidInput,
+          "encoder_angles: " + std::to_string(e.angles.size()) + " values for " +
+              std::to_string(e.times.size()) + " encoder_times");
   if (e.times.size() < 2) Throw(ErrorCode::kInvalidInput, "encoder: fewer than 2 samples");
   for (std::size_t i = 1; i < e.times.size(); ++i) {
     if (!(e.times[i] > e.times[i - 1]))
@@ -314,17 +323,22 @@ void CheckEncoder(const EncoderSamples& e) {
   }
 }
 
-PyRecording MakeRecording(const py::handle& points, const py::handle& times,
-                          const py::handle& encoder_times, const py::handle& encoder_angles,
-                          const py::handle& intensity, const std::string& name) {
+PyRecording MakeRecording(const py::handle& points,
+                          const py::handle& times,
+                          const py::handle& encoder_times,
+                          const py::handle& encoder_angles,
+                          const py::handle& intensity,
+                          const std::string& name) {
   PyRecording r;
   r.rec.name = name;
   r.rec.scan.points = ToPoints(points);
   const auto n = static_cast<py::ssize_t>(r.rec.scan.points.size());
   r.rec.scan.times = ToVector<double>(times, "times", n, "points");
-  if (!intensity.is_none()) r.rec.scan.intensity = ToVector<float>(intensity, "intensity", n, "points");
+  if (!intensity.is_none())
+    r.rec.scan.intensity = ToVector<float>(intensity, "intensity", n, "points");
   r.rec.encoder.times = ToVector<double>(encoder_times, "encoder_times", -1, "");
-  r.rec.encoder.angles = ToVector<double>(encoder_angles, "encoder_angles",
+  r.rec.encoder.angles = ToVector<double>(encoder_angles,
+                                          "encoder_angles",
                                           static_cast<py::ssize_t>(r.rec.encoder.times.size()),
                                           "encoder_times");
   CheckEncoder(r.rec.encoder);
@@ -353,9 +367,9 @@ std::vector<const PyRecording*> RecordingsOf(const py::handle& obj) {
     Throw(ErrorCode::kInvalidInput, "recordings: expected a Recording or a list of them");
   for (const auto& item : obj) {
     if (!py::isinstance<PyRecording>(item))
-      Throw(ErrorCode::kInvalidInput, "recordings: expected a Recording or a list of them, got a " +
-                                          py::str(py::type::handle_of(item).attr("__name__"))
-                                              .cast<std::string>());
+      Throw(ErrorCode::kInvalidInput,
+            "recordings: expected a Recording or a list of them, got a " +
+                py::str(py::type::handle_of(item).attr("__name__")).cast<std::string>());
     list.push_back(&item.cast<const PyRecording&>());
   }
   if (list.empty()) Throw(ErrorCode::kInvalidInput, "recordings: the list is empty");
@@ -416,11 +430,12 @@ std::string ResultRepr(const PyResult& p) {
   const Extrinsic& e = r.rig.extrinsic;
   std::ostringstream s;
   s.precision(4);
-  s << std::fixed << "Result(verdict='" << ToString(r.verdict) << "', roll_deg=" << RadToDeg(e.roll_rad)
-    << ", pitch_deg=" << RadToDeg(e.pitch_rad) << ", x_m=" << std::setprecision(5)
-    << e.translation.x() << ", y_m=" << e.translation.y() << ", time_offset_s=" << std::setprecision(6)
-    << r.rig.motor.time_offset_s << ", converged=" << (r.converged ? "True" : "False")
-    << ", recordings=" << r.recordings.size() << ")";
+  s << std::fixed << "Result(verdict='" << ToString(r.verdict)
+    << "', roll_deg=" << RadToDeg(e.roll_rad) << ", pitch_deg=" << RadToDeg(e.pitch_rad)
+    << ", x_m=" << std::setprecision(5) << e.translation.x() << ", y_m=" << e.translation.y()
+    << ", time_offset_s=" << std::setprecision(6) << r.rig.motor.time_offset_s
+    << ", converged=" << (r.converged ? "True" : "False") << ", recordings=" << r.recordings.size()
+    << ")";
   return s.str();
 }
 
@@ -431,10 +446,14 @@ std::string ResultRepr(const PyResult& p) {
 
 struct StopRun {};  // not a std::exception: no handler in the library takes it for its own
 
-PyResult RunCalibrate(const py::handle& recordings, const py::handle& rig_obj,
-                      const py::handle& config_obj, const std::string& method,
-                      std::optional<int> threads, std::optional<long long> seed,
-                      const std::optional<std::string>& time_offset, const py::object& progress) {
+PyResult RunCalibrate(const py::handle& recordings,
+                      const py::handle& rig_obj,
+                      const py::handle& config_obj,
+                      const std::string& method,
+                      std::optional<int> threads,
+                      std::optional<long long> seed,
+                      const std::optional<std::string>& time_offset,
+                      const py::object& progress) {
   const std::vector<const PyRecording*> list = RecordingsOf(recordings);
   const Rig rig = RigOf(rig_obj);
   PyResult out;
@@ -448,7 +467,8 @@ PyResult RunCalibrate(const py::handle& recordings, const py::handle& rig_obj,
     if (r->windowed || WindowKeepsAll(r->rec.scan, out.config.input)) {
       pointers.push_back(&r->rec);
     } else {
-      windowed.push_back({SelectWindow(r->rec.scan, out.config.input), r->rec.encoder, r->rec.name});
+      windowed.push_back(
+          {SelectWindow(r->rec.scan, out.config.input), r->rec.encoder, r->rec.name});
       pointers.push_back(&windowed.back());
     }
   }
@@ -506,19 +526,27 @@ struct PySimulation {
 };
 
 void BindRecording(py::module_& m) {
-  py::class_<PyRecording>(m, "Recording",
+  py::class_<PyRecording>(m,
+                          "Recording",
                           "One recording of the rig: LiDAR points with a time each, and the "
                           "encoder samples recorded with them (a C++ limo::Recording).\n\n"
                           "The arrays are copied once into the C++ storage; .points, .times, "
                           ".intensity, .encoder_times and .encoder_angles are read-only numpy "
                           "views of it (copy them to change them).")
-      .def(py::init([](const py::object& points, const py::object& times,
-                       const py::object& encoder_times, const py::object& encoder_angles,
-                       const py::object& intensity, const std::string& name) {
+      .def(py::init([](const py::object& points,
+                       const py::object& times,
+                       const py::object& encoder_times,
+                       const py::object& encoder_angles,
+                       const py::object& intensity,
+                       const std::string& name) {
              return MakeRecording(points, times, encoder_times, encoder_angles, intensity, name);
            }),
-           "points"_a, "times"_a, "encoder_times"_a, "encoder_angles"_a,
-           "intensity"_a = py::none(), "name"_a = "",
+           "points"_a,
+           "times"_a,
+           "encoder_times"_a,
+           "encoder_angles"_a,
+           "intensity"_a = py::none(),
+           "name"_a = "",
            "Recording(points, times, encoder_times, encoder_angles, intensity=None, name='')\n\n"
            "points: N x 3 array (float32 or float64, any layout) of x, y, z [m] in the LiDAR "
            "frame; times: N point times [s] on the encoder's clock; encoder_times: M sample "
@@ -530,8 +558,11 @@ void BindRecording(py::module_& m) {
           "points",
           [](const py::object& self) {
             const Scan& s = self.cast<const PyRecording&>().rec.scan;
-            return View(s.points.empty() ? nullptr : s.points.front().data(), s.size(), 3,
-                        sizeof(Eigen::Vector3d), self);
+            return View(s.points.empty() ? nullptr : s.points.front().data(),
+                        s.size(),
+                        3,
+                        sizeof(Eigen::Vector3d),
+                        self);
           },
           "N x 3 float64 view of the points [m], LiDAR frame (read-only).")
       .def_property_readonly(
@@ -564,29 +595,37 @@ void BindRecording(py::module_& m) {
           },
           "M float64 view of the raw encoder angles, in the rig's motor.units (read-only).")
       .def_property(
-          "name", [](const PyRecording& r) { return r.rec.name; },
+          "name",
+          [](const PyRecording& r) { return r.rec.name; },
           [](PyRecording& r, const std::string& n) { r.rec.name = n; },
           "How messages and the result name this recording.")
       .def_property_readonly(
-          "windowed", [](const PyRecording& r) { return r.windowed; },
+          "windowed",
+          [](const PyRecording& r) { return r.windowed; },
           "True when the input window was applied while reading (read_bag); otherwise "
           "calibrate() applies config input.start_s / duration_s / max_points, as `limo "
           "calibrate --points` does.")
-      .def("__len__", [](const PyRecording& r) { return r.rec.scan.size(); },
-           "The number of points.")
+      .def(
+          "__len__",
+          [](const PyRecording& r) { return r.rec.scan.size(); },
+          "The number of points.")
       .def("__repr__", &RecordingRepr);
 }
 
 void BindPoints(py::module_& m) {
-  py::class_<PyPoints>(m, "Points",
+  py::class_<PyPoints>(m,
+                       "Points",
                        "What read_points read. Unpacks as (points, times); .intensity and the "
                        "read's statistics are attributes. The arrays are read-only views.")
       .def_property_readonly(
           "points",
           [](const py::object& self) {
             const Scan& s = self.cast<const PyPoints&>().scan;
-            return View(s.points.empty() ? nullptr : s.points.front().data(), s.size(), 3,
-                        sizeof(Eigen::Vector3d), self);
+            return View(s.points.empty() ? nullptr : s.points.front().data(),
+                        s.size(),
+                        3,
+                        sizeof(Eigen::Vector3d),
+                        self);
           },
           "N x 3 float64 points [m].")
       .def_property_readonly(
@@ -604,21 +643,30 @@ void BindPoints(py::module_& m) {
             return View(s.intensity.data(), s.intensity.size(), 0, sizeof(float), self);
           },
           "N float32 intensities, or None when the file has none.")
-      .def_property_readonly("format", [](const PyPoints& p) { return p.info.format; },
-                             "e.g. 'pcd binary_compressed'.")
-      .def_property_readonly("time_field", [](const PyPoints& p) { return p.info.time_field; },
-                             "The time field used.")
-      .def_property_readonly("time_unit", [](const PyPoints& p) { return p.info.time_unit; },
-                             "The unit applied to it ('s', 'ns', ...).")
-      .def_property_readonly("points_in_file",
-                             [](const PyPoints& p) { return p.info.points_in_file; },
-                             "Points in the file, before dropping.")
-      .def_property_readonly("dropped_zero", [](const PyPoints& p) { return p.info.dropped_zero; },
-                             "No-return (0, 0, 0) points dropped.")
-      .def_property_readonly("dropped_nonfinite",
-                             [](const PyPoints& p) { return p.info.dropped_nonfinite; },
-                             "Points with a NaN/Inf coordinate or time dropped.")
-      .def("__len__", [](const PyPoints& p) { return p.scan.size(); }, "The number of points.")
+      .def_property_readonly(
+          "format",
+          [](const PyPoints& p) { return p.info.format; },
+          "e.g. 'pcd binary_compressed'.")
+      .def_property_readonly(
+          "time_field", [](const PyPoints& p) { return p.info.time_field; }, "The time field used.")
+      .def_property_readonly(
+          "time_unit",
+          [](const PyPoints& p) { return p.info.time_unit; },
+          "The unit applied to it ('s', 'ns', ...).")
+      .def_property_readonly(
+          "points_in_file",
+          [](const PyPoints& p) { return p.info.points_in_file; },
+          "Points in the file, before dropping.")
+      .def_property_readonly(
+          "dropped_zero",
+          [](const PyPoints& p) { return p.info.dropped_zero; },
+          "No-return (0, 0, 0) points dropped.")
+      .def_property_readonly(
+          "dropped_nonfinite",
+          [](const PyPoints& p) { return p.info.dropped_nonfinite; },
+          "Points with a NaN/Inf coordinate or time dropped.")
+      .def(
+          "__len__", [](const PyPoints& p) { return p.scan.size(); }, "The number of points.")
       .def(
           "__iter__",
           [](const py::object& self) {
@@ -631,7 +679,8 @@ void BindPoints(py::module_& m) {
 }
 
 void BindResult(py::module_& m) {
-  py::class_<PyResult>(m, "Result",
+  py::class_<PyResult>(m,
+                       "Result",
                        "A calibration's outcome (limo::CalibrationResult) with the config it ran "
                        "with. Dict keys are those of the result YAML.")
       .def_property_readonly(
@@ -640,13 +689,17 @@ void BindResult(py::module_& m) {
           "The calibrated T_motor_lidar: {'roll_deg', 'pitch_deg', 'yaw_deg', 'x_m', 'y_m', "
           "'z_m'} (yaw and z are held at the initial guess).")
       .def_property_readonly(
-          "time_offset_s", [](const PyResult& r) { return r.result.rig.motor.time_offset_s; },
+          "time_offset_s",
+          [](const PyResult& r) { return r.result.rig.motor.time_offset_s; },
           "The encoder time offset [s] (estimated, or the rig's when not).")
       .def_property_readonly(
-          "verdict", [](const PyResult& r) { return std::string(ToString(r.result.verdict)); },
+          "verdict",
+          [](const PyResult& r) { return std::string(ToString(r.result.verdict)); },
           "'ok', 'weak' or 'degenerate' (some parameter unconstrained: do not use as it is).")
-      .def_property_readonly("converged", [](const PyResult& r) { return r.result.converged; },
-                             "Whether the outer loop met its tolerances.")
+      .def_property_readonly(
+          "converged",
+          [](const PyResult& r) { return r.result.converged; },
+          "Whether the outer loop met its tolerances.")
       .def_property_readonly(
           "stddev",
           [](const PyResult& r) {
@@ -660,10 +713,12 @@ void BindResult(py::module_& m) {
             return PerParameter(r.result.uncertainty.parameters, r.result.uncertainty.verdict);
           },
           "Per parameter: 'ok', 'weak' or 'unconstrained'.")
-      .def_property_readonly("hints", [](const PyResult& r) { return r.result.hints; },
-                             "What to change when the result is weak or degenerate.")
-      .def_property_readonly("warnings", [](const PyResult& r) { return r.result.warnings; },
-                             "Warnings of the run.")
+      .def_property_readonly(
+          "hints",
+          [](const PyResult& r) { return r.result.hints; },
+          "What to change when the result is weak or degenerate.")
+      .def_property_readonly(
+          "warnings", [](const PyResult& r) { return r.result.warnings; }, "Warnings of the run.")
       .def_property_readonly(
           "matrix",
           [](const PyResult& r) {
@@ -686,13 +741,19 @@ void BindResult(py::module_& m) {
           "Per recording, a dict: name, input_points, used_points, rotation_deg, speed, planes, "
           "selected, residuals and, per parameter, information_share, sensitivity, "
           "stddev_alone, verdict_alone.")
-      .def_property_readonly("rig", [](const PyResult& r) { return RigDict(r.result.rig); },
-                             "The calibrated rig as a dict with the rig YAML's sections "
-                             "(extrinsic, motor, lidar): calibrate() and assemble() take it.")
-      .def_property_readonly("initial", [](const PyResult& r) { return RigDict(r.result.initial); },
-                             "The rig the run started from, as a dict.")
-      .def_property_readonly("runtime_s", [](const PyResult& r) { return r.result.runtime_s; },
-                             "Wall time of the calibration [s].")
+      .def_property_readonly(
+          "rig",
+          [](const PyResult& r) { return RigDict(r.result.rig); },
+          "The calibrated rig as a dict with the rig YAML's sections "
+          "(extrinsic, motor, lidar): calibrate() and assemble() take it.")
+      .def_property_readonly(
+          "initial",
+          [](const PyResult& r) { return RigDict(r.result.initial); },
+          "The rig the run started from, as a dict.")
+      .def_property_readonly(
+          "runtime_s",
+          [](const PyResult& r) { return r.result.runtime_s; },
+          "Wall time of the calibration [s].")
       .def(
           "to_dict",
           [](const PyResult& r) { return DictOf(ResultText(r.result, r.config)); },
@@ -705,7 +766,8 @@ void BindResult(py::module_& m) {
             WriteResult(PathOf(path), shown, r.config);
             return py::none();
           },
-          "path"_a = py::none(), "reproducible"_a = false,
+          "path"_a = py::none(),
+          "reproducible"_a = false,
           "Writes the result YAML (the writer of `limo calibrate --output`; readable again as a "
           "rig) to `path`, or returns its text when path is None. reproducible=True: no run "
           "times, as `limo --reproducible`.")
@@ -713,12 +775,14 @@ void BindResult(py::module_& m) {
 }
 
 void BindSimulation(py::module_& m) {
-  py::class_<PySimulation>(m, "Simulation",
+  py::class_<PySimulation>(m,
+                           "Simulation",
                            "simulate()'s outcome. Unpacks as (recording, truth); .initial is the "
                            "nominal rig a user would start from.")
       .def_readonly("recording", &PySimulation::recording, "The simulated Recording.")
       .def_readonly("truth", &PySimulation::truth, "The true rig, as a dict (truth.yaml).")
-      .def_readonly("initial", &PySimulation::initial,
+      .def_readonly("initial",
+                    &PySimulation::initial,
                     "The nominal rig to calibrate from, as a dict (initial.yaml).")
       .def(
           "__iter__",
@@ -729,7 +793,8 @@ void BindSimulation(py::module_& m) {
       });
 }
 
-PyPoints ReadPoints(const py::object& path, const std::optional<std::string>& time_field,
+PyPoints ReadPoints(const py::object& path,
+                    const std::optional<std::string>& time_field,
                     const std::optional<std::string>& time_unit) {
   PointReadOptions ro;
   if (time_field) ro.time_field = *time_field;
@@ -742,10 +807,13 @@ PyPoints ReadPoints(const py::object& path, const std::optional<std::string>& ti
   return out;
 }
 
-PyRecording ReadBagRecording(const py::object& path, const std::optional<std::string>& lidar_topic,
+PyRecording ReadBagRecording(const py::object& path,
+                             const std::optional<std::string>& lidar_topic,
                              const std::optional<std::string>& motor_topic,
-                             std::optional<double> start, std::optional<double> duration,
-                             const py::object& rig_obj, std::optional<long long> max_points,
+                             std::optional<double> start,
+                             std::optional<double> duration,
+                             const py::object& rig_obj,
+                             std::optional<long long> max_points,
                              const std::optional<std::string>& name) {
   // The rig's stream settings with the overrides, as the CLI's WithOverrides (apps/input.cpp).
   Rig rig = rig_obj.is_none() ? Rig{} : RigOf(rig_obj);
@@ -773,14 +841,25 @@ PyRecording ReadBagRecording(const py::object& path, const std::optional<std::st
   return r;
 }
 
-PySimulation RunSimulate(const std::string& scene, std::size_t points, long long seed,
-                         std::optional<double> speed_rpm, double time_offset, double ripple,
-                         std::optional<double> range_noise, std::optional<double> angular_noise,
-                         std::optional<double> outliers, double dust, double multipath,
-                         int people, bool robot_body, std::optional<double> encoder_rate,
-                         const std::string& units, std::optional<double> max_angle_offset,
+PySimulation RunSimulate(const std::string& scene,
+                         std::size_t points,
+                         long long seed,
+                         std::optional<double> speed_rpm,
+                         double time_offset,
+                         double ripple,
+                         std::optional<double> range_noise,
+                         std::optional<double> angular_noise,
+                         std::optional<double> outliers,
+                         double dust,
+                         double multipath,
+                         int people,
+                         bool robot_body,
+                         std::optional<double> encoder_rate,
+                         const std::string& units,
+                         std::optional<double> max_angle_offset,
                          std::optional<double> max_translation_offset,
-                         const std::optional<std::string>& real_scan, const std::string& name) {
+                         const std::optional<std::string>& real_scan,
+                         const std::string& name) {
   // `limo simulate`'s options (apps/commands.cpp, WriteSimulation).
   SimulationConfig sc;
   sc.scene = SceneKindFromString(scene);
@@ -821,7 +900,8 @@ PySimulation RunSimulate(const std::string& scene, std::size_t points, long long
   return PySimulation{py::cast(std::move(r)), RigDict(sim.truth), RigDict(sim.initial)};
 }
 
-py::array Assemble(const PyRecording& r, const py::object& rig_obj,
+py::array Assemble(const PyRecording& r,
+                   const py::object& rig_obj,
                    std::optional<double> max_encoder_gap) {
   const Rig rig = RigOf(rig_obj);
   Scan base;
@@ -857,15 +937,17 @@ PYBIND11_MODULE(limo_calib, m) {
   lp::BindResult(m);
   lp::BindSimulation(m);
 
-  m.def(
-      "read_points", &lp::ReadPoints, "path"_a, "time_field"_a = py::none(),
-      "time_unit"_a = py::none(),
-      "read_points(path, time_field=None, time_unit=None) -> Points\n\n"
-      "Reads a PCD (ascii, binary, binary_compressed) or PLY (ascii, binary_little_endian) scan "
-      "as `limo calibrate --points` does: x y z [m], optional intensity, a per-point time field "
-      "(the first of t, time, timestamp, offset_time unless time_field names one; time_unit "
-      "auto|s|ms|us|ns). No-return (0,0,0) and non-finite points are dropped and counted. "
-      "Unpacks as (points, times): Recording(*read_points(p), *read_encoder(e)).");
+  m.def("read_points",
+        &lp::ReadPoints,
+        "path"_a,
+        "time_field"_a = py::none(),
+        "time_unit"_a = py::none(),
+        "read_points(path, time_field=None, time_unit=None) -> Points\n\n"
+        "Reads a PCD (ascii, binary, binary_compressed) or PLY (ascii, binary_little_endian) scan "
+        "as `limo calibrate --points` does: x y z [m], optional intensity, a per-point time field "
+        "(the first of t, time, timestamp, offset_time unless time_field names one; time_unit "
+        "auto|s|ms|us|ns). No-return (0,0,0) and non-finite points are dropped and counted. "
+        "Unpacks as (points, times): Recording(*read_points(p), *read_encoder(e)).");
   m.def(
       "read_encoder",
       [](const py::object& path) {
@@ -883,7 +965,9 @@ PYBIND11_MODULE(limo_calib, m) {
       "motor.units) as two float64 arrays.");
   m.def(
       "read_files",
-      [](const py::object& points, const py::object& encoder, const py::object& rig,
+      [](const py::object& points,
+         const py::object& encoder,
+         const py::object& rig,
          const std::optional<std::string>& name) {
         limo::PointReadOptions ro;
         if (!rig.is_none()) {
@@ -899,14 +983,24 @@ PYBIND11_MODULE(limo_calib, m) {
         out.rec.encoder = limo::ReadEncoderCsv(ep);
         return out;
       },
-      "points"_a, "encoder"_a, "rig"_a = py::none(), "name"_a = py::none(),
+      "points"_a,
+      "encoder"_a,
+      "rig"_a = py::none(),
+      "name"_a = py::none(),
       "read_files(points, encoder, rig=None, name=None) -> Recording\n\n"
       "A scan file and its encoder CSV as one Recording, read straight into the C++ storage "
       "(intensity kept), the time field and unit from the rig's lidar section as `limo "
       "calibrate --points P --encoder E --rig R` reads them. name defaults to the scan's path.");
-  m.def("read_bag", &lp::ReadBagRecording, "path"_a, "lidar_topic"_a = py::none(),
-        "motor_topic"_a = py::none(), "start"_a = py::none(), "duration"_a = py::none(),
-        "rig"_a = py::none(), "max_points"_a = py::none(), "name"_a = py::none(),
+  m.def("read_bag",
+        &lp::ReadBagRecording,
+        "path"_a,
+        "lidar_topic"_a = py::none(),
+        "motor_topic"_a = py::none(),
+        "start"_a = py::none(),
+        "duration"_a = py::none(),
+        "rig"_a = py::none(),
+        "max_points"_a = py::none(),
+        "name"_a = py::none(),
         "read_bag(path, lidar_topic=None, motor_topic=None, start=None, duration=None, rig=None, "
         "max_points=None, name=None) -> Recording\n\n"
         "Reads the input window of a bag (ROS 1 .bag, a rosbag2 directory, .mcap or .db3) as "
@@ -916,9 +1010,16 @@ PYBIND11_MODULE(limo_calib, m) {
         "lidar.topic / motor.topic, else the only topic of a readable type; the rig (path, dict "
         "or Result) also gives the time field, unit and stamp settings. The returned Recording "
         "is windowed: calibrate() does not window it again.");
-  m.def("calibrate", &lp::RunCalibrate, "recordings"_a, "rig"_a, "config"_a = py::none(),
-        "method"_a = "limo", "threads"_a = py::none(), "seed"_a = py::none(),
-        "time_offset"_a = py::none(), "progress"_a = py::none(),
+  m.def("calibrate",
+        &lp::RunCalibrate,
+        "recordings"_a,
+        "rig"_a,
+        "config"_a = py::none(),
+        "method"_a = "limo",
+        "threads"_a = py::none(),
+        "seed"_a = py::none(),
+        "time_offset"_a = py::none(),
+        "progress"_a = py::none(),
         (std::string("calibrate(recordings, rig, config=None, method='limo', threads=None, "
                      "seed=None, time_offset=None, progress=None) -> Result\n\n"
                      "Calibrates roll, pitch, x, y (and the encoder time offset) of T_motor_lidar "
@@ -932,7 +1033,11 @@ PYBIND11_MODULE(limo_calib, m) {
          "`limo calibrate --points`. progress: a callable receiving each log line (stage and "
          "pass). The GIL is released while it runs; Ctrl-C stops it.")
             .c_str());
-  m.def("assemble", &lp::Assemble, "recording"_a, "rig"_a, "max_encoder_gap"_a = py::none(),
+  m.def("assemble",
+        &lp::Assemble,
+        "recording"_a,
+        "rig"_a,
+        "max_encoder_gap"_a = py::none(),
         (std::string("assemble(recording, rig, max_encoder_gap=None) -> numpy.ndarray\n\n"
                      "The motor-compensated cloud in the base frame, p_B = Rz(theta(t)) "
                      "T_motor_lidar p_L, as `limo calibrate --deskewed`: an N x 3 float64 array "
@@ -940,12 +1045,27 @@ PYBIND11_MODULE(limo_calib, m) {
                      "left out; with max_encoder_gap [s], also those in a longer gap). rig: ") +
          kRigDoc + ".")
             .c_str());
-  m.def("simulate", &lp::RunSimulate, "scene"_a = "room", "points"_a = 500000, "seed"_a = 1,
-        "speed_rpm"_a = py::none(), "time_offset"_a = 0.0, "ripple"_a = 0.0,
-        "range_noise"_a = py::none(), "angular_noise"_a = py::none(), "outliers"_a = py::none(),
-        "dust"_a = 0.0, "multipath"_a = 0.0, "people"_a = 0, "robot_body"_a = false,
-        "encoder_rate"_a = py::none(), "units"_a = "rad", "max_angle_offset"_a = py::none(),
-        "max_translation_offset"_a = py::none(), "real_scan"_a = py::none(), "name"_a = "",
+  m.def("simulate",
+        &lp::RunSimulate,
+        "scene"_a = "room",
+        "points"_a = 500000,
+        "seed"_a = 1,
+        "speed_rpm"_a = py::none(),
+        "time_offset"_a = 0.0,
+        "ripple"_a = 0.0,
+        "range_noise"_a = py::none(),
+        "angular_noise"_a = py::none(),
+        "outliers"_a = py::none(),
+        "dust"_a = 0.0,
+        "multipath"_a = 0.0,
+        "people"_a = 0,
+        "robot_body"_a = false,
+        "encoder_rate"_a = py::none(),
+        "units"_a = "rad",
+        "max_angle_offset"_a = py::none(),
+        "max_translation_offset"_a = py::none(),
+        "real_scan"_a = py::none(),
+        "name"_a = "",
         "simulate(scene='room', points=500000, seed=1, speed_rpm=None, time_offset=0.0, "
         "ripple=0.0, range_noise=None, angular_noise=None, outliers=None, dust=0.0, "
         "multipath=0.0, people=0, robot_body=False, encoder_rate=None, units='rad', "
@@ -956,7 +1076,9 @@ PYBIND11_MODULE(limo_calib, m) {
         "real (from real_scan) | floor | corridor. Deterministic for a given seed. Unpacks as "
         "(recording, truth); .initial is the nominal rig to calibrate from.");
   m.def(
-      "read_rig", [](const py::object& rig) { return RigDict(RigOf(rig)); }, "rig"_a,
+      "read_rig",
+      [](const py::object& rig) { return RigDict(RigOf(rig)); },
+      "rig"_a,
       "read_rig(rig) -> dict\n\n"
       "A rig (a rig or result YAML path, a dict, or a Result) read and checked by the library's "
       "rig reader, as a dict with every key of the rig YAML (extrinsic, motor, lidar).");

@@ -37,8 +37,7 @@ void AddAncestors(const std::filesystem::path& start, std::vector<std::string>* 
 void AddDataSearchRoot(const std::string& directory) {
   const std::lock_guard<std::mutex> lock(RootsMutex());
   std::vector<std::string>& roots = ExtraRoots();
-  if (std::find(roots.begin(), roots.end(), directory) == roots.end())
-    roots.push_back(directory);
+  if (std::find(roots.begin(), roots.end(), directory) == roots.end()) roots.push_back(directory);
 }
 
 std::vector<std::string> DataDirectories() {

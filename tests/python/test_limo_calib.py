@@ -304,12 +304,13 @@ def test_progress_callback_gets_the_log_lines(room_run):
 
 
 def test_the_gil_is_released_while_calibrating(room_run):
-    # A pure-Python counting thread kept its pace during the calibration (measured: 2.3M ticks/s
-    # while calibrating, 0.1M/s with the GIL held, against about 2.5M/s idle on 2 cores).
+    # A pure-Python counting thread kept a good part of its idle pace during the calibration
+    # (measured on 2 cores, the calibration on 2 threads: about 35 % of it; with the GIL held
+    # through Calibrate, about 1 %).
     assert room_run["seconds"] > 0.1
     rate = room_run["ticks"] / room_run["seconds"]
     print(f"counter thread: {rate:.0f} ticks/s calibrating, {room_run['idle_rate']:.0f} idle")
-    assert rate > 0.25 * room_run["idle_rate"], room_run
+    assert rate > 0.1 * room_run["idle_rate"], room_run
 
 
 # --- stubs and docs ---------------------------------------------------------------------------

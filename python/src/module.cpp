@@ -94,7 +94,11 @@ void RegisterErrors(py::module_& m) {
       if (p) std::rethrow_exception(p);
     } catch (const Error& e) {
       PyObject* type = ErrorClassOf(e.code());
-      py::object exc = py::reinterpret_borrow<py::object>(type)(e.what());
+      // A message may name a file whose name is not UTF-8: replaced, never a second error.
+      const std::string what = e.what();
+      const py::object message = py::reinterpret_steal<py::object>(
+          PyUnicode_DecodeUTF8(what.data(), static_cast<py::ssize_t>(what.size()), "replace"));
+      py::object exc = py::reinterpret_borrow<py::object>(type)(message);
       exc.attr("code") = ToString(e.code());
       PyErr_SetObject(type, exc.ptr());
     }
@@ -235,12 +239,13 @@ std::vector<T> ToVector(const py::handle& obj,
 // ---------------------------------------------------------------------------------------------
 
 bool IsPath(const py::handle& obj) {
-  return py::isinstance<py::str>(obj) ||
+  return py::isinstance<py::str>(obj) || py::isinstance<py::bytes>(obj) ||
          py::isinstance(obj, py::module_::import("os").attr("PathLike"));
 }
 
 std::string PathOf(const py::handle& obj) {
-  return py::str(py::module_::import("os").attr("fspath")(obj)).cast<std::string>();
+  // os.fsencode: the file system's bytes, also for names that are not valid UTF-8.
+  return py::module_::import("os").attr("fsencode")(obj).cast<py::bytes>().cast<std::string>();
 }
 
 py::object DictOf(const std::string& yaml_text) { return FromYamlText(yaml_text); }

@@ -381,6 +381,14 @@ def test_docs_example_on_a_simulated_bag(tmp_path):
         assert (tmp_path / "clouds.png").stat().st_size > 10000
     except ImportError:
         assert "no plot" in done.stdout
+    # read_bag + calibrate = `limo calibrate --bag`, bit for bit.
+    cli_yaml = tmp_path / "cli_bag.yaml"
+    run_cli("--reproducible", "calibrate", "--quiet", "--threads", str(THREADS), "--bag",
+            str(tmp_path / "scan"), "--rig", str(tmp_path / "initial.yaml"), "-o", str(cli_yaml))
+    rec = limo_calib.read_bag(tmp_path / "scan", rig=tmp_path / "initial.yaml")
+    assert rec.windowed and len(rec) == ROOM_POINTS
+    result = limo_calib.calibrate(rec, tmp_path / "initial.yaml", threads=THREADS)
+    assert result.to_yaml(reproducible=True) == cli_yaml.read_text()
     # The bag and the simulator's plain files (exact point times; the bag's are whole
     # nanoseconds) give the same calibration up to that rounding.
     from_bag = limo_calib.read_rig(tmp_path / "result.yaml")["extrinsic"]

@@ -231,9 +231,10 @@ TEST_F(BagCli, BadBagsGetAClearMessageAndExitCode) {
   r = Limo("calibrate --bag " + good + " --rig " + rig + " --lidar-topic /rotorpos");
   EXPECT_EQ(r.code, 6) << r.err;
   EXPECT_NE(r.err.find("cannot read as a LiDAR stream"), std::string::npos) << r.err;
-  // both sources, or none
+  // both sources are two recordings of a joint calibration (x.pcd is missing); none is an error
   r = Limo("calibrate --bag " + good + " --points x.pcd --encoder e.csv --rig " + rig);
-  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.err.find("x.pcd: cannot open"), std::string::npos) << r.err;
   r = Limo("calibrate --rig " + rig);
   EXPECT_EQ(r.code, 3) << r.err;
 }

@@ -416,6 +416,8 @@ py::dict RecordingDict(const RecordingReport& r, const std::vector<Parameter>& p
   d["planes"] = r.planes;
   d["selected"] = r.selected;
   d["residuals"] = r.residuals;
+  d["noise_m"] = r.noise_m;
+  d["weight"] = r.weight;
   d["information_share"] = PerParameter(p, r.information_share);
   d["sensitivity"] = PerParameter(p, r.sensitivity);
   d["stddev_alone"] = PerParameter(p, r.stddev_alone);

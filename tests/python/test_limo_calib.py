@@ -66,8 +66,10 @@ def test_result_fields(room, room_run):
     np.testing.assert_allclose(m[:3, :3] @ m[:3, :3].T, np.eye(3), atol=1e-12)
     np.testing.assert_array_equal(m[3], [0, 0, 0, 1])
     assert m[0, 3] == r.extrinsic["x_m"] and m[1, 3] == r.extrinsic["y_m"]
-    # One entry per recording (the library fills it with the joint calibration).
-    assert len(r.recordings) <= 1
+    # One entry per recording.
+    assert len(r.recordings) == 1
+    assert r.recordings[0]["weight"] == 1.0
+    assert r.recordings[0]["information_share"]["x_m"] == pytest.approx(1.0)
     for rr in r.recordings:
         assert rr["input_points"] == len(room.recording) and rr["used_points"] > 0
         assert set(rr["information_share"]) == set(r.stddev)
@@ -102,12 +104,7 @@ def test_joint_calibration_of_two_recordings(room):
                                  r.encoder_angles, name="first half")
     second = limo_calib.Recording(r.points[half:], r.times[half:], r.encoder_times,
                                   r.encoder_angles, name="second half")
-    try:
-        result = limo_calib.calibrate([first, second], room.initial, threads=THREADS)
-    except limo_calib.InputError as e:
-        if "not yet available" in str(e):
-            pytest.skip("joint calibration is not yet available in this build")
-        raise
+    result = limo_calib.calibrate([first, second], room.initial, threads=THREADS)
     assert [rr["name"] for rr in result.recordings] == ["first half", "second half"]
     assert result.verdict in ("ok", "weak")
     for p in result.stddev:

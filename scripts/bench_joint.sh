@@ -79,7 +79,10 @@ w("them together: one extrinsic and one time offset for all, each recording with
 w("points and motor stream. Every stage runs per recording; the solve, the starts, the levels,")
 w("the uncertainty and the verdict are joint (information adds up), each recording's residuals")
 w("weighted by the inverse of its own noise variance (re-estimated every pass), so that a noisy")
-w("recording cannot dilute a clean one. The result says what each recording contributes: its")
+w("recording cannot dilute a clean one, and a recording whose scene cannot see x and y (a floor)")
+w("has its translation held: it constrains roll, pitch (and the time offset) only, so that its")
+w("tiny, spurious translation information cannot pull the others' answer towards wherever its")
+w("noise puts x and y. The result says what each recording contributes: its")
 w("share of the information per parameter and the 1-sigma and verdict it would give alone")
 w("(`calibration.recordings` in the result YAML, a table in the output and in the report).")
 w("")
@@ -126,6 +129,19 @@ for cond, title in (("clean", "Clean"), ("ripple", "15 % speed ripple, 0.05 deg 
             combo.replace("+", " + "), ", ".join(verdicts), ", ".join(sorted(held)) or "-",
             f(rot, 4), f(tra, 3), f(srot, 4), f(stra, 3)))
     w("")
+w("### Reading the tables")
+w("")
+w("- A floor alone cannot give x and y (`degenerate`, held at the initial guess); it constrains")
+w("  roll and pitch better than any other recording here. With a corridor, the result is `ok`")
+w("  with the floor's roll and pitch and the corridor's x and y: the largest roll/pitch error")
+w("  falls from the corridor's own to about the floor's.")
+w("- The floor adds nothing to a translation (its x and y are held): the quarter turn's weak")
+w("  translation stays as weak with it, and the verdict says so (`weak`), but never gets the")
+w("  floor's noise. With the corridor, or all three, every rig is `ok`.")
+w("- The reported 1-sigma treats residuals as independent; on these scenes the translation")
+w("  errors reach about twice it (the quarter turn). Calibrating the 1-sigma against the error over")
+w("  a benchmark matrix is the next step (docs/trust.md).")
+w("")
 # What each recording contributes, all three together, first rig, clean.
 first = sorted(runs[("clean", "floor+corridor+quarter")])[0]
 r = load(first[2])
@@ -133,8 +149,8 @@ w("### What each recording contributes (all three, clean, seed %d)" % first[0])
 w("")
 w("Share of the joint information per parameter, and the 1-sigma each would give alone:")
 w("")
-w("| recording | points used | motor travel [deg] | noise [mm] | weight | roll | pitch | x | y |")
-w("|---|---:|---:|---:|---:|---|---|---|---|")
+w("| recording | points used | motor travel [deg] | noise [mm] | weight | x, y held | roll | pitch | x | y |")
+w("|---|---:|---:|---:|---:|---|---|---|---|---|")
 names = {"floor": "floor-only field", "corridor": "corridor", "quarter": "quarter turn"}
 for rec in r["calibration"]["recordings"]:
     name = rec["name"].split("/")[-2]
@@ -145,9 +161,9 @@ for rec in r["calibration"]["recordings"]:
         sd_text = "inf" if not math.isfinite(sd) else ("%.4f %s" % (sd * scale, unit))
         cells.append("%.0f %%, alone %s (%s)" % (100 * rec["information_share"][p], sd_text,
                                                   rec["verdict_alone"][p]))
-    w("| %s | %d | %.0f | %.1f | %.2f | %s |" % (names.get(name, name), rec["used_points"],
-                                                 rec["rotation_deg"], rec["noise_m"] * 1e3,
-                                                 rec["weight"], " | ".join(cells)))
+    w("| %s | %d | %.0f | %.1f | %.2f | %s | %s |" % (
+        names.get(name, name), rec["used_points"], rec["rotation_deg"], rec["noise_m"] * 1e3,
+        rec["weight"], "yes" if rec["translation_held"] else "no", " | ".join(cells)))
 w("")
 open(out_path, "w").write("\n".join(lines) + "\n")
 print("wrote", out_path)

@@ -123,9 +123,13 @@ TEST(Joint, AFloorAndACorridorAddUpAndSayWhoConstrainsWhat) {
   ASSERT_EQ(f.information_share.size(), 4u);
   for (std::size_t i = 0; i < 4; ++i)
     EXPECT_NEAR(f.information_share[i] + c.information_share[i], 1.0, 1e-9) << i;
-  // x and y come from the corridor's walls; the floor sees roll and pitch.
-  EXPECT_LT(f.information_share[2], 0.01);
-  EXPECT_LT(f.information_share[3], 0.01);
+  // x and y come from the corridor's walls; the floor sees roll and pitch only, and its
+  // translation is held (its spurious x/y information cannot pull the corridor's answer).
+  EXPECT_TRUE(f.translation_held);
+  EXPECT_FALSE(c.translation_held);
+  EXPECT_EQ(f.information_share[2], 0.0);
+  EXPECT_EQ(f.information_share[3], 0.0);
+  EXPECT_TRUE(std::isinf(f.stddev_alone[2]));
   EXPECT_GT(f.information_share[0], 0.2);
   EXPECT_EQ(f.verdict_alone[2], ParameterVerdict::kUnconstrained);
   EXPECT_EQ(f.verdict_alone[0], ParameterVerdict::kOk);

@@ -418,6 +418,7 @@ py::dict RecordingDict(const RecordingReport& r, const std::vector<Parameter>& p
   d["residuals"] = r.residuals;
   d["noise_m"] = r.noise_m;
   d["weight"] = r.weight;
+  d["translation_held"] = r.translation_held;
   d["information_share"] = PerParameter(p, r.information_share);
   d["sensitivity"] = PerParameter(p, r.sensitivity);
   d["stddev_alone"] = PerParameter(p, r.stddev_alone);

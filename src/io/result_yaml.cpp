@@ -127,6 +127,9 @@ IfIs<S, RecordingReport> Fields(V& v, S& r) {
   v("residuals", r.residuals, "final pass");
   v("noise_m", r.noise_m, "1 sigma of its residuals");
   v("weight", r.weight, "of its residuals in the joint solve (pooled variance / its own)");
+  v("translation_held",
+    r.translation_held,
+    "its scene cannot see x and y: it constrains the rest only");
   v.PerParameter("information_share",
                  r.parameters,
                  r.information_share,

@@ -268,7 +268,7 @@ LevelRun RunStarts(const LevelConfig& level,
         if (ok[j] && detail::Agree(e, ExtrinsicOf(first[j].state), config.starts)) return true;
       return false;
     };
-    ws->SetWeights(std::vector<double>(ws->recordings.size(), 1.0));  // each start from scratch
+    ws->ResetTuning();  // each start learns its recordings' weights and holds anew
     try {
       first[si] =
           detail::RunLevel(0,
@@ -287,7 +287,7 @@ LevelRun RunStarts(const LevelConfig& level,
   result->starts = detail::GroupStarts(begins, first, ok, config.starts);
   if (result->starts.chosen < 0) throw first_error;  // every start failed
   LevelRun run = std::move(first[static_cast<std::size_t>(result->starts.chosen)]);
-  ws->SetWeights(run.weights);  // the recordings' weights as the chosen start left them
+  ws->SetTuning(run.tuning);  // the recordings' weights and holds as the chosen start left them
   if (begins.size() > 1) {
     if (ws->log)
       ws->log(Format("starts: %d of %d agreed; start %d goes on",
@@ -333,13 +333,21 @@ void AddRecordingReports(const LevelRun& run, const LevelContext& lc, Calibratio
     const double w = r < joint.part_weight.size() ? joint.part_weight[r] : 1.0;
     rep.weight = w;
     rep.noise_m = std::sqrt(std::max(0.0, joint.part_sigma2[r] / w));
-    // Alone: the recording's own information and residual variance at the joint solution.
+    // Its translation held (SolveProblem::hold_translation): no information on x and y at all.
+    rep.translation_held = H.rows() >= 4 && H(2, 2) == 0.0 && H(3, 3) == 0.0;
+    // Alone: the recording's own information and residual variance at the joint solution (with
+    // its translation held, that of the other parameters: x and y decoupled by a unit diagonal).
     SolveReport alone;
     alone.information = H;
+    if (rep.translation_held) alone.information(2, 2) = alone.information(3, 3) = 1.0;
     alone.sigma2 = joint.part_sigma2[r];
     alone.residuals = joint.part_residuals[r];
-    const Uncertainty u =
+    Uncertainty u =
         EstimateUncertainty(alone, run.state, lc.yaw0, lc.estimate_dt, lc.config->observability);
+    for (std::size_t i = 2; rep.translation_held && i < 4 && i < u.stddev.size(); ++i) {
+      u.stddev[i] = std::numeric_limits<double>::infinity();
+      u.verdict[i] = ParameterVerdict::kUnconstrained;
+    }
     rep.parameters = result->uncertainty.parameters;
     for (Eigen::Index i = 0; i < H.rows(); ++i) {
       rep.information_share.push_back(total(i) > 0.0 ? H(i, i) / total(i) : 0.0);

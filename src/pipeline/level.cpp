@@ -166,7 +166,8 @@ PassReport RunPass(const PassContext& ctx,
                                  &pr.selected,
                                  &pr.pairs,
                                  cfg.plane.planarity_weights,
-                                 ws->recordings[r].weight});
+                                 ws->recordings[r].weight,
+                                 ws->recordings[r].hold_translation});
   }
   // Eqs. 9-12: weighted (w_i = alpha_i), Huber-robust Levenberg-Marquardt in Ceres.
   const Clock solve_clock;
@@ -244,16 +245,52 @@ void UpdateWeights(const SolveReport& solve, Workspace* ws) {
       ws->recordings[r].weight = std::clamp(pooled / raw[r], 1e-2, 1e2);
 }
 
-}  // namespace
-
-std::vector<double> Workspace::Weights() const {
-  std::vector<double> w;
-  for (const RecordingWork& rw : recordings) w.push_back(rw.weight);
-  return w;
+// A joint solve holds the translation of a recording whose scene cannot constrain x and y (its
+// own sensitivity to both below ObservabilityConfig::min_translation_sensitivity, as a floor's):
+// its tiny, spurious information would otherwise pull the others' answer towards wherever its
+// noise puts x and y. Once held, it stays held; never every recording (then the joint verdict
+// says the translation is unconstrained).
+void UpdateHolds(const SolveReport& solve, const ObservabilityConfig& c, Workspace* ws) {
+  const std::size_t n = ws->recordings.size();
+  if (n < 2 || solve.part_information.size() != n || solve.part_weight.size() != n) return;
+  std::vector<bool> hold(n);
+  std::size_t held = 0;
+  for (std::size_t r = 0; r < n; ++r) {
+    const Eigen::MatrixXd& H = solve.part_information[r];
+    const double scale =
+        solve.part_weight[r] * std::max<double>(1.0, static_cast<double>(solve.part_residuals[r]));
+    hold[r] = ws->recordings[r].hold_translation ||
+              (H.rows() >= 4 && H(2, 2) / scale < c.min_translation_sensitivity &&
+               H(3, 3) / scale < c.min_translation_sensitivity);
+    held += hold[r] ? 1 : 0;
+  }
+  if (held == n) return;
+  for (std::size_t r = 0; r < n; ++r) ws->recordings[r].hold_translation = hold[r];
 }
 
-void Workspace::SetWeights(const std::vector<double>& w) {
-  for (std::size_t r = 0; r < recordings.size() && r < w.size(); ++r) recordings[r].weight = w[r];
+}  // namespace
+
+JointTuning Workspace::Tuning() const {
+  JointTuning t;
+  for (const RecordingWork& rw : recordings) {
+    t.weight.push_back(rw.weight);
+    t.hold_translation.push_back(rw.hold_translation);
+  }
+  return t;
+}
+
+void Workspace::SetTuning(const JointTuning& t) {
+  for (std::size_t r = 0; r < recordings.size(); ++r) {
+    if (r < t.weight.size()) recordings[r].weight = t.weight[r];
+    if (r < t.hold_translation.size()) recordings[r].hold_translation = t.hold_translation[r];
+  }
+}
+
+void Workspace::ResetTuning() {
+  for (RecordingWork& rw : recordings) {
+    rw.weight = 1.0;
+    rw.hold_translation = false;
+  }
 }
 
 void Workspace::UpdateMotorAngles(double dt) {
@@ -337,12 +374,13 @@ LevelRun RunLevel(std::size_t li,
     run.last_solve = solve;
     run.last_counts = std::move(counts);
     UpdateWeights(solve, ws);
+    UpdateHolds(solve, config.observability, ws);
     // A displaced start ends as soon as it agrees with a start that already ended.
     if (stop && stop(rep.estimate)) run.converged = true;
   }
   run.state = state;
   run.prepared_offset_s = prepared->time_offset_s;
-  run.weights = ws->Weights();
+  run.tuning = ws->Tuning();
   return run;
 }
 

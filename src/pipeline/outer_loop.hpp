@@ -81,6 +81,15 @@ struct RecordingWork {
   /// Weight of its residuals in the joint solve: the pooled noise variance over its own, from
   /// the last pass (1 for a single recording, and at the start of every start).
   double weight = 1.0;
+  /// Its scene cannot constrain x and y (SolveProblem::hold_translation), from the last pass.
+  bool hold_translation = false;
+};
+
+/// What a joint solve learnt about its recordings from the passes so far (RecordingWork's
+/// weight and hold_translation), kept with a run so that a chosen start goes on with its own.
+struct JointTuning {
+  std::vector<double> weight;
+  std::vector<bool> hold_translation;
 };
 
 /// What every pass of a run works on: the recordings (one for a single scan), the stage
@@ -91,9 +100,10 @@ struct Workspace {
   LogCallback log;
   /// The motor angles of every recording looked up again at time offset `dt`.
   void UpdateMotorAngles(double dt);
-  /// Every recording's weight.
-  std::vector<double> Weights() const;
-  void SetWeights(const std::vector<double>& w);
+  /// Every recording's weight and translation hold; Reset: as before any pass.
+  JointTuning Tuning() const;
+  void SetTuning(const JointTuning& t);
+  void ResetTuning();
 };
 
 /// What the outer passes of one level need besides the state.
@@ -113,7 +123,7 @@ struct LevelRun {
   std::vector<PassReport> passes;
   SolveReport last_solve;
   std::vector<RecordingCounts> last_counts;  ///< per recording, of the last pass
-  std::vector<double> weights;               ///< per recording, for the next pass
+  JointTuning tuning;                        ///< for the next pass
   SolveState state;
   bool converged = false;
   double prepared_offset_s = 0.0;  ///< the time offset the prepared angles were looked up with

@@ -5,6 +5,7 @@
 #include <ceres/ceres.h>
 #include <ceres/sphere_manifold.h>
 
+#include <array>
 #include <memory>
 
 #include "pipeline/residuals.hpp"
@@ -212,12 +213,22 @@ SolveReport Solve(const std::vector<SolveProblem>& parts,
     normals.reserve(blocks);  // no reallocation: the Problem keeps raw pointers
   }
   std::vector<std::size_t> part_rows, part_normals;
+  // A part that holds the translation sees a constant copy of it (HoldsTranslation).
+  std::vector<std::array<double, 3>> held_t;
+  held_t.reserve(parts.size());  // no reallocation: the Problem keeps raw pointers
   for (const SolveProblem& sp : parts) {
+    double* part_t = t;
+    if (sp.hold_translation) {
+      held_t.push_back({t[0], t[1], t[2]});
+      part_t = held_t.back().data();
+    }
     const std::size_t before = normals.size();
     part_rows.push_back(residual == ResidualModel::kPointPair
-                            ? AddPairResiduals(sp, config, q, t, dt, &losses, &problem)
-                            : AddPlaneResiduals(sp, config, q, t, dt, &normals, &problem));
+                            ? AddPairResiduals(sp, config, q, part_t, dt, &losses, &problem)
+                            : AddPlaneResiduals(sp, config, q, part_t, dt, &normals, &problem));
     part_normals.push_back(normals.size() - before);
+    if (sp.hold_translation && problem.HasParameterBlock(part_t))
+      problem.SetParameterBlockConstant(part_t);
   }
   for (const std::size_t n : part_rows) report.residuals += n;
   report.part_residuals = part_rows;
@@ -228,7 +239,7 @@ SolveReport Solve(const std::vector<SolveProblem>& parts,
   }
   // Gauges: yaw is outside the rotation manifold's tangent space, z is held by a subset manifold.
   problem.SetManifold(q, new detail::MotorRollPitchManifold);  // the Problem owns manifolds
-  problem.SetManifold(t, new ceres::SubsetManifold(3, {2}));
+  if (problem.HasParameterBlock(t)) problem.SetManifold(t, new ceres::SubsetManifold(3, {2}));
   if (estimate_time_offset) {
     problem.SetParameterLowerBound(dt, 0, time_offset_lo);
     problem.SetParameterUpperBound(dt, 0, time_offset_hi);

@@ -78,7 +78,9 @@ struct Members {
   std::vector<double> weights;           // w_p
   std::vector<Eigen::Vector3d> normals;  // the starting normals (unit)
   std::vector<double> dt_ref;            // per primitive: the offset its angles were looked up with
-  std::vector<std::size_t> part_end{};   // part k owns primitives [part_end[k-1], part_end[k])
+  std::vector<char> hold;                // per primitive: its part holds the translation
+  Eigen::Vector3d t_hold = Eigen::Vector3d::Zero();  // the translation such parts see
+  std::vector<std::size_t> part_end{};  // part k owns primitives [part_end[k-1], part_end[k])
   std::size_t max_points = 0;
   std::size_t size() const { return weights.size(); }
 };
@@ -146,6 +148,7 @@ Members GatherMembers(const std::vector<SolveProblem>& parts) {
         m.weights.push_back((sp.planarity_weights ? plane.planarity : 1.0) * sp.weight);
         m.normals.push_back(plane.normal.normalized());
         m.dt_ref.push_back(sp.scan->time_offset_s);
+        m.hold.push_back(sp.hold_translation ? 1 : 0);
         m.max_points = std::max(m.max_points, count);
       }
     }
@@ -190,6 +193,7 @@ void LinearizePrimitive(const PointObservation* obs,
                         double weight,
                         const Eigen::Vector3d& n,
                         double dt_ref,
+                        const Eigen::Vector3d* t_hold,
                         const Estimate& x,
                         const Context& ctx,
                         Scratch<K>* s,
@@ -199,9 +203,11 @@ void LinearizePrimitive(const PointObservation* obs,
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   VecK<K> a_mean = VecK<K>::Zero();
   PointJacobian J;
+  const Eigen::Vector3d& t = t_hold ? *t_hold : x.t;
   for (std::size_t j = 0; j < count; ++j) {
-    s->b[j] = detail::TransformPoint(obs[j], x.R, x.t, ddt, &J);
+    s->b[j] = detail::TransformPoint(obs[j], x.R, t, ddt, &J);
     s->a[j] = CalibrationRow<K>(n, J);
+    if (t_hold) s->a[j].template segment<2>(2).setZero();  // x and y held: no column
     c += s->b[j];
     a_mean += s->a[j];
   }
@@ -262,6 +268,7 @@ class Linearizer {
                                     m_.weights[p],
                                     x.normals[p],
                                     m_.dt_ref[p],
+                                    m_.hold[p] ? &m_.t_hold : nullptr,
                                     x,
                                     ctx_,
                                     &s,
@@ -553,7 +560,8 @@ SolveReport SolveReduced(const std::vector<SolveProblem>& parts,
                          double time_offset_lo,
                          double time_offset_hi,
                          SolveState* state) {
-  const Members members = GatherMembers(parts);
+  Members members = GatherMembers(parts);
+  members.t_hold = state->t_motor_lidar;
   if (members.size() == 0) {
     SolveReport report;
     report.message = "no primitives with points (nothing to solve)";

@@ -111,6 +111,9 @@ struct RecordingReport {
   /// Weight of its residuals in the joint solve: the pooled noise variance over its own (a
   /// noisier recording counts less); 1 for a single recording.
   double weight = 1.0;
+  /// Its scene cannot constrain x and y (planes facing up or down only): the joint solve placed
+  /// its points with the others' translation and let it constrain only the rest.
+  bool translation_held = false;
   /// The estimated parameters (as Uncertainty::parameters); the lists below are indexed so.
   std::vector<Parameter> parameters;
   /// Per parameter: its share of the joint information

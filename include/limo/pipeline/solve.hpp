@@ -44,6 +44,10 @@ struct SolveProblem {
   /// A joint solve: every residual of this part weighted by it (1 / the part's noise variance,
   /// normalised; 1 for a single part).
   double weight = 1.0;
+  /// A joint solve: this part's scene cannot constrain x and y (planes facing up or down only):
+  /// its points are placed with the state's x and y at the start of the solve, which it does not
+  /// move, so that its spurious translation information cannot pull the other parts' answer.
+  bool hold_translation = false;
 };
 
 /// @brief Outcome of one solve.

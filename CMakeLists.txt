@@ -16,6 +16,9 @@ set_property(CACHE LIMO_WITH_ROS PROPERTY STRINGS ON OFF AUTO)
 set(LIMO_BUILD_PYTHON AUTO CACHE STRING
     "Build the Python module limo_calib (pybind11, python3-dev, numpy): ON, OFF or AUTO")
 set_property(CACHE LIMO_BUILD_PYTHON PROPERTY STRINGS ON OFF AUTO)
+set(LIMO_WITH_ROS2 AUTO CACHE STRING
+    "Build the ROS 2 layer over DDS in ros2/ (Cyclone DDS, no ROS 2 needed): ON, OFF or AUTO")
+set_property(CACHE LIMO_WITH_ROS2 PROPERTY STRINGS ON OFF AUTO)
 set(LIMO_SANITIZE "" CACHE STRING
     "Sanitizers for every target of the project, e.g. address,undefined (empty: none)")
 if(LIMO_SANITIZE)
@@ -127,6 +130,20 @@ if(NOT LIMO_WITH_ROS STREQUAL "OFF")
   else()
     message(STATUS "limo: ROS1 nodes off (libroscpp-dev, libtf2-ros-dev, libtopic-tools-dev, "
                    "... or the bag layer not found)")
+  endif()
+endif()
+# The ROS 2 layer over DDS (ros2/): Cyclone DDS (cyclonedds-dev, cyclonedds-tools for idlc) for
+# transport and discovery, the ROS 2 message types compiled from IDL at build time; a layer above
+# the bag layer. After the tests: ros2/ adds its own.
+if(NOT LIMO_WITH_ROS2 STREQUAL "OFF")
+  find_package(CycloneDDS CONFIG QUIET)
+  if(CycloneDDS_FOUND AND COMMAND idlc_generate)
+    add_subdirectory(ros2)
+  elseif(LIMO_WITH_ROS2 STREQUAL "ON")
+    message(FATAL_ERROR "LIMO_WITH_ROS2=ON needs: apt-get install cyclonedds-dev cyclonedds-tools "
+                        "(or run scripts/install_deps.sh)")
+  else()
+    message(STATUS "limo: ROS 2 layer off (cyclonedds-dev, cyclonedds-tools not found)")
   endif()
 endif()
 if(LIMO_BUILD_FUZZERS)

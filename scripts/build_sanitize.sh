@@ -31,12 +31,14 @@ command -v clang++ >/dev/null || {
   exit 2
 }
 # The ROS1 nodes (ros/) are left out: roscpp's own allocations at exit would be LeakSanitizer
-# reports in third-party code; the nodes are thin wrappers over the library tested here.
+# reports in third-party code; the nodes are thin wrappers over the library tested here. So is
+# the ROS 2 layer (ros2/): its tests run two uninstrumented DDS stacks (Cyclone DDS, Fast DDS)
+# with their own threads and exit-time allocations; the Release suite runs them.
 args=(-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -gline-tables-only -DNDEBUG"
   "-DLIMO_SANITIZE=${LIMO_SANITIZE:-address,undefined}" -DLIMO_BUILD_FUZZERS=ON
   -DLIMO_BUILD_TESTS=ON -DLIMO_BUILD_APPS=ON -DLIMO_BUILD_BENCHMARKS=OFF -DLIMO_WITH_ROS=OFF
-  -DLIMO_WITH_ROSBAG=AUTO "-DLIMO_WERROR=${LIMO_WERROR:-ON}")
+  -DLIMO_WITH_ROS2=OFF -DLIMO_WITH_ROSBAG=AUTO "-DLIMO_WERROR=${LIMO_WERROR:-ON}")
 # Configured already with the same options: the build below re-runs CMake by itself if a
 # CMakeLists.txt changed, so configuring again would only cost time.
 stamp="$build_dir/limo-configure-args"

@@ -16,7 +16,8 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libgeometry-msgs-dev ros-core python3-std-srvs \
   zlib1g-dev libzstd-dev liblz4-dev libsqlite3-dev pkg-config libfastcdr-dev chromium \
   clang libclang-rt-14-dev nodejs \
-  pybind11-dev python3-dev python3-numpy python3-pytest >/dev/null
+  pybind11-dev python3-dev python3-numpy python3-pytest \
+  cyclonedds-dev cyclonedds-tools libfastrtps-dev fastddsgen >/dev/null
 # npm for the tests' reference packages (tests/npm). Debian's npm conflicts with a nodejs that
 # brings its own npm (e.g. nodesource's), so it is installed only when there is none.
 if ! command -v npm >/dev/null; then

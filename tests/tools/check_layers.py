@@ -16,6 +16,7 @@ ALLOWED = {
     "eval": {"core", "pipeline", "io", "eval"},
     "bag": {"core", "pipeline", "bag"},
     "report": {"core", "pipeline", "io", "eval", "report"},
+    "ros2": {"core", "pipeline", "io", "bag", "ros2"},
 }
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 

@@ -1,0 +1,297 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+//
+// ROS 2's conventions on DDS, proved across two DDS implementations (no ROS 2 here): a Fast DDS
+// participant (ROS 2's default RMW; types from fastddsgen) and a Cyclone DDS one (limo's; types
+// from idlc), both from the same IDL, exchange ROS 2 messages on one host, and what each
+// announces is read from the other's discovery.
+
+#include <dds/dds.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "fastdds/livox_ros_driver2PubSubTypes.h"
+#include "fastdds/sensor_msgsPubSubTypes.h"
+#include "limo/core/error.hpp"
+#include "limo/ros2/conventions.hpp"
+#include "livox_ros_driver2.h"
+#include "sensor_msgs.h"
+
+namespace limo::ros2 {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+
+TEST(Ros2Names, TopicsAndTypesMapAsRos2MapsThem) {
+  EXPECT_EQ(DdsTopicName("/livox/lidar"), "rt/livox/lidar");
+  EXPECT_EQ(DdsTopicName("tf_static"), "rt/tf_static");
+  EXPECT_EQ(DdsTopicName("points", "/robot1"), "rt/robot1/points");
+  EXPECT_EQ(FullyQualifiedName("points", "/robot1/limo"), "/robot1/limo/points");
+  EXPECT_EQ(DdsTypeName("sensor_msgs/msg/PointCloud2"), "sensor_msgs::msg::dds_::PointCloud2_");
+  EXPECT_EQ(DdsTypeName("livox_ros_driver2/msg/CustomMsg"),
+            "livox_ros_driver2::msg::dds_::CustomMsg_");
+  for (const char* bad : {"", "/a//b", "/a/", "/1lidar", "/a b", "~/x", "/a-b"}) {
+    try {
+      DdsTopicName(bad);
+      ADD_FAILURE() << bad;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kInvalidConfig) << bad;
+      EXPECT_NE(std::string(e.what()).find("ROS 2 topic name"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(DdsTypeName("sensor_msgs/PointCloud2"), Error);
+  EXPECT_THROW(DdsTypeName("sensor_msgs/srv/X"), Error);
+  EXPECT_THROW(DdsTypeName("/msg/X"), Error);
+}
+
+TEST(Ros2Names, QosProfilesAndDomainAreRmws) {
+  EXPECT_EQ(DefaultQos().reliability, QosProfile::Reliability::kReliable);
+  EXPECT_EQ(DefaultQos().durability, QosProfile::Durability::kVolatile);
+  EXPECT_EQ(DefaultQos().depth, 10);
+  EXPECT_EQ(SensorDataQos().reliability, QosProfile::Reliability::kBestEffort);
+  EXPECT_EQ(SensorDataQos().depth, 5);
+  EXPECT_EQ(LatchedQos().durability, QosProfile::Durability::kTransientLocal);
+  EXPECT_EQ(LatchedQos().depth, 1);
+  unsetenv("ROS_DOMAIN_ID");
+  EXPECT_EQ(DomainIdFromEnvironment(), 0);
+  setenv("ROS_DOMAIN_ID", "42", 1);
+  EXPECT_EQ(DomainIdFromEnvironment(), 42);
+  for (const char* bad : {"-1", "233", "4x", "x"}) {
+    setenv("ROS_DOMAIN_ID", bad, 1);
+    EXPECT_THROW(DomainIdFromEnvironment(), Error) << bad;
+  }
+  unsetenv("ROS_DOMAIN_ID");
+}
+
+// A domain of this process's own (tests run in parallel processes), and a topic of its own.
+int TestDomain() { return 100 + static_cast<int>(getpid() % 100); }
+std::string TestTopic(const std::string& base) {
+  return base + "_" + std::to_string(static_cast<long>(getpid()));
+}
+
+// What a Fast DDS participant discovers of the other participants' writers.
+class Discovery : public fdds::DomainParticipantListener {
+ public:
+  struct Writer {
+    std::string topic, type;
+    bool reliable;
+  };
+  void on_publisher_discovery(fdds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    writers_.push_back({info.info.topicName().to_string(),
+                        info.info.typeName().to_string(),
+                        info.info.m_qos.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS});
+  }
+  std::vector<Writer> writers() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return writers_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<Writer> writers_;
+};
+
+// A Fast DDS participant with one type registered, deleted with everything in it.
+class FastPeer {
+ public:
+  FastPeer(int domain, fdds::TopicDataType* type, fdds::DomainParticipantListener* listener)
+      : type_(type) {
+    participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
+        domain, fdds::PARTICIPANT_QOS_DEFAULT, listener);
+    type_.register_type(participant_);
+  }
+  ~FastPeer() {
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+  fdds::Topic* Topic(const std::string& name) {
+    return participant_->create_topic(name, type_.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  }
+  std::string type_name() const { return type_.get_type_name(); }
+  fdds::DomainParticipant* participant() { return participant_; }
+
+ private:
+  fdds::TypeSupport type_;
+  fdds::DomainParticipant* participant_ = nullptr;
+};
+
+dds_qos_t* CycloneQos(const QosProfile& p) {
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q,
+                       p.reliability == QosProfile::Reliability::kReliable
+                           ? DDS_RELIABILITY_RELIABLE
+                           : DDS_RELIABILITY_BEST_EFFORT,
+                       DDS_SECS(1));
+  dds_qset_durability(q,
+                      p.durability == QosProfile::Durability::kTransientLocal
+                          ? DDS_DURABILITY_TRANSIENT_LOCAL
+                          : DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, p.depth);
+  return q;
+}
+
+TEST(Ros2Interop, FastDdsCustomMsgReachesCycloneDds) {
+  const std::string topic = DdsTopicName(TestTopic("/livox/lidar"));
+  // Cyclone DDS: the node's side.
+  const dds_entity_t participant = dds_create_participant(TestDomain(), nullptr, nullptr);
+  ASSERT_GT(participant, 0);
+  EXPECT_STREQ(livox_ros_driver2_msg_dds__CustomMsg__desc.m_typename,
+               DdsTypeName("livox_ros_driver2/msg/CustomMsg").c_str());
+  const dds_entity_t t = dds_create_topic(
+      participant, &livox_ros_driver2_msg_dds__CustomMsg__desc, topic.c_str(), nullptr, nullptr);
+  dds_qos_t* q = CycloneQos(DefaultQos());
+  const dds_entity_t reader = dds_create_reader(participant, t, q, nullptr);
+  dds_delete_qos(q);
+  ASSERT_GT(reader, 0);
+  // Fast DDS: a ROS 2 driver's side (rmw_fastrtps' default QoS: reliable, keep last 10).
+  FastPeer peer(TestDomain(), new livox_ros_driver2::msg::dds_::CustomMsg_PubSubType(), nullptr);
+  EXPECT_EQ(peer.type_name(), DdsTypeName("livox_ros_driver2/msg/CustomMsg"));
+  fdds::Publisher* pub = peer.participant()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
+  wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  wq.history().depth = 10;
+  fdds::DataWriter* writer = pub->create_datawriter(peer.Topic(topic), wq);
+  ASSERT_NE(writer, nullptr);
+
+  livox_ros_driver2::msg::dds_::CustomMsg_ msg;
+  msg.header().frame_id("livox_frame");
+  msg.header().stamp().sec(1700000000);
+  msg.header().stamp().nanosec(123456789);
+  msg.timebase(1700000000123456789ull);
+  msg.lidar_id(3);
+  for (std::uint32_t i = 0; i < 2000; ++i) {
+    livox_ros_driver2::msg::dds_::CustomPoint_ p;
+    p.offset_time(i * 5000u);
+    p.x(0.5f * static_cast<float>(i));
+    p.y(-1.0f);
+    p.z(0.25f);
+    p.reflectivity(static_cast<std::uint8_t>(i % 256));
+    p.tag(0x10);
+    p.line(static_cast<std::uint8_t>(i % 4));
+    msg.points().push_back(p);
+  }
+  msg.point_num(static_cast<std::uint32_t>(msg.points().size()));
+
+  bool got = false;
+  for (int attempt = 0; attempt < 100 && !got; ++attempt) {
+    writer->write(&msg);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    void* samples[1] = {nullptr};
+    dds_sample_info_t info[1];
+    const int n = dds_take(reader, samples, info, 1, 1);
+    if (n > 0 && info[0].valid_data) {
+      const auto* m = static_cast<const livox_ros_driver2_msg_dds__CustomMsg_*>(samples[0]);
+      EXPECT_STREQ(m->header.frame_id, "livox_frame");
+      EXPECT_EQ(m->header.stamp.sec, 1700000000);
+      EXPECT_EQ(m->header.stamp.nanosec, 123456789u);
+      EXPECT_EQ(m->timebase, 1700000000123456789ull);
+      EXPECT_EQ(m->lidar_id, 3);
+      ASSERT_EQ(m->points._length, 2000u);
+      EXPECT_EQ(m->point_num, 2000u);
+      for (std::uint32_t i = 0; i < m->points._length; ++i) {
+        const auto& p = m->points._buffer[i];
+        EXPECT_EQ(p.offset_time, i * 5000u);
+        EXPECT_EQ(p.x, 0.5f * static_cast<float>(i));
+        EXPECT_EQ(p.reflectivity, i % 256);
+        EXPECT_EQ(p.line, i % 4);
+      }
+      got = true;
+    }
+    if (n > 0) dds_return_loan(reader, samples, n);
+  }
+  EXPECT_TRUE(got) << "no CustomMsg from Fast DDS on " << topic << " within 5 s";
+  dds_delete(participant);
+}
+
+TEST(Ros2Interop, CycloneDdsPointCloud2IsSeenByFastDdsWithRos2NamesAndQos) {
+  const std::string ros_topic = TestTopic("/limo/points");
+  const std::string topic = DdsTopicName(ros_topic);
+  Discovery discovery;
+  FastPeer peer(TestDomain(), new sensor_msgs::msg::dds_::PointCloud2_PubSubType(), &discovery);
+  fdds::Subscriber* sub = peer.participant()->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
+  rq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  fdds::DataReader* reader = sub->create_datareader(peer.Topic(topic), rq);
+  ASSERT_NE(reader, nullptr);
+  // Cyclone DDS: the node publishing with the sensor-data profile.
+  const dds_entity_t participant = dds_create_participant(TestDomain(), nullptr, nullptr);
+  const dds_entity_t t = dds_create_topic(
+      participant, &sensor_msgs_msg_dds__PointCloud2__desc, topic.c_str(), nullptr, nullptr);
+  dds_qos_t* q = CycloneQos(SensorDataQos());
+  const dds_entity_t writer = dds_create_writer(participant, t, q, nullptr);
+  dds_delete_qos(q);
+  ASSERT_GT(writer, 0);
+
+  std::vector<std::uint8_t> data(16 * 100);
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<std::uint8_t>(i * 7);
+  char x[] = "x", y[] = "y", z[] = "z", intensity[] = "intensity";
+  sensor_msgs_msg_dds__PointField_ fields[4] = {
+      {x, 0, 7, 1}, {y, 4, 7, 1}, {z, 8, 7, 1}, {intensity, 12, 7, 1}};
+  char frame[] = "base";
+  sensor_msgs_msg_dds__PointCloud2_ cloud{};
+  cloud.header.stamp.sec = 1700000001;
+  cloud.header.frame_id = frame;
+  cloud.height = 1;
+  cloud.width = 100;
+  cloud.fields._length = cloud.fields._maximum = 4;
+  cloud.fields._buffer = fields;
+  cloud.point_step = 16;
+  cloud.row_step = 1600;
+  cloud.data._length = cloud.data._maximum = static_cast<std::uint32_t>(data.size());
+  cloud.data._buffer = data.data();
+  cloud.is_dense = true;
+
+  bool got = false;
+  for (int attempt = 0; attempt < 100 && !got; ++attempt) {
+    ASSERT_EQ(dds_write(writer, &cloud), DDS_RETCODE_OK);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    sensor_msgs::msg::dds_::PointCloud2_ m;
+    fdds::SampleInfo info;
+    if (reader->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK && info.valid_data) {
+      EXPECT_EQ(m.header().frame_id(), "base");
+      EXPECT_EQ(m.header().stamp().sec(), 1700000001);
+      ASSERT_EQ(m.fields().size(), 4u);
+      EXPECT_EQ(m.fields()[3].name(), "intensity");
+      EXPECT_EQ(m.fields()[3].offset(), 12u);
+      EXPECT_EQ(m.width(), 100u);
+      EXPECT_EQ(m.data(), data);
+      EXPECT_TRUE(m.is_dense());
+      got = true;
+    }
+  }
+  EXPECT_TRUE(got) << "no PointCloud2 from Cyclone DDS on " << topic << " within 5 s";
+  // What Fast DDS discovered of the Cyclone writer: ROS 2's topic and type names, best effort.
+  bool seen = false;
+  for (const Discovery::Writer& w : discovery.writers()) {
+    if (w.topic != topic) continue;
+    seen = true;
+    EXPECT_EQ(w.type, "sensor_msgs::msg::dds_::PointCloud2_");
+    EXPECT_FALSE(w.reliable);
+  }
+  EXPECT_TRUE(seen) << "Fast DDS discovered no writer on " << topic;
+  dds_delete(participant);
+}
+
+}  // namespace
+}  // namespace limo::ros2

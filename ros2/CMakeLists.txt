@@ -24,7 +24,7 @@ add_library(limo_ros2_types STATIC)
 target_link_libraries(limo_ros2_types PRIVATE limo_ros2_cyclone_idl PUBLIC CycloneDDS::ddsc)
 target_include_directories(limo_ros2_types PUBLIC "${CMAKE_CURRENT_BINARY_DIR}")
 
-add_library(limo_ros2 STATIC src/conventions.cpp)
+add_library(limo_ros2 STATIC src/conventions.cpp src/dds.cpp)
 add_library(limo::ros2 ALIAS limo_ros2)
 target_include_directories(limo_ros2 PUBLIC "${PROJECT_SOURCE_DIR}/include")
 target_link_libraries(limo_ros2 PUBLIC limo::core limo_ros2_types)
@@ -54,8 +54,8 @@ if(LIMO_BUILD_TESTS)
     # The conventions, and a Fast DDS participant and a Cyclone DDS one on one host exchanging
     # ROS 2 messages, the names read from DDS discovery.
     add_executable(test_ros2_dds test/test_dds.cpp)
-    target_link_libraries(test_ros2_dds PRIVATE limo::ros2 limo_ros2_fastdds_types GTest::gtest
-                                                GTest::gtest_main)
+    target_link_libraries(test_ros2_dds PRIVATE limo::ros2 limo::bag limo_ros2_fastdds_types
+                                                GTest::gtest GTest::gtest_main)
     limo_set_warnings(test_ros2_dds)
     gtest_discover_tests(test_ros2_dds DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds)
   else()

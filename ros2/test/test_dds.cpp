@@ -29,10 +29,15 @@
 
 #include "fastdds/livox_ros_driver2PubSubTypes.h"
 #include "fastdds/sensor_msgsPubSubTypes.h"
+#include "fastdds/std_msgsPubSubTypes.h"
+#include "limo/bag/bag.hpp"
+#include "limo/bag/messages.hpp"
 #include "limo/core/error.hpp"
 #include "limo/ros2/conventions.hpp"
+#include "limo/ros2/dds.hpp"
 #include "livox_ros_driver2.h"
 #include "sensor_msgs.h"
+#include "std_msgs.h"
 
 namespace limo::ros2 {
 namespace {
@@ -135,45 +140,18 @@ class FastPeer {
   fdds::DomainParticipant* participant_ = nullptr;
 };
 
-dds_qos_t* CycloneQos(const QosProfile& p) {
-  dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q,
-                       p.reliability == QosProfile::Reliability::kReliable
-                           ? DDS_RELIABILITY_RELIABLE
-                           : DDS_RELIABILITY_BEST_EFFORT,
-                       DDS_SECS(1));
-  dds_qset_durability(q,
-                      p.durability == QosProfile::Durability::kTransientLocal
-                          ? DDS_DURABILITY_TRANSIENT_LOCAL
-                          : DDS_DURABILITY_VOLATILE);
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, p.depth);
-  return q;
-}
-
-TEST(Ros2Interop, FastDdsCustomMsgReachesCycloneDds) {
-  const std::string topic = DdsTopicName(TestTopic("/livox/lidar"));
-  // Cyclone DDS: the node's side.
-  const dds_entity_t participant = dds_create_participant(TestDomain(), nullptr, nullptr);
-  ASSERT_GT(participant, 0);
-  EXPECT_STREQ(livox_ros_driver2_msg_dds__CustomMsg__desc.m_typename,
-               DdsTypeName("livox_ros_driver2/msg/CustomMsg").c_str());
-  const dds_entity_t t = dds_create_topic(
-      participant, &livox_ros_driver2_msg_dds__CustomMsg__desc, topic.c_str(), nullptr, nullptr);
-  dds_qos_t* q = CycloneQos(DefaultQos());
-  const dds_entity_t reader = dds_create_reader(participant, t, q, nullptr);
-  dds_delete_qos(q);
-  ASSERT_GT(reader, 0);
-  // Fast DDS: a ROS 2 driver's side (rmw_fastrtps' default QoS: reliable, keep last 10).
-  FastPeer peer(TestDomain(), new livox_ros_driver2::msg::dds_::CustomMsg_PubSubType(), nullptr);
-  EXPECT_EQ(peer.type_name(), DdsTypeName("livox_ros_driver2/msg/CustomMsg"));
-  fdds::Publisher* pub = peer.participant()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+// A Fast DDS writer with rmw_fastrtps' default QoS (reliable, keep last 10).
+fdds::DataWriter* DefaultWriter(FastPeer* peer, const std::string& topic) {
+  fdds::Publisher* pub = peer->participant()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
   wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   wq.history().depth = 10;
-  fdds::DataWriter* writer = pub->create_datawriter(peer.Topic(topic), wq);
-  ASSERT_NE(writer, nullptr);
+  return pub->create_datawriter(peer->Topic(topic), wq);
+}
 
+// The Livox driver's message: 2000 points 5 us apart.
+livox_ros_driver2::msg::dds_::CustomMsg_ LivoxMessage() {
   livox_ros_driver2::msg::dds_::CustomMsg_ msg;
   msg.header().frame_id("livox_frame");
   msg.header().stamp().sec(1700000000);
@@ -183,7 +161,7 @@ TEST(Ros2Interop, FastDdsCustomMsgReachesCycloneDds) {
   for (std::uint32_t i = 0; i < 2000; ++i) {
     livox_ros_driver2::msg::dds_::CustomPoint_ p;
     p.offset_time(i * 5000u);
-    p.x(0.5f * static_cast<float>(i));
+    p.x(0.5f * static_cast<float>(i) + 1.0f);
     p.y(-1.0f);
     p.z(0.25f);
     p.reflectivity(static_cast<std::uint8_t>(i % 256));
@@ -192,6 +170,34 @@ TEST(Ros2Interop, FastDdsCustomMsgReachesCycloneDds) {
     msg.points().push_back(p);
   }
   msg.point_num(static_cast<std::uint32_t>(msg.points().size()));
+  return msg;
+}
+
+// A Cyclone DDS participant with one reader (the node's side), deleted with it.
+struct CycloneReader {
+  CycloneReader(const dds_topic_descriptor_t* type, const std::string& topic, const QosProfile& q)
+      : participant(dds_create_participant(TestDomain(), nullptr, nullptr)) {
+    const dds_entity_t t = dds_create_topic(participant, type, topic.c_str(), nullptr, nullptr);
+    const CycloneQos qos(q);
+    reader = dds_create_reader(participant, t, qos.get(), nullptr);
+  }
+  ~CycloneReader() { dds_delete(participant); }
+  dds_entity_t participant, reader = 0;
+};
+
+TEST(Ros2Interop, FastDdsCustomMsgReachesCycloneDds) {
+  const std::string topic = DdsTopicName(TestTopic("/livox/lidar"));
+  EXPECT_STREQ(livox_ros_driver2_msg_dds__CustomMsg__desc.m_typename,
+               DdsTypeName("livox_ros_driver2/msg/CustomMsg").c_str());
+  const CycloneReader node(&livox_ros_driver2_msg_dds__CustomMsg__desc, topic, DefaultQos());
+  ASSERT_GT(node.reader, 0);
+  const dds_entity_t reader = node.reader;
+  // Fast DDS: a ROS 2 driver's side.
+  FastPeer peer(TestDomain(), new livox_ros_driver2::msg::dds_::CustomMsg_PubSubType(), nullptr);
+  EXPECT_EQ(peer.type_name(), DdsTypeName("livox_ros_driver2/msg/CustomMsg"));
+  fdds::DataWriter* writer = DefaultWriter(&peer, topic);
+  ASSERT_NE(writer, nullptr);
+  livox_ros_driver2::msg::dds_::CustomMsg_ msg = LivoxMessage();
 
   bool got = false;
   for (int attempt = 0; attempt < 100 && !got; ++attempt) {
@@ -212,7 +218,7 @@ TEST(Ros2Interop, FastDdsCustomMsgReachesCycloneDds) {
       for (std::uint32_t i = 0; i < m->points._length; ++i) {
         const auto& p = m->points._buffer[i];
         EXPECT_EQ(p.offset_time, i * 5000u);
-        EXPECT_EQ(p.x, 0.5f * static_cast<float>(i));
+        EXPECT_EQ(p.x, 0.5f * static_cast<float>(i) + 1.0f);
         EXPECT_EQ(p.reflectivity, i % 256);
         EXPECT_EQ(p.line, i % 4);
       }
@@ -221,7 +227,65 @@ TEST(Ros2Interop, FastDdsCustomMsgReachesCycloneDds) {
     if (n > 0) dds_return_loan(reader, samples, n);
   }
   EXPECT_TRUE(got) << "no CustomMsg from Fast DDS on " << topic << " within 5 s";
-  dds_delete(participant);
+}
+
+// The node's input path: a live sample's serialized CDR through the bag layer's decoders, as a
+// recorded ROS 2 message.
+TEST(Ros2Interop, LiveSamplesDecodeWithTheBagLayersDecoders) {
+  const std::string lidar_topic = DdsTopicName(TestTopic("/livox/lidar_cdr"));
+  const std::string motor_topic = DdsTopicName(TestTopic("/rotorpos"));
+  const CycloneReader lidar(
+      &livox_ros_driver2_msg_dds__CustomMsg__desc, lidar_topic, SensorDataQos());
+  const CycloneReader motor(&std_msgs_msg_dds__String__desc, motor_topic, DefaultQos());
+  FastPeer lidar_peer(
+      TestDomain(), new livox_ros_driver2::msg::dds_::CustomMsg_PubSubType(), nullptr);
+  FastPeer motor_peer(TestDomain(), new std_msgs::msg::dds_::String_PubSubType(), nullptr);
+  fdds::DataWriter* lw = DefaultWriter(&lidar_peer, lidar_topic);
+  fdds::DataWriter* mw = DefaultWriter(&motor_peer, motor_topic);
+  ASSERT_NE(lw, nullptr);
+  ASSERT_NE(mw, nullptr);
+  livox_ros_driver2::msg::dds_::CustomMsg_ msg = LivoxMessage();
+  std_msgs::msg::dds_::String_ angle;
+  angle.data("123.25");
+  std::vector<SerializedSample> frames, angles;
+  for (int attempt = 0; attempt < 100 && (frames.empty() || angles.empty()); ++attempt) {
+    lw->write(&msg);
+    mw->write(&angle);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    for (SerializedSample& s : TakeSerialized(lidar.reader)) frames.push_back(std::move(s));
+    for (SerializedSample& s : TakeSerialized(motor.reader)) angles.push_back(std::move(s));
+  }
+  ASSERT_FALSE(frames.empty()) << "no CustomMsg on " << lidar_topic;
+  ASSERT_FALSE(angles.empty()) << "no String on " << motor_topic;
+  // CDR with the encapsulation header (little endian, plain CDR), as in a ROS 2 bag.
+  ASSERT_GE(frames[0].cdr.size(), 4u);
+  EXPECT_EQ(frames[0].cdr[0], 0x00);
+  EXPECT_EQ(frames[0].cdr[1], 0x01);
+  LidarStream stream;
+  bag::LidarDecodeState state;
+  LidarFrame frame;
+  bag::DecodeLivoxCustom(frames[0].cdr.data(),
+                         frames[0].cdr.size(),
+                         bag::MessageEncoding::kCdr,
+                         stream,
+                         &state,
+                         &frame);
+  ASSERT_EQ(frame.scan.size(), 2000u);
+  EXPECT_EQ(frame.stamp_s, 1700000000.123456789);
+  for (std::size_t i = 0; i < frame.scan.size(); ++i) {
+    EXPECT_EQ(frame.scan.points[i].x(), 0.5f * static_cast<float>(i) + 1.0f);
+    EXPECT_NEAR(frame.scan.times[i], 1700000000.123456789 + 5e-6 * static_cast<double>(i), 1e-6);
+    EXPECT_EQ(frame.ring[i], i % 4);
+  }
+  MotorMessage m;
+  bag::DecodeMotor(MotorMessageType::kString,
+                   bag::StampedIntLayout{},
+                   angles[0].cdr.data(),
+                   angles[0].cdr.size(),
+                   bag::MessageEncoding::kCdr,
+                   "",
+                   &m);
+  EXPECT_EQ(m.raw, 123.25);
 }
 
 TEST(Ros2Interop, CycloneDdsPointCloud2IsSeenByFastDdsWithRos2NamesAndQos) {
@@ -238,9 +302,8 @@ TEST(Ros2Interop, CycloneDdsPointCloud2IsSeenByFastDdsWithRos2NamesAndQos) {
   const dds_entity_t participant = dds_create_participant(TestDomain(), nullptr, nullptr);
   const dds_entity_t t = dds_create_topic(
       participant, &sensor_msgs_msg_dds__PointCloud2__desc, topic.c_str(), nullptr, nullptr);
-  dds_qos_t* q = CycloneQos(SensorDataQos());
-  const dds_entity_t writer = dds_create_writer(participant, t, q, nullptr);
-  dds_delete_qos(q);
+  const CycloneQos qos(SensorDataQos());
+  const dds_entity_t writer = dds_create_writer(participant, t, qos.get(), nullptr);
   ASSERT_GT(writer, 0);
 
   std::vector<std::uint8_t> data(16 * 100);

@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+#pragma once
+
+/// @file
+/// @brief Cyclone DDS for the ROS 2 layer: QoS profiles as Cyclone QoS, and received samples
+/// as their serialized CDR, the bytes a ROS 2 bag stores, so that live messages go through the
+/// bag layer's decoders (limo/bag/messages.hpp, MessageEncoding::kCdr) exactly as recorded ones.
+
+#include <dds/dds.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "limo/ros2/conventions.hpp"
+
+namespace limo::ros2 {
+
+/// @brief A QosProfile as a Cyclone DDS QoS object (owned; deleted with this).
+class CycloneQos {
+ public:
+  explicit CycloneQos(const QosProfile& profile);
+  ~CycloneQos();
+  CycloneQos(const CycloneQos&) = delete;
+  CycloneQos& operator=(const CycloneQos&) = delete;
+  const dds_qos_t* get() const { return qos_; }
+
+ private:
+  dds_qos_t* qos_;
+};
+
+/// @brief One received sample: its serialized CDR (XCDR1 with the 4-byte encapsulation header,
+/// as ROS 2 bags store messages) and its source time stamp [s].
+struct SerializedSample {
+  std::vector<std::uint8_t> cdr;
+  double source_time_s = 0.0;
+};
+
+/// @brief Takes up to `max` samples waiting on a Cyclone DDS reader, serialized (dds_takecdr).
+/// Throws limo::Error(kIo) when the reader cannot be read.
+std::vector<SerializedSample> TakeSerialized(dds_entity_t reader, std::size_t max = 64);
+
+}  // namespace limo::ros2

@@ -27,7 +27,7 @@ target_include_directories(limo_ros2_types PUBLIC "${CMAKE_CURRENT_BINARY_DIR}")
 add_library(limo_ros2 STATIC src/conventions.cpp src/dds.cpp)
 add_library(limo::ros2 ALIAS limo_ros2)
 target_include_directories(limo_ros2 PUBLIC "${PROJECT_SOURCE_DIR}/include")
-target_link_libraries(limo_ros2 PUBLIC limo::core limo_ros2_types)
+target_link_libraries(limo_ros2 PUBLIC limo::core limo::bag limo_ros2_types)
 target_compile_features(limo_ros2 PUBLIC cxx_std_17)
 limo_set_warnings(limo_ros2)
 

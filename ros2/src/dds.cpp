@@ -7,11 +7,39 @@
 
 #include <dds/ddsi/ddsi_serdata.h>
 
+#include <cmath>
 #include <string>
 
 #include "limo/core/error.hpp"
+#include "sensor_msgs.h"
+#include "std_msgs.h"
+#include "tf2_msgs.h"
 
 namespace limo::ros2 {
+namespace {
+
+// The generated C types hold `char*`; a write only reads them.
+char* Chars(const std::string& s) { return const_cast<char*>(s.c_str()); }
+
+void CheckWrite(dds_return_t rc, const char* what) {
+  if (rc != DDS_RETCODE_OK)
+    throw Error(ErrorCode::kIo,
+                std::string("DDS: cannot write ") + what + ": " + dds_strretcode(-rc));
+}
+
+builtin_interfaces_msg_dds__Time_ TimeOf(double stamp_s) {
+  builtin_interfaces_msg_dds__Time_ t{};
+  const double sec = std::floor(stamp_s);
+  t.sec = static_cast<std::int32_t>(sec);
+  t.nanosec = static_cast<std::uint32_t>(std::llround((stamp_s - sec) * 1e9));
+  if (t.nanosec >= 1000000000u) {
+    t.sec += 1;
+    t.nanosec -= 1000000000u;
+  }
+  return t;
+}
+
+}  // namespace
 
 CycloneQos::CycloneQos(const QosProfile& p) : qos_(dds_create_qos()) {
   dds_qset_reliability(qos_,
@@ -47,6 +75,53 @@ std::vector<SerializedSample> TakeSerialized(dds_entity_t reader, std::size_t ma
     ddsi_serdata_unref(data[i]);
   }
   return out;
+}
+
+void WritePointCloud2(dds_entity_t writer, const bag::PointCloud2& c) {
+  std::vector<sensor_msgs_msg_dds__PointField_> fields;
+  fields.reserve(c.fields.size());
+  for (const bag::PointField& f : c.fields)
+    fields.push_back({Chars(f.name), f.offset, f.datatype, f.count});
+  sensor_msgs_msg_dds__PointCloud2_ m{};
+  m.header.stamp.sec = static_cast<std::int32_t>(c.sec);
+  m.header.stamp.nanosec = c.nsec;
+  m.header.frame_id = Chars(c.frame_id);
+  m.height = c.height;
+  m.width = c.width;
+  m.fields._length = m.fields._maximum = static_cast<std::uint32_t>(fields.size());
+  m.fields._buffer = fields.data();
+  m.is_bigendian = c.is_bigendian;
+  m.point_step = c.point_step;
+  m.row_step = c.row_step;
+  m.data._length = m.data._maximum = static_cast<std::uint32_t>(c.data.size());
+  m.data._buffer = const_cast<std::uint8_t*>(c.data.data());
+  m.is_dense = c.is_dense;
+  CheckWrite(dds_write(writer, &m), "a PointCloud2");
+}
+
+void WriteTransforms(dds_entity_t writer, const std::vector<StampedTransform>& transforms) {
+  std::vector<geometry_msgs_msg_dds__TransformStamped_> ts;
+  ts.reserve(transforms.size());
+  for (const StampedTransform& t : transforms) {
+    geometry_msgs_msg_dds__TransformStamped_ m{};
+    m.header.stamp = TimeOf(t.stamp_s);
+    m.header.frame_id = Chars(t.parent);
+    m.child_frame_id = Chars(t.child);
+    const Eigen::Vector3d p = t.transform.translation();
+    const Eigen::Quaterniond q(t.transform.rotation());
+    m.transform.translation = {p.x(), p.y(), p.z()};
+    m.transform.rotation = {q.x(), q.y(), q.z(), q.w()};
+    ts.push_back(m);
+  }
+  tf2_msgs_msg_dds__TFMessage_ msg{};
+  msg.transforms._length = msg.transforms._maximum = static_cast<std::uint32_t>(ts.size());
+  msg.transforms._buffer = ts.data();
+  CheckWrite(dds_write(writer, &msg), "a TFMessage");
+}
+
+void WriteString(dds_entity_t writer, const std::string& text) {
+  std_msgs_msg_dds__String_ m{Chars(text)};
+  CheckWrite(dds_write(writer, &m), "a String");
 }
 
 }  // namespace limo::ros2

@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -30,14 +32,17 @@
 #include "fastdds/livox_ros_driver2PubSubTypes.h"
 #include "fastdds/sensor_msgsPubSubTypes.h"
 #include "fastdds/std_msgsPubSubTypes.h"
+#include "fastdds/tf2_msgsPubSubTypes.h"
 #include "limo/bag/bag.hpp"
 #include "limo/bag/messages.hpp"
+#include "limo/bag/point_cloud2.hpp"
 #include "limo/core/error.hpp"
 #include "limo/ros2/conventions.hpp"
 #include "limo/ros2/dds.hpp"
 #include "livox_ros_driver2.h"
 #include "sensor_msgs.h"
 #include "std_msgs.h"
+#include "tf2_msgs.h"
 
 namespace limo::ros2 {
 namespace {
@@ -353,6 +358,110 @@ TEST(Ros2Interop, CycloneDdsPointCloud2IsSeenByFastDdsWithRos2NamesAndQos) {
     EXPECT_FALSE(w.reliable);
   }
   EXPECT_TRUE(seen) << "Fast DDS discovered no writer on " << topic;
+  dds_delete(participant);
+}
+
+// A cloud as limo assemble writes it: x y z intensity (float32), time (float32), ring (uint16).
+bag::PointCloud2 AssembledCloud() {
+  bag::PointCloud2 c;
+  c.sec = 1700000002;
+  c.nsec = 5;
+  c.frame_id = "base";
+  c.fields = {{"x", 0, bag::PointField::kFloat32, 1},
+              {"y", 4, bag::PointField::kFloat32, 1},
+              {"z", 8, bag::PointField::kFloat32, 1},
+              {"intensity", 12, bag::PointField::kFloat32, 1},
+              {"time", 16, bag::PointField::kFloat32, 1},
+              {"ring", 20, bag::PointField::kUint16, 1}};
+  c.point_step = 24;
+  c.width = 333;  // an odd size: the data's length is not a multiple of 4 or 8
+  c.row_step = c.point_step * c.width;
+  c.data.resize(c.row_step);
+  for (std::size_t i = 0; i < c.data.size(); ++i) c.data[i] = static_cast<std::uint8_t>(i * 13 + 1);
+  return c;
+}
+
+// What limo's own CDR encoder (the bag layer's, used for ROS 2 bags) writes is what DDS puts on
+// the wire for the same message: the two stay interchangeable.
+TEST(Ros2Interop, TheBagLayersCdrIsWhatDdsSerializes) {
+  const std::string topic = DdsTopicName(TestTopic("/limo/points_cdr"));
+  const CycloneReader node(&sensor_msgs_msg_dds__PointCloud2__desc, topic, DefaultQos());
+  const dds_entity_t participant = dds_create_participant(TestDomain(), nullptr, nullptr);
+  const dds_entity_t t = dds_create_topic(
+      participant, &sensor_msgs_msg_dds__PointCloud2__desc, topic.c_str(), nullptr, nullptr);
+  const CycloneQos qos(DefaultQos());
+  const dds_entity_t writer = dds_create_writer(participant, t, qos.get(), nullptr);
+  const bag::PointCloud2 cloud = AssembledCloud();
+  std::vector<SerializedSample> got;
+  for (int attempt = 0; attempt < 100 && got.empty(); ++attempt) {
+    WritePointCloud2(writer, cloud);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    got = TakeSerialized(node.reader);
+  }
+  ASSERT_FALSE(got.empty());
+  const std::vector<std::uint8_t> ours = bag::Encode(cloud, bag::MessageEncoding::kCdr);
+  // The same bytes, but for the padding DDS may add to a multiple of 4 (said in the
+  // encapsulation options' last two bits, XTypes 1.3 7.4.3.4).
+  const std::vector<std::uint8_t>& wire = got.front().cdr;
+  ASSERT_GE(wire.size(), ours.size());
+  EXPECT_LT(wire.size() - ours.size(), 4u);
+  EXPECT_EQ(wire[0], ours[0]);
+  EXPECT_EQ(wire[1], ours[1]);
+  EXPECT_TRUE(std::equal(ours.begin() + 4, ours.end(), wire.begin() + 4));
+  EXPECT_EQ(wire[3] & 3u, wire.size() - ours.size());
+  const bag::PointCloud2 back =
+      bag::DecodePointCloud2Message(wire.data(), wire.size(), bag::MessageEncoding::kCdr);
+  EXPECT_EQ(back.data, cloud.data);
+  EXPECT_EQ(back.fields.size(), cloud.fields.size());
+  dds_delete(participant);
+}
+
+// /tf_static and the latched result: a reader that joins after the one write still gets it,
+// from Cyclone DDS to Fast DDS (transient local, reliable, keep last 1 on both sides).
+TEST(Ros2Interop, ALatchedTransformReachesALateFastDdsReader) {
+  const std::string topic = DdsTopicName(TestTopic("/tf_static"));
+  const dds_entity_t participant = dds_create_participant(TestDomain(), nullptr, nullptr);
+  const dds_entity_t t = dds_create_topic(
+      participant, &tf2_msgs_msg_dds__TFMessage__desc, topic.c_str(), nullptr, nullptr);
+  const CycloneQos qos(LatchedQos());
+  const dds_entity_t writer = dds_create_writer(participant, t, qos.get(), nullptr);
+  StampedTransform tf;
+  tf.stamp_s = 1700000003.25;
+  tf.parent = "motor";
+  tf.child = "lidar";
+  tf.transform = Eigen::Translation3d(0.01, -0.02, 0.03) *
+                 Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized());
+  WriteTransforms(writer, {tf});
+  // The late joiner.
+  FastPeer peer(TestDomain(), new tf2_msgs::msg::dds_::TFMessage_PubSubType(), nullptr);
+  fdds::Subscriber* sub = peer.participant()->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
+  rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  rq.history().depth = 1;
+  fdds::DataReader* reader = sub->create_datareader(peer.Topic(topic), rq);
+  ASSERT_NE(reader, nullptr);
+  bool got = false;
+  for (int attempt = 0; attempt < 100 && !got; ++attempt) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    tf2_msgs::msg::dds_::TFMessage_ m;
+    fdds::SampleInfo info;
+    if (reader->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK && info.valid_data) {
+      ASSERT_EQ(m.transforms().size(), 1u);
+      const auto& ts = m.transforms()[0];
+      EXPECT_EQ(ts.header().frame_id(), "motor");
+      EXPECT_EQ(ts.child_frame_id(), "lidar");
+      EXPECT_EQ(ts.header().stamp().sec(), 1700000003);
+      EXPECT_EQ(ts.header().stamp().nanosec(), 250000000u);
+      EXPECT_DOUBLE_EQ(ts.transform().translation().y(), -0.02);
+      const Eigen::Quaterniond q(tf.transform.rotation());
+      EXPECT_NEAR(ts.transform().rotation().w(), q.w(), 1e-15);
+      EXPECT_NEAR(ts.transform().rotation().x(), q.x(), 1e-15);
+      got = true;
+    }
+  }
+  EXPECT_TRUE(got) << "the late Fast DDS reader got no latched TFMessage on " << topic;
   dds_delete(participant);
 }
 

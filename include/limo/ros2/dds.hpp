@@ -9,9 +9,12 @@
 
 #include <dds/dds.h>
 
+#include <Eigen/Geometry>
 #include <cstdint>
+#include <string>
 #include <vector>
 
+#include "limo/bag/point_cloud2.hpp"
 #include "limo/ros2/conventions.hpp"
 
 namespace limo::ros2 {
@@ -39,5 +42,23 @@ struct SerializedSample {
 /// @brief Takes up to `max` samples waiting on a Cyclone DDS reader, serialized (dds_takecdr).
 /// Throws limo::Error(kIo) when the reader cannot be read.
 std::vector<SerializedSample> TakeSerialized(dds_entity_t reader, std::size_t max = 64);
+
+/// @brief Writes `cloud` on a writer of sensor_msgs/msg/PointCloud2: the sample points into the
+/// cloud's fields and data, which DDS serializes once. Throws limo::Error(kIo) on a failed write.
+void WritePointCloud2(dds_entity_t writer, const bag::PointCloud2& cloud);
+
+/// @brief One transform of a tf2_msgs/msg/TFMessage: `child` in `parent`, at `stamp_s`.
+struct StampedTransform {
+  double stamp_s = 0.0;                                         ///< [s] header.stamp
+  std::string parent;                                           ///< header.frame_id
+  std::string child;                                            ///< child_frame_id
+  Eigen::Isometry3d transform = Eigen::Isometry3d::Identity();  ///< T_parent_child
+};
+
+/// @brief Writes `transforms` as one tf2_msgs/msg/TFMessage (/tf, /tf_static). Throws kIo.
+void WriteTransforms(dds_entity_t writer, const std::vector<StampedTransform>& transforms);
+
+/// @brief Writes a std_msgs/msg/String. Throws kIo.
+void WriteString(dds_entity_t writer, const std::string& text);
 
 }  // namespace limo::ros2

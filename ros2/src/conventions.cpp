@@ -62,6 +62,21 @@ std::string DdsTypeName(const std::string& ros_type) {
   return ros_type.substr(0, a) + "::msg::dds_::" + ros_type.substr(b + 1) + "_";
 }
 
+std::string RosTopicName(const std::string& dds_topic) {
+  if (dds_topic.size() < 4 || dds_topic.compare(0, 3, "rt/") != 0) return "";
+  return dds_topic.substr(2);
+}
+
+std::string RosTypeName(const std::string& dds_type) {
+  const std::string middle = "::msg::dds_::";
+  const std::size_t m = dds_type.find(middle);
+  if (m == std::string::npos || m == 0 || dds_type.size() < m + middle.size() + 2 ||
+      dds_type.back() != '_')
+    return "";
+  const std::string type = dds_type.substr(m + middle.size());
+  return dds_type.substr(0, m) + "/msg/" + type.substr(0, type.size() - 1);
+}
+
 QosProfile DefaultQos() { return {}; }
 
 QosProfile SensorDataQos() {

@@ -8,6 +8,7 @@
 #include <dds/ddsi/ddsi_serdata.h>
 
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include "limo/core/error.hpp"
@@ -74,6 +75,48 @@ std::vector<SerializedSample> TakeSerialized(dds_entity_t reader, std::size_t ma
     }
     ddsi_serdata_unref(data[i]);
   }
+  return out;
+}
+
+std::vector<DiscoveredWriter> DiscoveredWriters(dds_entity_t participant) {
+  const dds_entity_t reader =
+      dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+  if (reader < 0)
+    throw Error(ErrorCode::kIo,
+                std::string("DDS: cannot read discovery: ") + dds_strretcode(-reader));
+  std::vector<DiscoveredWriter> out;
+  constexpr std::size_t kBatch = 64;
+  void* samples[kBatch] = {};
+  dds_sample_info_t info[kBatch];
+  dds_guid_t own;
+  dds_get_guid(participant, &own);
+  for (;;) {
+    const dds_return_t n = dds_take(reader, samples, info, kBatch, kBatch);
+    if (n <= 0) break;
+    for (dds_return_t i = 0; i < n; ++i) {
+      const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+      if (!info[i].valid_data || !e->topic_name || !e->type_name) continue;
+      if (std::memcmp(e->participant_key.v, own.v, sizeof own.v) == 0) continue;  // ours
+      DiscoveredWriter w;
+      w.topic = RosTopicName(e->topic_name);
+      w.type = RosTypeName(e->type_name);
+      if (w.topic.empty() || w.type.empty()) continue;
+      dds_reliability_kind_t reliability = DDS_RELIABILITY_RELIABLE;
+      dds_duration_t blocking = 0;
+      if (e->qos && dds_qget_reliability(e->qos, &reliability, &blocking))
+        w.qos.reliability = reliability == DDS_RELIABILITY_RELIABLE
+                                ? QosProfile::Reliability::kReliable
+                                : QosProfile::Reliability::kBestEffort;
+      dds_durability_kind_t durability = DDS_DURABILITY_VOLATILE;
+      if (e->qos && dds_qget_durability(e->qos, &durability))
+        w.qos.durability = durability == DDS_DURABILITY_VOLATILE
+                               ? QosProfile::Durability::kVolatile
+                               : QosProfile::Durability::kTransientLocal;
+      out.push_back(std::move(w));
+    }
+    dds_return_loan(reader, samples, n);
+  }
+  dds_delete(reader);
   return out;
 }
 

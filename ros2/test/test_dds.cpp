@@ -66,6 +66,12 @@ TEST(Ros2Names, TopicsAndTypesMapAsRos2MapsThem) {
       EXPECT_NE(std::string(e.what()).find("ROS 2 topic name"), std::string::npos) << e.what();
     }
   }
+  EXPECT_EQ(RosTopicName("rt/livox/lidar"), "/livox/lidar");
+  EXPECT_EQ(RosTopicName("rq/limo/recalibrateRequest"), "");
+  EXPECT_EQ(RosTopicName("DCPSParticipant"), "");
+  EXPECT_EQ(RosTypeName("sensor_msgs::msg::dds_::PointCloud2_"), "sensor_msgs/msg/PointCloud2");
+  EXPECT_EQ(RosTypeName(DdsTypeName("tf2_msgs/msg/TFMessage")), "tf2_msgs/msg/TFMessage");
+  EXPECT_EQ(RosTypeName("MyType"), "");
   EXPECT_THROW(DdsTypeName("sensor_msgs/PointCloud2"), Error);
   EXPECT_THROW(DdsTypeName("sensor_msgs/srv/X"), Error);
   EXPECT_THROW(DdsTypeName("/msg/X"), Error);
@@ -462,6 +468,34 @@ TEST(Ros2Interop, ALatchedTransformReachesALateFastDdsReader) {
     }
   }
   EXPECT_TRUE(got) << "the late Fast DDS reader got no latched TFMessage on " << topic;
+  dds_delete(participant);
+}
+
+// The node picks each input's decoder from the type its publisher announces, as `ros2 topic
+// list -t` shows it: Fast DDS's writer read from Cyclone DDS's discovery, in ROS 2's names.
+TEST(Ros2Interop, DiscoveryGivesTheRos2TopicTypeAndQosOfAFastDdsWriter) {
+  const std::string ros_topic = TestTopic("/livox/lidar_discovered");
+  FastPeer peer(TestDomain(), new livox_ros_driver2::msg::dds_::CustomMsg_PubSubType(), nullptr);
+  fdds::Publisher* pub = peer.participant()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
+  // A driver's sensor-data profile, as rmw_fastrtps sets it (Fast DDS's own default durability
+  // is transient local).
+  wq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  wq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  ASSERT_NE(pub->create_datawriter(peer.Topic(DdsTopicName(ros_topic)), wq), nullptr);
+  const dds_entity_t participant = dds_create_participant(TestDomain(), nullptr, nullptr);
+  bool found = false;
+  for (int attempt = 0; attempt < 100 && !found; ++attempt) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    for (const DiscoveredWriter& w : DiscoveredWriters(participant)) {
+      if (w.topic != ros_topic) continue;
+      found = true;
+      EXPECT_EQ(w.type, "livox_ros_driver2/msg/CustomMsg");
+      EXPECT_EQ(w.qos.reliability, QosProfile::Reliability::kBestEffort);
+      EXPECT_EQ(w.qos.durability, QosProfile::Durability::kVolatile);
+    }
+  }
+  EXPECT_TRUE(found) << "Cyclone DDS discovered no writer of " << ros_topic;
   dds_delete(participant);
 }
 

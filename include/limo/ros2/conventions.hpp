@@ -28,6 +28,14 @@ std::string FullyQualifiedName(const std::string& ros_topic,
 /// Throws limo::Error(kInvalidConfig) unless the type is "<package>/msg/<Type>".
 std::string DdsTypeName(const std::string& ros_type);
 
+/// @brief The ROS 2 topic of a DDS topic ("rt/x/y" -> "/x/y"); empty when the DDS topic is not
+/// a ROS 2 topic (no "rt/" prefix: services "rq/", "rr/", DDS-only topics).
+std::string RosTopicName(const std::string& dds_topic);
+
+/// @brief The ROS 2 message type of a DDS type name ("pkg::msg::dds_::T_" -> "pkg/msg/T");
+/// empty when it is not one.
+std::string RosTypeName(const std::string& dds_type);
+
 /// @brief The reliability, durability and history depth of a reader or writer.
 struct QosProfile {
   enum class Reliability { kReliable, kBestEffort };

@@ -43,6 +43,18 @@ struct SerializedSample {
 /// Throws limo::Error(kIo) when the reader cannot be read.
 std::vector<SerializedSample> TakeSerialized(dds_entity_t reader, std::size_t max = 64);
 
+/// @brief A writer another participant announced (DDS discovery), in ROS 2's names.
+struct DiscoveredWriter {
+  std::string topic;  ///< ROS 2 topic, e.g. /livox/lidar
+  std::string type;   ///< ROS 2 type, e.g. livox_ros_driver2/msg/CustomMsg
+  QosProfile qos;     ///< its reliability and durability (depth as announced: not on the wire)
+};
+
+/// @brief The ROS 2 writers other participants of `participant`'s domain have announced so far
+/// (its DCPSPublication built-in topic): what `ros2 topic list -t` shows of them. DDS topics
+/// that are not ROS 2 topics are left out. Throws limo::Error(kIo) when discovery cannot be read.
+std::vector<DiscoveredWriter> DiscoveredWriters(dds_entity_t participant);
+
 /// @brief Writes `cloud` on a writer of sensor_msgs/msg/PointCloud2: the sample points into the
 /// cloud's fields and data, which DDS serializes once. Throws limo::Error(kIo) on a failed write.
 void WritePointCloud2(dds_entity_t writer, const bag::PointCloud2& cloud);

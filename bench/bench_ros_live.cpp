@@ -8,7 +8,8 @@
 //
 //  - BM_AssembleNodeFrame/<lidar>: a frame's message (topic_tools::ShapeShifter, as the node
 //    receives it) decoded, assembled into the base frame with the motor angle per point
-//    (LiveAssembler: bag::AssembleFrame) and serialised as roscpp publishes it.
+//    (bag::LiveAssembler: bag::AssembleFrame), converted by ToRosMessage and serialised as roscpp
+//    publishes it.
 //  - BM_CalibrateNodeFrame/livox: decoded and appended to the CalibrationWindow (with its
 //    motor-rotation update).
 // The frames come from a simulated bag (room scene, String motor at 500 Hz), written and read
@@ -26,10 +27,9 @@
 #include <vector>
 
 #include "bench_temp_dir.hpp"
-#include "calibration_window.hpp"
 #include "limo/bag/bag.hpp"
+#include "limo/bag/live.hpp"
 #include "limo/sim/simulate.hpp"
-#include "live_assembler.hpp"
 #include "ros_streams.hpp"
 
 namespace {
@@ -70,7 +70,7 @@ const Stream& Get(limo::LidarMessageType type) {
 
 void BM_AssembleNodeFrame(benchmark::State& state, limo::LidarMessageType type) {
   const Stream& s = Get(type);
-  limo::ros_nodes::LiveAssembler live({}, s.rig, limo::StampSource::kReceive);
+  limo::bag::LiveAssembler live({}, s.rig, limo::StampSource::kReceive);
   limo::ros_nodes::MotorDecoder motor(s.rig.motor_stream);
   for (std::size_t i = 0; i < s.motor.size(); ++i) {
     limo::MotorMessage m;
@@ -94,10 +94,12 @@ void BM_AssembleNodeFrame(benchmark::State& state, limo::LidarMessageType type) 
     live.AddLidar(std::move(frame), 0.0);
     live.Flush(
         0.0,
-        [&](limo::ros_nodes::LiveAssembler::Output& out) {
-          // what ros::Publisher::publish does with it: serialise once
-          const ros::SerializedMessage m = ros::serialization::serializeMessage(out.cloud);
-          points += out.cloud.width;
+        [&](limo::bag::LiveAssembler::Output& out) {
+          // what the node does with it: the ROS message, serialised once as publish does
+          sensor_msgs::PointCloud2 message;
+          limo::ros_nodes::ToRosMessage(std::move(out.cloud), &message);
+          const ros::SerializedMessage m = ros::serialization::serializeMessage(message);
+          points += message.width;
           benchmark::DoNotOptimize(m.buf.get());
         },
         [](const std::string&) {});
@@ -109,9 +111,9 @@ void BM_AssembleNodeFrame(benchmark::State& state, limo::LidarMessageType type) 
 
 void BM_CalibrateNodeFrame(benchmark::State& state) {
   const Stream& s = Get(limo::LidarMessageType::kLivoxCustom);
-  limo::ros_nodes::CalibrationWindow::Settings settings;
+  limo::bag::CalibrationWindow::Settings settings;
   settings.max_points = 500000;
-  limo::ros_nodes::CalibrationWindow window(settings, s.rig.motor, limo::StampSource::kReceive);
+  limo::bag::CalibrationWindow window(settings, s.rig.motor, limo::StampSource::kReceive);
   limo::ros_nodes::MotorDecoder motor(s.rig.motor_stream);
   for (std::size_t i = 0; i < s.motor.size(); ++i) {
     limo::MotorMessage m;

@@ -4,11 +4,10 @@
 # (package.xml, launch/, bin/) for roslaunch: put <build>/ros/package on ROS_PACKAGE_PATH.
 set(LIMO_ROS_PACKAGE_DIR "${CMAKE_CURRENT_BINARY_DIR}/package/limo_calib")
 
-# What the nodes share: the live input window, the live assembler and the decoding of messages of
-# any type (ShapeShifter) by the bag layer's decoders.
+# What the nodes share: the decoding of messages of any type (ShapeShifter) by the bag layer's
+# decoders and the ROS message of an assembled cloud. The live logic (the input window, the live
+# assembler) is the bag layer's (include/limo/bag/live.hpp), shared with the ROS 2 nodes.
 add_library(limo_ros_core STATIC
-  src/calibration_window.cpp
-  src/live_assembler.cpp
   src/ros_streams.cpp
 )
 target_include_directories(limo_ros_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -30,8 +29,9 @@ foreach(launch calibrate.launch assemble.launch limo.launch)
 endforeach()
 
 if(LIMO_BUILD_TESTS)
-  # The nodes' logic without a ROS master: the input window, and live assembly against
-  # WriteAssembledBag on the same simulated stream.
+  # What the nodes add to the bag layer's live logic (tested without ROS in tests/test_live.cpp),
+  # without a ROS master: ShapeShifter decoding and ToRosMessage, live assembly against
+  # WriteAssembledBag's sensor_msgs::PointCloud2 on the same simulated stream.
   add_executable(test_ros_live test/test_live.cpp)
   target_link_libraries(test_ros_live PRIVATE limo_ros_core limo::sim RosbagStorage::RosbagStorage
                                               GTest::gtest GTest::gtest_main)

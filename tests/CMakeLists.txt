@@ -138,6 +138,11 @@ if(TARGET limo_cli)
   limo_use_npm(test_bag_independent)
 endif()
 
+# the nodes' live logic, shared by the ROS 1 and ROS 2 nodes, without ROS (limo/bag/live.hpp):
+# the calibration window against ReadBag, live assembly against WriteAssembledBag, on simulated
+# MCAP bags decoded message by message
+limo_add_test(test_live LINK limo::bag limo::sim)
+
 # ROS1 bags: the bag layer (test_bag: bags written with the rosbag C++ writer, read back) and the
 # commands on bags (test_bag_cli: runs the built `limo`, and reads a bag written by Debian's
 # python3-rosbag).

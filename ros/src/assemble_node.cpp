@@ -4,10 +4,10 @@
 // limo_assemble_node: the live panoramic cloud. Each LiDAR frame is held until the encoder covers
 // its points, then assembled into the base frame (p_B = Rz(theta(t)) T_motor_lidar p_L, theta
 // interpolated per point) and published as the PointCloud2 `limo assemble --out-bag` writes
-// (LiveAssembler, bag::AssembleFrame). The calibration is the rig file's at start and each result
-// limo_calibrate_node publishes on limo/calibration afterwards. Publishes base -> motor from the
-// encoder on /tf, and motor -> lidar of the calibration in use on /tf_static. Logs the per-frame
-// latency.
+// (bag::LiveAssembler, bag::AssembleFrame; ToRosMessage). The calibration is the rig file's at
+// start and each result limo_calibrate_node publishes on limo/calibration afterwards. Publishes
+// base -> motor from the encoder on /tf, and motor -> lidar of the calibration in use on
+// /tf_static. Logs the per-frame latency.
 #include <geometry_msgs/TransformStamped.h>
 #include <ros/ros.h>
 #include <std_msgs/String.h>
@@ -24,15 +24,17 @@
 #include <string>
 #include <vector>
 
+#include "limo/bag/live.hpp"
 #include "limo/core/error.hpp"
 #include "limo/core/format.hpp"
 #include "limo/core/units.hpp"
 #include "limo/io/rig_yaml.hpp"
-#include "live_assembler.hpp"
 #include "ros_streams.hpp"
 
 namespace limo::ros_nodes {
 namespace {
+
+using bag::LiveAssembler;
 
 using ShapeShifterEvent = ros::MessageEvent<topic_tools::ShapeShifter const>;
 
@@ -231,7 +233,9 @@ void AssembleNode::Flush() {
       WallNow(),
       [&](LiveAssembler::Output& out) {
         const double before_publish = WallNow();
-        cloud_pub_.publish(out.cloud);
+        sensor_msgs::PointCloud2 message;
+        ToRosMessage(std::move(out.cloud), &message);
+        cloud_pub_.publish(message);
         const double done = WallNow();
         // processing: decode + assemble + encode + publish; total: from the callback's start
         processing_.Add(1e3 * (out.decode_s + out.assemble_s + done - before_publish));

@@ -2,8 +2,8 @@
 // Copyright (c) 2026 the limo-calib authors
 //
 // limo_calibrate_node: calibrates T_motor_lidar on the robot. It gathers the LiDAR and motor
-// streams until there are enough points and motor rotation (CalibrationWindow), calibrates in a
-// worker thread (limo::Calibrate, as `limo calibrate`), writes the result YAML, and publishes the
+// streams until there are enough points and motor rotation (bag::CalibrationWindow), calibrates in
+// a worker thread (limo::Calibrate, as `limo calibrate`), writes the result YAML, and publishes the
 // static transform motor -> lidar on /tf_static, the result YAML (latched) and a status. The
 // service limo/calibrate runs it again on fresh data. A thin layer: decoding, calibration and
 // the result file are the library's.
@@ -24,7 +24,7 @@
 #include <thread>
 #include <vector>
 
-#include "calibration_window.hpp"
+#include "limo/bag/live.hpp"
 #include "limo/core/error.hpp"
 #include "limo/core/format.hpp"
 #include "limo/core/units.hpp"
@@ -37,6 +37,8 @@
 
 namespace limo::ros_nodes {
 namespace {
+
+using bag::CalibrationWindow;
 
 using ShapeShifterEvent = ros::MessageEvent<topic_tools::ShapeShifter const>;
 

@@ -4,6 +4,8 @@
 
 #include <ros/serialization.h>
 
+#include <utility>
+
 #include "limo/bag/bag.hpp"
 #include "limo/bag/messages.hpp"
 #include "limo/core/error.hpp"
@@ -34,6 +36,26 @@ std::string RequiredParam(const ros::NodeHandle& pnh, const char* name) {
   if (!pnh.getParam(name, value) || value.empty())
     throw Error(ErrorCode::kInvalidConfig, std::string("the parameter ~") + name + " is required");
   return value;
+}
+
+void ToRosMessage(bag::PointCloud2&& c, sensor_msgs::PointCloud2* m) {
+  m->header.seq = c.seq;
+  m->header.stamp = ros::Time(c.sec, c.nsec);
+  m->header.frame_id = std::move(c.frame_id);
+  m->height = c.height;
+  m->width = c.width;
+  m->fields.resize(c.fields.size());
+  for (std::size_t i = 0; i < c.fields.size(); ++i) {
+    m->fields[i].name = std::move(c.fields[i].name);
+    m->fields[i].offset = c.fields[i].offset;
+    m->fields[i].datatype = c.fields[i].datatype;
+    m->fields[i].count = c.fields[i].count;
+  }
+  m->is_bigendian = c.is_bigendian;
+  m->point_step = c.point_step;
+  m->row_step = c.row_step;
+  m->data = std::move(c.data);
+  m->is_dense = c.is_dense;
 }
 
 bool LidarDecoder::Decode(const topic_tools::ShapeShifter& message,

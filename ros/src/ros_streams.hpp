@@ -2,11 +2,14 @@
 // Copyright (c) 2026 the limo-calib authors
 #pragma once
 
-// What both nodes share: the topic and frame names they default to, and the decoding of live
+// What both nodes share: the topic and frame names they default to, the decoding of live
 // messages of any type (topic_tools::ShapeShifter: the raw bytes, datatype, MD5 and definition)
-// by the bag layer's byte decoders (src/bag/messages.hpp), exactly as from a bag.
+// by the bag layer's byte decoders (src/bag/messages.hpp), exactly as from a bag, and the ROS
+// message of an assembled cloud (bag::LiveAssembler's). The live logic itself is the bag layer's
+// (limo/bag/live.hpp), shared with the ROS 2 nodes.
 
 #include <ros/node_handle.h>
+#include <sensor_msgs/PointCloud2.h>
 #include <topic_tools/shape_shifter.h>
 
 #include <cstdint>
@@ -16,6 +19,7 @@
 
 #include "limo/bag/bag.hpp"
 #include "limo/bag/messages.hpp"
+#include "limo/bag/point_cloud2.hpp"
 #include "limo/core/types.hpp"
 
 namespace limo::ros_nodes {
@@ -39,6 +43,10 @@ std::string TopicParam(const ros::NodeHandle& pnh,
 
 /// A string parameter that must be set (throws limo::Error(kInvalidConfig) otherwise).
 std::string RequiredParam(const ros::NodeHandle& pnh, const char* name);
+
+/// The ROS message of an assembled cloud (bag::LiveAssembler::Output::cloud): its point data and
+/// strings moved, not copied.
+void ToRosMessage(bag::PointCloud2&& cloud, sensor_msgs::PointCloud2* message);
 
 /// Decodes the messages of one LiDAR topic (Livox CustomMsg v1/v2 or PointCloud2), keeping the
 /// time interpretation of the first frame with points for every later frame (as from a bag).

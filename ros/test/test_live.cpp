@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 // Copyright (c) 2026 the limo-calib authors
 //
-// The ROS nodes' logic without a ROS master: CalibrationWindow (what limo_calibrate_node
-// gathers) and LiveAssembler (what limo_assemble_node publishes), fed with the messages of
-// simulated bags as topic_tools::ShapeShifter, as the nodes receive them, and compared with
-// ReadBag and WriteAssembledBag (`limo calibrate --bag`, `limo assemble --out-bag`).
+// What limo_assemble_node adds to the bag layer's live logic, without a ROS master: messages of
+// simulated ROS 1 bags as topic_tools::ShapeShifter, as the node receives them, decoded by
+// LidarDecoder / MotorDecoder, assembled by bag::LiveAssembler and converted by ToRosMessage,
+// against the sensor_msgs::PointCloud2 of WriteAssembledBag (`limo assemble --out-bag`). The live
+// logic itself is tested without ROS in tests/test_live.cpp.
 #include <gtest/gtest.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
@@ -17,15 +18,13 @@
 #include <string>
 #include <vector>
 
-#include "calibration_window.hpp"
 #include "limo/bag/bag.hpp"
+#include "limo/bag/live.hpp"
 #include "limo/sim/simulate.hpp"
-#include "live_assembler.hpp"
 #include "ros_streams.hpp"
 
 namespace fs = std::filesystem;
-using limo::ros_nodes::CalibrationWindow;
-using limo::ros_nodes::LiveAssembler;
+using limo::bag::LiveAssembler;
 
 namespace {
 
@@ -89,147 +88,8 @@ std::vector<sensor_msgs::PointCloud2> ReadClouds(const std::string& path,
   return out;
 }
 
-// ---------------------------------------------------------------------------------------------
-// CalibrationWindow
-// ---------------------------------------------------------------------------------------------
-
-/// A frame of n points at times t0, t0 + dt, ...
-limo::LidarFrame Frame(double t0, double dt, std::size_t n) {
-  limo::LidarFrame f;
-  for (std::size_t i = 0; i < n; ++i) {
-    f.scan.points.emplace_back(1.0, 2.0, 3.0);
-    f.scan.times.push_back(t0 + dt * static_cast<double>(i));
-    f.scan.intensity.push_back(1.0f);
-  }
-  return f;
-}
-
-/// A motor sample (radians, receive-stamped) of a motor turning at `speed` rad/s.
-limo::MotorMessage Motor(double t, double speed) {
-  limo::MotorMessage m;
-  m.receive_s = t;
-  m.raw = limo::WrapPi(speed * t);
-  return m;
-}
-
-TEST(CalibrationWindow, CutsAtMaxPointsOnceTheMotorTurnedFarEnough) {
-  CalibrationWindow::Settings s;
-  s.max_points = 250;
-  s.min_rotation_deg = 90.0;
-  CalibrationWindow w(s, limo::MotorModel{}, limo::StampSource::kReceive);
-  const double speed = kPi;  // 180 deg/s
-  for (double t = 0.0; t < 0.5; t += 0.002) w.AddMotor(Motor(t, speed));
-  w.Start();
-  // 100 points per 0.1 s frame: 250 points = 0.25 s = 45 deg: short of 90 deg.
-  double t = 0.5;
-  for (int k = 0; k < 5; ++k, t += 0.1) {
-    for (double tm = t; tm < t + 0.1; tm += 0.002) w.AddMotor(Motor(tm, speed));
-    w.AddLidar(Frame(t, 0.001, 100));
-  }
-  // Whole frames until the rotation is reached: 5 frames = 0.5 s = 90 deg (just under: the
-  // last point is at 0.499 s after the first).
-  EXPECT_EQ(w.progress().points, 500u);
-  EXPECT_FALSE(w.progress().lidar_done);
-  for (int k = 0; k < 2 && !w.progress().lidar_done; ++k, t += 0.1) {
-    for (double tm = t; tm < t + 0.1; tm += 0.002) w.AddMotor(Motor(tm, speed));
-    w.AddLidar(Frame(t, 0.001, 100));
-  }
-  ASSERT_TRUE(w.progress().lidar_done);
-  EXPECT_EQ(w.progress().points, 600u);
-  EXPECT_GE(w.progress().rotation_deg, 90.0);
-  EXPECT_EQ(w.progress().points % 100, 0u);  // whole frames, no cut
-  // Ready once the encoder is encoder_margin_s past the last point.
-  EXPECT_FALSE(w.progress().ready);
-  for (double tm = t; tm < t + 0.3; tm += 0.002) w.AddMotor(Motor(tm, speed));
-  EXPECT_TRUE(w.progress().ready);
-  limo::Scan scan;
-  limo::EncoderSamples encoder;
-  const std::size_t points = w.progress().points;
-  w.Take(&scan, &encoder);
-  EXPECT_EQ(scan.size(), points);
-  EXPECT_FALSE(w.active());
-  // The encoder from motor_history_s before the first point to the latest sample.
-  EXPECT_EQ(encoder.times.front(), 0.0);  // less than motor_history_s before: all of it
-  EXPECT_GE(encoder.times.back(), scan.times.back() + s.encoder_margin_s);
-}
-
-TEST(CalibrationWindow, CutsTheLastFrameAtMaxPointsAsReadBagDoes) {
-  CalibrationWindow::Settings s;
-  s.max_points = 250;
-  s.min_rotation_deg = 10.0;
-  CalibrationWindow w(s, limo::MotorModel{}, limo::StampSource::kReceive);
-  w.Start();
-  double t = 0.0;
-  for (int k = 0; k < 3; ++k, t += 0.1) {
-    for (double tm = t; tm < t + 0.1; tm += 0.002) w.AddMotor(Motor(tm, kPi));
-    w.AddLidar(Frame(t, 0.001, 100));
-  }
-  ASSERT_TRUE(w.progress().lidar_done);
-  EXPECT_EQ(w.progress().points, 250u);
-  EXPECT_NEAR(w.progress().last_point_s, 0.249, 1e-9);
-  // Frames after that are not taken.
-  w.AddLidar(Frame(t, 0.001, 100));
-  EXPECT_EQ(w.progress().points, 250u);
-  // Nothing is gathered before Start().
-  CalibrationWindow idle(s, limo::MotorModel{}, limo::StampSource::kReceive);
-  idle.AddLidar(Frame(0.0, 0.001, 100));
-  EXPECT_EQ(idle.progress().points, 0u);
-}
-
-TEST(CalibrationWindow, GathersWhatReadBagReadsFromTheSameBag) {
-  const SimulatedBag b = MakeBag(
-      "window", limo::LidarMessageType::kLivoxCustom, limo::MotorMessageType::kString, 120000);
-  limo::InputConfig input;
-  input.max_points = 50000;
-  const limo::BagData expected = limo::ReadBag(b.path, b.rig, input);
-  CalibrationWindow::Settings s;
-  s.max_points = input.max_points;
-  s.min_rotation_deg = 0.0;
-  CalibrationWindow w(s, b.rig.motor, limo::StampSource::kReceive);
-  w.Start();
-  limo::ros_nodes::LidarDecoder lidar(b.rig.lidar);
-  limo::ros_nodes::MotorDecoder motor(b.rig.motor_stream);
-  Replay(
-      b,
-      [&](const topic_tools::ShapeShifter& m, double t) {
-        limo::LidarFrame f;
-        std::string error;
-        ASSERT_TRUE(lidar.Decode(m, t, &f, &error)) << error;
-        w.AddLidar(f);
-      },
-      [&](const topic_tools::ShapeShifter& m, double t) {
-        limo::MotorMessage mm;
-        std::string error;
-        ASSERT_TRUE(motor.Decode(m, t, &mm, &error)) << error;
-        w.SetMotorStamp(*motor.stamp());
-        w.AddMotor(mm);
-      });
-  ASSERT_TRUE(w.progress().ready);
-  limo::Scan scan;
-  limo::EncoderSamples encoder;
-  w.Take(&scan, &encoder);
-  ASSERT_EQ(scan.size(), expected.scan.size());
-  EXPECT_EQ(scan.points, expected.scan.points);
-  EXPECT_EQ(scan.times, expected.scan.times);
-  EXPECT_EQ(scan.intensity, expected.scan.intensity);
-  // The encoder samples ReadBag takes (2 s around the LiDAR window) that the window has.
-  std::size_t common = 0;
-  for (std::size_t i = 0; i < expected.encoder.size(); ++i) {
-    const double t = expected.encoder.times[i];
-    if (t < encoder.times.front() || t > encoder.times.back()) continue;
-    ++common;
-  }
-  EXPECT_GE(encoder.times.back(), scan.times.back() + s.encoder_margin_s);
-  EXPECT_LE(encoder.times.front(), scan.times.front());
-  EXPECT_EQ(common, encoder.size());  // every sample the window has, ReadBag has too
-  fs::remove_all(b.dir);
-}
-
-// ---------------------------------------------------------------------------------------------
-// LiveAssembler
-// ---------------------------------------------------------------------------------------------
-
-/// The live assembler's clouds from the bag's messages, in bag order.
+/// The node's clouds from the bag's messages, in bag order (decoded as ShapeShifter, converted by
+/// ToRosMessage).
 std::vector<sensor_msgs::PointCloud2> AssembleLive(const SimulatedBag& b,
                                                    LiveAssembler::Stats* stats) {
   LiveAssembler::Settings settings;
@@ -241,7 +101,11 @@ std::vector<sensor_msgs::PointCloud2> AssembleLive(const SimulatedBag& b,
   const auto flush = [&] {
     live.Flush(
         0.0,
-        [&](LiveAssembler::Output& o) { out.push_back(o.cloud); },
+        [&](LiveAssembler::Output& o) {
+          out.emplace_back();
+          limo::ros_nodes::ToRosMessage(std::move(o.cloud), &out.back());
+          EXPECT_TRUE(o.cloud.data.empty());  // moved, not copied
+        },
         [&](const std::string& w) { warnings.push_back(w); });
   };
   Replay(
@@ -298,10 +162,10 @@ void ExpectSameClouds(const std::vector<sensor_msgs::PointCloud2>& expected,
   }
 }
 
-class LiveAssemblerMatchesAssembleBag
+class AssembleNodeMatchesAssembleBag
     : public ::testing::TestWithParam<std::pair<limo::LidarMessageType, limo::MotorMessageType>> {};
 
-TEST_P(LiveAssemblerMatchesAssembleBag, PointByPoint) {
+TEST_P(AssembleNodeMatchesAssembleBag, PointByPoint) {
   const auto [lidar, motor] = GetParam();
   const SimulatedBag b = MakeBag("assemble", lidar, motor, 100000);
   const std::string out = b.dir + "/assembled.bag";
@@ -322,7 +186,7 @@ TEST_P(LiveAssemblerMatchesAssembleBag, PointByPoint) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Types,
-                         LiveAssemblerMatchesAssembleBag,
+                         AssembleNodeMatchesAssembleBag,
                          ::testing::Values(std::make_pair(limo::LidarMessageType::kLivoxCustom,
                                                           limo::MotorMessageType::kString),
                                            std::make_pair(limo::LidarMessageType::kPointCloud2,
@@ -333,35 +197,5 @@ INSTANTIATE_TEST_SUITE_P(Types,
                                                   ? "LivoxString"
                                                   : "PointCloud2JointState");
                          });
-
-TEST(LiveAssembler, DropsAFrameTheEncoderDoesNotReachInTime) {
-  LiveAssembler::Settings settings;
-  settings.max_wait_s = 0.5;
-  LiveAssembler live(settings, limo::Rig{}, limo::StampSource::kReceive);
-  for (double t = 0.0; t < 0.05; t += 0.002) live.AddMotor(Motor(t, kPi));
-  live.AddLidar(Frame(0.0, 0.001, 100), /*received_s=*/10.0);
-  std::vector<std::string> warnings;
-  std::size_t emitted = 0;
-  const auto emit = [&](LiveAssembler::Output&) { ++emitted; };
-  const auto warn = [&](const std::string& w) { warnings.push_back(w); };
-  live.Flush(10.2, emit, warn);  // still waiting
-  EXPECT_EQ(live.queued(), 1u);
-  EXPECT_TRUE(warnings.empty());
-  live.Flush(10.6, emit, warn);  // waited too long
-  EXPECT_EQ(live.queued(), 0u);
-  EXPECT_EQ(emitted, 0u);
-  ASSERT_EQ(warnings.size(), 1u);
-  EXPECT_NE(warnings[0].find("did not reach"), std::string::npos);
-  EXPECT_EQ(live.stats().dropped_waiting, 1u);
-  // Once covered, a frame is assembled at once, with the calibration set last.
-  live.AddLidar(Frame(0.1, 0.001, 100), 11.0);
-  limo::Rig rig;
-  rig.extrinsic.translation = Eigen::Vector3d(0.1, 0.0, 0.0);
-  live.SetRig(rig);
-  for (double t = 0.05; t < 0.25; t += 0.002) live.AddMotor(Motor(t, kPi));
-  live.Flush(11.0, emit, warn);
-  EXPECT_EQ(emitted, 1u);
-  EXPECT_EQ(live.rig().extrinsic.translation.x(), 0.1);
-}
 
 }  // namespace

@@ -8,7 +8,8 @@
 #   directories and metadata.yaml (rosbag2.cpp, yaml-cpp), and ROS 1 bags through Debian's
 #   rosbag_storage (ros1_storage.cpp, when found).
 # - limo::bag (always built; no ROS header): reading, inspecting and writing bags of any format,
-#   and the assembled PointCloud2 frames.
+#   the assembled PointCloud2 frames, and the live logic the ROS 1 and ROS 2 nodes share
+#   (live.hpp: CalibrationWindow, LiveAssembler).
 limo_add_layer(bag_messages
   SOURCES messages.cpp cdr.cpp transcode.cpp
   PUBLIC limo::core)
@@ -28,5 +29,6 @@ endif()
 
 limo_add_layer(bag
   SOURCES bag_reader.cpp bag_inspect.cpp bag_write.cpp assemble_frame.cpp topic_transcoder.cpp
+          calibration_window.cpp live_assembler.cpp
   PUBLIC limo::bag_messages limo::bag_storage limo::pipeline
   PRIVATE TBB::tbb)

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 // Copyright (c) 2026 the limo-calib authors
-#include "calibration_window.hpp"
+//
+// CalibrationWindow (include/limo/bag/live.hpp): one calibration's points and encoder samples
+// gathered from live streams, cut as ReadBag cuts a bag's.
+#include "limo/bag/live.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +13,7 @@
 #include "limo/core/units.hpp"
 #include "limo/pipeline/motor.hpp"
 
-namespace limo::ros_nodes {
+namespace limo::bag {
 namespace {
 
 /// Earliest and latest of times[begin, end).
@@ -137,4 +140,4 @@ void CalibrationWindow::Take(Scan* scan, EncoderSamples* encoder) {
   active_ = false;
 }
 
-}  // namespace limo::ros_nodes
+}  // namespace limo::bag

@@ -1,16 +1,20 @@
 // SPDX-License-Identifier: Apache-2.0
 // Copyright (c) 2026 the limo-calib authors
-#include "live_assembler.hpp"
+//
+// LiveAssembler (include/limo/bag/live.hpp): live LiDAR frames held until the encoder covers
+// them, then assembled by AssembleFrame into the PointCloud2 `limo assemble --out-bag` writes.
+#include "limo/bag/live.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
 #include "limo/pipeline/motor.hpp"
 
-namespace limo::ros_nodes {
+namespace limo::bag {
 namespace {
 
 /// [s] encoder samples taken either side of a frame's points for its trajectory: the bracketing
@@ -57,31 +61,6 @@ void LiveAssembler::AddLidar(LidarFrame&& frame, double received_s, double decod
   queue_.push_back(std::move(p));
 }
 
-namespace {
-
-/// The ROS message of an assembled cloud (its point data moved, not copied).
-void ToRosMessage(bag::PointCloud2&& c, sensor_msgs::PointCloud2* m) {
-  m->header.seq = c.seq;
-  m->header.stamp = ros::Time(c.sec, c.nsec);
-  m->header.frame_id = std::move(c.frame_id);
-  m->height = c.height;
-  m->width = c.width;
-  m->fields.resize(c.fields.size());
-  for (std::size_t i = 0; i < c.fields.size(); ++i) {
-    m->fields[i].name = std::move(c.fields[i].name);
-    m->fields[i].offset = c.fields[i].offset;
-    m->fields[i].datatype = c.fields[i].datatype;
-    m->fields[i].count = c.fields[i].count;
-  }
-  m->is_bigendian = c.is_bigendian;
-  m->point_step = c.point_step;
-  m->row_step = c.row_step;
-  m->data = std::move(c.data);
-  m->is_dense = c.is_dense;
-}
-
-}  // namespace
-
 bool LiveAssembler::Assemble(const Pending& p, Output* out) {
   const auto start = std::chrono::steady_clock::now();
   // The encoder samples around the frame's lookup times.
@@ -96,17 +75,16 @@ bool LiveAssembler::Assemble(const Pending& p, Output* out) {
   if (samples.size() < 2) return false;
   const MotorTrajectory motor(samples, rig_.motor);
   // Eq. 1 per point and the PointCloud2 of `limo assemble --out-bag`.
-  if (!bag::AssembleFrame(p.frame,
-                          motor,
-                          rig_,
-                          settings_.cloud,
-                          static_cast<std::uint32_t>(stats_.frames),
-                          &cloud_,
-                          &stats_.points_dropped,
-                          &scratch_)) {
+  if (!AssembleFrame(p.frame,
+                     motor,
+                     rig_,
+                     settings_.cloud,
+                     static_cast<std::uint32_t>(stats_.frames),
+                     &out->cloud,
+                     &stats_.points_dropped,
+                     &scratch_)) {
     return false;
   }
-  ToRosMessage(std::move(cloud_), &out->cloud);
   out->received_s = p.received_s;
   out->decode_s = p.decode_s;
   out->input_points = p.frame.scan.size();
@@ -156,4 +134,4 @@ void LiveAssembler::Flush(double now_s,
   }
 }
 
-}  // namespace limo::ros_nodes
+}  // namespace limo::bag

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -80,6 +81,9 @@ void Replay(const SimulatedBag& b, Lidar&& lidar, Motor&& motor) {
   source->Read({}, 0, INT64_MAX, [&](const limo::bag::StoredMessage& m) {
     const limo::bag::StoredTopic& topic = topics[m.topic];
     const double receive_s = limo::bag::NsToSeconds(m.log_ns);
+    // CDR, as a ROS 2 node receives it
+    if (topic.name == streams.lidar_topic || topic.name == streams.motor_topic)
+      EXPECT_EQ(topic.encoding, limo::bag::MessageEncoding::kCdr) << topic.name;
     if (topic.name == streams.lidar_topic) {
       const std::optional<limo::LidarMessageType> type = limo::bag::LidarTypeOf(topic);
       EXPECT_TRUE(type);

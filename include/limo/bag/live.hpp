@@ -56,6 +56,7 @@ class CalibrationWindow {
 
   /// Starts gathering anew (drops the points gathered so far; keeps the encoder history).
   void Start();
+  /// Gathering (between Start() and Take()).
   bool active() const { return active_; }
 
   /// Appends a frame's points while active and not lidar_done; ignored otherwise.
@@ -66,6 +67,7 @@ class CalibrationWindow {
   /// How motor samples are stamped, once the motor topic's type is known (kHeader or kReceive).
   void SetMotorStamp(StampSource stamp) { stamp_ = stamp; }
 
+  /// What has been gathered since Start().
   const Progress& progress() const { return progress_; }
 
   /// Moves out the scan and the encoder samples around it and stops gathering.
@@ -115,11 +117,11 @@ class LiveAssembler {
 
   /// One assembled frame and how long it took.
   struct Output {
-    PointCloud2 cloud;        ///< as `limo assemble --out-bag` writes it (AssembleFrame)
-    double received_s = 0.0;  ///< [s] wall time the frame was received
-    double decode_s = 0.0;    ///< [s] decoding it (wall; as given to AddLidar)
-    double assemble_s = 0.0;  ///< [s] assembling and encoding it (wall)
-    std::size_t input_points = 0;
+    PointCloud2 cloud;             ///< as `limo assemble --out-bag` writes it (AssembleFrame)
+    double received_s = 0.0;       ///< [s] wall time the frame was received
+    double decode_s = 0.0;         ///< [s] decoding it (wall; as given to AddLidar)
+    double assemble_s = 0.0;       ///< [s] assembling it into the cloud's bytes (wall)
+    std::size_t input_points = 0;  ///< points of the decoded frame
   };
 
   /// @param stamp how motor samples are stamped (kHeader or kReceive)
@@ -132,17 +134,20 @@ class LiveAssembler {
   /// How motor samples are stamped, once the motor topic's type is known (kHeader or kReceive).
   void SetMotorStamp(StampSource stamp) { stamp_ = stamp; }
 
+  /// Keeps a motor sample (one with a non-finite stamp or value is ignored).
   void AddMotor(const MotorMessage& message);
   /// Queues a decoded frame received at wall time received_s and decoded in decode_s.
   void AddLidar(LidarFrame&& frame, double received_s, double decode_s = 0.0);
 
-  /// Assembles every queued frame the encoder covers, in order, calling `emit` for each; drops
+  /// Assembles every queued frame the encoder covers, in order, calling `emit` for each (which
+  /// may move the cloud out, e.g. into the middleware's message); drops
   /// the frames that cannot be or were not covered in time, with a line each for `warn`.
   void Flush(double now_s,
              const std::function<void(Output&)>& emit,
              const std::function<void(const std::string&)>& warn);
 
   const Stats& stats() const { return stats_; }
+  /// Frames waiting for the encoder.
   std::size_t queued() const { return queue_.size(); }
 
  private:

@@ -82,8 +82,9 @@ void Replay(const SimulatedBag& b, Lidar&& lidar, Motor&& motor) {
     const limo::bag::StoredTopic& topic = topics[m.topic];
     const double receive_s = limo::bag::NsToSeconds(m.log_ns);
     // CDR, as a ROS 2 node receives it
-    if (topic.name == streams.lidar_topic || topic.name == streams.motor_topic)
+    if (topic.name == streams.lidar_topic || topic.name == streams.motor_topic) {
       EXPECT_EQ(topic.encoding, limo::bag::MessageEncoding::kCdr) << topic.name;
+    }
     if (topic.name == streams.lidar_topic) {
       const std::optional<limo::LidarMessageType> type = limo::bag::LidarTypeOf(topic);
       EXPECT_TRUE(type);

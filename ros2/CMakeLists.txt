@@ -9,7 +9,7 @@
 # and, for the tests, the same IDL compiled for Fast DDS (libfastrtps-dev, ROS 2's default RMW)
 # by fastddsgen: the independent peer that proves the conventions.
 enable_language(C)
-set(LIMO_ROS2_IDL builtin_interfaces std_msgs sensor_msgs geometry_msgs tf2_msgs
+set(LIMO_ROS2_IDL builtin_interfaces std_msgs sensor_msgs geometry_msgs tf2_msgs diagnostic_msgs
                   livox_ros_driver2 limo_msgs)
 set(limo_ros2_idl_files "")
 foreach(f ${LIMO_ROS2_IDL})

@@ -1,7 +1,9 @@
 # SPDX-License-Identifier: Apache-2.0
 # The ROS 2 layer over DDS directly, with no ROS 2 installed (issue 14), a layer above the bag
 # layer like ros/ for ROS 1:
-#   limo::ros2        ROS 2's names, QoS profiles and domain on DDS (conventions.cpp)
+#   limo::ros2        ROS 2's names, QoS profiles and domain on DDS (conventions.cpp), Cyclone
+#                     DDS helpers (dds.cpp)
+#   limo::ros2_node   the node: calibrate and assemble roles over DDS; the program limo_ros2
 #   limo_ros2_types   the ROS 2 message types from IDL (idl/: written from the ROS 2 .msg files,
 #                     named as rmw names them on DDS), compiled for Cyclone DDS (Debian's
 #                     cyclonedds-dev, the version ROS 2 Humble's rmw_cyclonedds uses) by its idlc
@@ -31,6 +33,30 @@ target_link_libraries(limo_ros2 PUBLIC limo::core limo::bag limo_ros2_types)
 target_compile_features(limo_ros2 PUBLIC cxx_std_17)
 limo_set_warnings(limo_ros2)
 
+# The node: its settings and YAML (node_config.cpp), the participant and loop (node.cpp), the
+# two roles (calibrate_role.cpp, assemble_role.cpp); the program limo_ros2 (limo_ros2.cpp).
+add_library(limo_ros2_node STATIC src/node.cpp src/node_config.cpp src/calibrate_role.cpp
+                                  src/assemble_role.cpp)
+add_library(limo::ros2_node ALIAS limo_ros2_node)
+target_link_libraries(limo_ros2_node PUBLIC limo::ros2 limo::pipeline limo::io PRIVATE yaml-cpp)
+limo_set_warnings(limo_ros2_node)
+if(LIMO_BUILD_APPS)
+  add_executable(limo_ros2_cli src/limo_ros2.cpp)
+  target_link_libraries(limo_ros2_cli PRIVATE limo_ros2_node CLI11::CLI11)
+  set_target_properties(limo_ros2_cli PROPERTIES OUTPUT_NAME limo_ros2
+                                                 RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  limo_set_warnings(limo_ros2_cli)
+  install(TARGETS limo_ros2_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
+endif()
+
+if(LIMO_BUILD_TESTS)
+  # The node in one process on Cyclone DDS against the library on the same bag.
+  add_executable(test_ros2_node test/test_node.cpp)
+  target_link_libraries(test_ros2_node PRIVATE limo_ros2_node limo::sim GTest::gtest
+                                               GTest::gtest_main)
+  limo_set_warnings(test_ros2_node)
+  gtest_discover_tests(test_ros2_node DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds)
+endif()
 if(LIMO_BUILD_TESTS)
   # The Fast DDS peer's types: fastddsgen on the same IDL (C++ with Fast CDR).
   find_package(fastrtps CONFIG QUIET)

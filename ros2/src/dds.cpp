@@ -11,7 +11,10 @@
 #include <cstring>
 #include <string>
 
+#include "diagnostic_msgs.h"
 #include "limo/core/error.hpp"
+#include "limo_msgs.h"
+#include "livox_ros_driver2.h"
 #include "sensor_msgs.h"
 #include "std_msgs.h"
 #include "tf2_msgs.h"
@@ -165,6 +168,50 @@ void WriteTransforms(dds_entity_t writer, const std::vector<StampedTransform>& t
 void WriteString(dds_entity_t writer, const std::string& text) {
   std_msgs_msg_dds__String_ m{Chars(text)};
   CheckWrite(dds_write(writer, &m), "a String");
+}
+
+void WriteDiagnostics(dds_entity_t writer,
+                      double stamp_s,
+                      const std::vector<DiagnosticStatus>& status) {
+  std::vector<std::vector<diagnostic_msgs_msg_dds__KeyValue_>> values(status.size());
+  std::vector<diagnostic_msgs_msg_dds__DiagnosticStatus_> ss(status.size());
+  for (std::size_t i = 0; i < status.size(); ++i) {
+    const DiagnosticStatus& d = status[i];
+    for (const auto& kv : d.values) values[i].push_back({Chars(kv.first), Chars(kv.second)});
+    diagnostic_msgs_msg_dds__DiagnosticStatus_& s = ss[i];
+    s = {};
+    s.level = d.level;
+    s.name = Chars(d.name);
+    s.message = Chars(d.message);
+    s.hardware_id = Chars(d.hardware_id);
+    s.values._length = s.values._maximum = static_cast<std::uint32_t>(values[i].size());
+    s.values._buffer = values[i].data();
+  }
+  diagnostic_msgs_msg_dds__DiagnosticArray_ m{};
+  m.header.stamp = TimeOf(stamp_s);
+  static char empty[] = "";
+  m.header.frame_id = empty;
+  m.status._length = m.status._maximum = static_cast<std::uint32_t>(ss.size());
+  m.status._buffer = ss.data();
+  CheckWrite(dds_write(writer, &m), "a DiagnosticArray");
+}
+
+const dds_topic_descriptor_t* DescriptorOf(const std::string& t) {
+  static const std::pair<const char*, const dds_topic_descriptor_t*> kTypes[] = {
+      {"livox_ros_driver2/msg/CustomMsg", &livox_ros_driver2_msg_dds__CustomMsg__desc},
+      {"sensor_msgs/msg/PointCloud2", &sensor_msgs_msg_dds__PointCloud2__desc},
+      {"sensor_msgs/msg/JointState", &sensor_msgs_msg_dds__JointState__desc},
+      {"std_msgs/msg/String", &std_msgs_msg_dds__String__desc},
+      {"std_msgs/msg/Float64", &std_msgs_msg_dds__Float64__desc},
+      {"std_msgs/msg/Float32", &std_msgs_msg_dds__Float32__desc},
+      {"std_msgs/msg/Empty", &std_msgs_msg_dds__Empty__desc},
+      {"tf2_msgs/msg/TFMessage", &tf2_msgs_msg_dds__TFMessage__desc},
+      {"diagnostic_msgs/msg/DiagnosticArray", &diagnostic_msgs_msg_dds__DiagnosticArray__desc},
+      {"limo_msgs/msg/StampedInt32", &limo_msgs_msg_dds__StampedInt32__desc},
+  };
+  for (const auto& [name, desc] : kTypes)
+    if (t == name) return desc;
+  return nullptr;
 }
 
 }  // namespace limo::ros2

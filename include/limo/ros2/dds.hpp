@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "limo/bag/point_cloud2.hpp"
@@ -72,5 +73,24 @@ void WriteTransforms(dds_entity_t writer, const std::vector<StampedTransform>& t
 
 /// @brief Writes a std_msgs/msg/String. Throws kIo.
 void WriteString(dds_entity_t writer, const std::string& text);
+
+/// @brief One diagnostic_msgs/msg/DiagnosticStatus.
+struct DiagnosticStatus {
+  enum Level : std::uint8_t { kOk = 0, kWarn = 1, kError = 2, kStale = 3 };
+  Level level = kOk;
+  std::string name, message, hardware_id;
+  std::vector<std::pair<std::string, std::string>> values;  ///< key, value
+};
+
+/// @brief Writes a diagnostic_msgs/msg/DiagnosticArray of `status` stamped `stamp_s`. Throws kIo.
+void WriteDiagnostics(dds_entity_t writer,
+                      double stamp_s,
+                      const std::vector<DiagnosticStatus>& status);
+
+/// @brief The Cyclone DDS type of a ROS 2 message type limo has IDL for (ros2/idl/:
+/// livox_ros_driver2/msg/CustomMsg, sensor_msgs/msg/{PointCloud2, JointState},
+/// std_msgs/msg/{String, Float64, Float32, Empty}, tf2_msgs/msg/TFMessage,
+/// diagnostic_msgs/msg/DiagnosticArray, limo_msgs/msg/StampedInt32); nullptr for another.
+const dds_topic_descriptor_t* DescriptorOf(const std::string& ros_type);
 
 }  // namespace limo::ros2

@@ -49,6 +49,15 @@ if(TARGET limo_ros_core)
   limo_set_warnings(limo_bench_ros_live)
 endif()
 
+# The ROS 2 node's per-frame latency on DDS (README, "Running on a ROS 2 robot").
+if(TARGET limo_ros2_node)
+  add_executable(limo_bench_ros2_live bench_ros2_live.cpp)
+  target_link_libraries(limo_bench_ros2_live PRIVATE limo_ros2_node limo::sim benchmark::benchmark)
+  set_target_properties(limo_bench_ros2_live PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                                                        ${PROJECT_BINARY_DIR}/bin)
+  limo_set_warnings(limo_bench_ros2_live)
+endif()
+
 # ROS 2 CDR decoding: limo's own decoder against Debian's libfastcdr (libfastcdr-dev), which is
 # a dependency of this program only; skipped when it is not installed.
 find_package(fastcdr QUIET)

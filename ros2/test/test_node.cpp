@@ -123,10 +123,11 @@ int TestDomain() { return 20 + static_cast<int>(::getpid() % 60); }
 
 /// Loopback only, before the first participant: nothing leaves the machine.
 void UseLoopback() {
-  setenv("CYCLONEDDS_URI",
-         "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\"/>"
-         "</Interfaces></General></Domain></CycloneDDS>",
-         1);
+  setenv(
+      "CYCLONEDDS_URI",
+      "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\" multicast=\"false\"/>"
+      "</Interfaces></General></Domain></CycloneDDS>",
+      1);
 }
 
 struct Bag {

@@ -122,6 +122,13 @@ cd "$work/run"
 run() { env -i PATH=/usr/bin:/bin HOME="$work/run" LANG=C.UTF-8 "$@"; }
 
 run limo --version
+# The ROS 2 node, when the build has it (Cyclone DDS found): it starts and prints its settings.
+if [[ -x $build/bin/limo_ros2 ]]; then
+  [[ -x /usr/bin/limo_ros2 ]] || fail "/usr/bin/limo_ros2 not installed"
+  run limo simulate --scene room --points 1000 --seed 3 --out ros2sim --quiet
+  run limo_ros2 all --rig ros2sim/initial.yaml --print-config | grep -q "^assemble:" ||
+    fail "limo_ros2 --print-config printed no settings"
+fi
 
 # A small simulated room (known truth, a mount error within the CLI's default bounds), then its
 # calibration from the written files: exit 0 and the error against the truth small.

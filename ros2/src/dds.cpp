@@ -7,9 +7,15 @@
 
 #include <dds/ddsi/ddsi_serdata.h>
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <tuple>
 
 #include "diagnostic_msgs.h"
 #include "limo/core/error.hpp"
@@ -212,6 +218,70 @@ const dds_topic_descriptor_t* DescriptorOf(const std::string& t) {
   for (const auto& [name, desc] : kTypes)
     if (t == name) return desc;
   return nullptr;
+}
+
+const dds_topic_descriptor_t* StampedIntDescriptor(const std::string& ros_type,
+                                                   int bytes,
+                                                   bool is_signed) {
+  if (bytes != 1 && bytes != 2 && bytes != 4 && bytes != 8)
+    throw Error(ErrorCode::kInvalidConfig,
+                "a stamped integer has 1, 2, 4 or 8 bytes, not " + std::to_string(bytes));
+  struct Entry {
+    std::string name;
+    std::array<std::uint32_t, 17> ops;
+    std::unique_ptr<dds_topic_descriptor_t> desc;
+  };
+  static std::mutex mutex;
+  static std::map<std::tuple<std::string, int, bool>, Entry> cache;
+  const std::string dds_name = DdsTypeName(ros_type);
+  std::lock_guard<std::mutex> lock(mutex);
+  Entry& e = cache[std::make_tuple(ros_type, bytes, is_signed)];
+  if (e.desc) return e.desc.get();
+  e.name = dds_name;
+  const std::uint32_t width = bytes == 1   ? DDS_OP_TYPE_1BY
+                              : bytes == 2 ? DDS_OP_TYPE_2BY
+                              : bytes == 4 ? DDS_OP_TYPE_4BY
+                                           : DDS_OP_TYPE_8BY;
+  // The sample: { Header header; intN data; } -- the header (a Time and a char*) takes 16 bytes
+  // and 8-byte alignment, so the integer is at 16 whatever its width; 24 bytes in all.
+  using Sample = limo_msgs_msg_dds__StampedInt32_;
+  constexpr std::uint32_t kDataOffset = sizeof(std_msgs_msg_dds__Header_);
+  static_assert(kDataOffset == 16, "std_msgs Header_ is a Time and a pointer");
+  e.ops = {
+      // the message
+      DDS_OP_ADR | DDS_OP_TYPE_EXT,
+      static_cast<std::uint32_t>(offsetof(Sample, header)),
+      (3u << 16u) + 6u,  // Header_ 6 words on, 3 words to its ops
+      DDS_OP_ADR | width | (is_signed ? DDS_OP_FLAG_SGN : 0u),
+      kDataOffset,
+      DDS_OP_RTS,
+      // Header_
+      DDS_OP_ADR | DDS_OP_TYPE_EXT,
+      static_cast<std::uint32_t>(offsetof(std_msgs_msg_dds__Header_, stamp)),
+      (3u << 16u) + 6u,
+      DDS_OP_ADR | DDS_OP_TYPE_STR,
+      static_cast<std::uint32_t>(offsetof(std_msgs_msg_dds__Header_, frame_id)),
+      DDS_OP_RTS,
+      // Time_
+      DDS_OP_ADR | DDS_OP_TYPE_4BY | DDS_OP_FLAG_SGN,
+      static_cast<std::uint32_t>(offsetof(builtin_interfaces_msg_dds__Time_, sec)),
+      DDS_OP_ADR | DDS_OP_TYPE_4BY,
+      static_cast<std::uint32_t>(offsetof(builtin_interfaces_msg_dds__Time_, nanosec)),
+      DDS_OP_RTS,
+  };
+  e.desc.reset(new dds_topic_descriptor_t{kDataOffset + 8u,
+                                          8u,
+                                          0u,
+                                          0u,
+                                          e.name.c_str(),
+                                          nullptr,
+                                          9u,
+                                          e.ops.data(),
+                                          "",
+                                          {nullptr, 0},
+                                          {nullptr, 0},
+                                          0u});
+  return e.desc.get();
 }
 
 }  // namespace limo::ros2

@@ -58,8 +58,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1, 1);
   std::string rig_path, node_config_path, config_path, method;
   std::optional<int> domain, lidar_depth, motor_depth, max_points, threads, output_depth;
-  std::optional<std::string> ns, name, lidar_topic, motor_topic, lidar_rel, motor_rel, motor_frame,
-      lidar_frame, output, topic, base_frame, output_rel;
+  std::optional<std::string> ns, name, lidar_topic, motor_topic, lidar_rel, motor_rel, motor_int,
+      motor_frame, lidar_frame, output, topic, base_frame, output_rel;
   std::optional<double> min_rotation, encoder_timeout, max_wait, tf_rate;
   double duration_s = 0.0;
   int runs = 0;
@@ -108,6 +108,10 @@ int main(int argc, char** argv) {
         ->check(CLI::PositiveNumber);
     sub->add_option("--motor-depth", motor_depth, "motor reader depth [samples]")
         ->check(CLI::PositiveNumber);
+    sub->add_option("--motor-integer",
+                    motor_int,
+                    "read a motor topic of another type as Header + this integer (int8 .. "
+                    "uint64)");
     sub->add_option("--motor-frame", motor_frame, "TF frame of the motor (default motor)");
     sub->add_option("--lidar-frame", lidar_frame, "TF frame of the LiDAR (default lidar)");
     sub->add_option("--duration", duration_s, "[s] stop after this long (0: on SIGINT/SIGTERM)")
@@ -190,6 +194,7 @@ int main(int argc, char** argv) {
     if (motor_rel) n.motor_reliability = reliability(*motor_rel);
     if (lidar_depth) n.lidar_depth = *lidar_depth;
     if (motor_depth) n.motor_depth = *motor_depth;
+    if (motor_int) n.motor_integer = *motor_int;
     if (motor_frame) n.motor_frame = *motor_frame;
     if (lidar_frame) n.lidar_frame = *lidar_frame;
     limo::ros2::CalibrateRoleSettings& c = config.calibrate;

@@ -128,11 +128,39 @@ struct Input {
   double next_error_log_s = 0.0;
 };
 
-/// Whether limo reads `type` on this input (and has its DDS type).
-bool Readable(const Input& in, const std::string& type) {
-  if (!DescriptorOf(type)) return false;
-  if (std::string(in.what) == "LiDAR") return bag::LidarTypeOfRos2(type).has_value();
-  return bag::MotorTypeOfRos2(type, "").has_value();
+/// How limo reads `type` on this input: the DDS type (nullptr: it does not) and, for a motor,
+/// its decoder type and integer layout.
+struct Reading {
+  const dds_topic_descriptor_t* desc = nullptr;
+  std::optional<MotorMessageType> motor;
+  bag::StampedIntLayout layout;
+};
+
+Reading ReadingOf(const Input& in, const std::string& type, const NodeSettings& s) {
+  Reading r;
+  if (std::string(in.what) == "LiDAR") {
+    if (bag::LidarTypeOfRos2(type)) r.desc = DescriptorOf(type);
+    return r;
+  }
+  r.motor = bag::MotorTypeOfRos2(type, "");
+  if (r.motor && DescriptorOf(type)) {
+    r.desc = DescriptorOf(type);
+    r.layout = bag::StampedIntLayoutOfRos2(type, "");
+    return r;
+  }
+  int bytes = 0;
+  bool is_signed = true;
+  if (!s.motor_integer.empty() && ParseIntegerType(s.motor_integer, &bytes, &is_signed)) {
+    // Another type, read as Header + one integer (the user says so).
+    r.motor = MotorMessageType::kStampedInt;
+    r.layout.valid = true;
+    r.layout.bytes = bytes;
+    r.layout.is_signed = is_signed;
+    r.desc = StampedIntDescriptor(type, bytes, is_signed);
+    return r;
+  }
+  r.motor.reset();
+  return r;
 }
 
 }  // namespace
@@ -180,14 +208,16 @@ void Node::Impl::Resolve() {
     if (in->reader) continue;
     for (const DiscoveredWriter& w : writers) {
       if (w.topic != in->topic) continue;
-      if (!Readable(*in, w.type)) {
+      const Reading reading = ReadingOf(*in, w.type, config.node);
+      if (!reading.desc) {
         if (std::find(in->rejected.begin(), in->rejected.end(), w.type) == in->rejected.end()) {
           in->rejected.push_back(w.type);
           Log(NodeLogLevel::kError,
               in->topic + " is " + w.type + ", not a " + in->what +
                   " type limo reads (LiDAR: livox_ros_driver2/msg/CustomMsg, "
                   "sensor_msgs/msg/PointCloud2; motor: sensor_msgs/msg/JointState, "
-                  "std_msgs/msg/String, Float64, Float32, limo_msgs/msg/StampedInt32)");
+                  "std_msgs/msg/String, Float64, Float32, limo_msgs/msg/StampedInt32, or "
+                  "another Header + integer message with node.motor_integer set)");
         }
         continue;
       }
@@ -198,8 +228,8 @@ void Node::Impl::Resolve() {
                             ? QosProfile::Reliability::kReliable
                             : QosProfile::Reliability::kBestEffort;
       if (in == &motor) {
-        motor_type = bag::MotorTypeOfRos2(w.type, "");
-        motor_layout = bag::StampedIntLayoutOfRos2(w.type, "");
+        motor_type = reading.motor;
+        motor_layout = reading.layout;
         const bool has_header = *motor_type == MotorMessageType::kJointState ||
                                 *motor_type == MotorMessageType::kStampedInt;
         if (rig.motor_stream.stamp == StampSource::kHeader && !has_header) {
@@ -213,7 +243,7 @@ void Node::Impl::Resolve() {
       }
       in->type = w.type;
       // The reader's topic name as given (relative names already resolved).
-      in->reader = context.Reader(DescriptorOf(w.type), in->topic, qos);
+      in->reader = context.Reader(reading.desc, in->topic, qos);
       Attach(in->reader);
       std::string line =
           in->topic + " is " + w.type + " (" +

@@ -36,6 +36,7 @@ IfIs<S, NodeSettings> Fields(V& v, S& s) {
   v("lidar_depth", s.lidar_depth, "[frames] keep-last depth of the LiDAR reader");
   v("motor_reliability", s.motor_reliability, "auto | reliable | best_effort");
   v("motor_depth", s.motor_depth, "[samples] keep-last depth of the motor reader");
+  v("motor_integer", s.motor_integer, "another motor type as Header + this integer: int8..uint64");
   v("motor_frame", s.motor_frame, "TF frame of the motor rotor");
   v("lidar_frame", s.lidar_frame, "TF frame of the LiDAR");
   v("discovery_period_s", s.discovery_period_s, "[s] discovery poll for unresolved inputs");
@@ -207,6 +208,28 @@ bool ValidName(const std::string& topic, const std::string& ns) {
 
 }  // namespace
 
+bool ParseIntegerType(const std::string& name, int* bytes, bool* is_signed) {
+  static const struct {
+    const char* name;
+    int bytes;
+    bool is_signed;
+  } kTypes[] = {{"int8", 1, true},
+                {"uint8", 1, false},
+                {"int16", 2, true},
+                {"uint16", 2, false},
+                {"int32", 4, true},
+                {"uint32", 4, false},
+                {"int64", 8, true},
+                {"uint64", 8, false}};
+  for (const auto& t : kTypes) {
+    if (name != t.name) continue;
+    if (bytes) *bytes = t.bytes;
+    if (is_signed) *is_signed = t.is_signed;
+    return true;
+  }
+  return false;
+}
+
 NodeConfig ParseNodeConfig(const std::string& text,
                            const std::string& source,
                            const NodeConfig& base) {
@@ -283,6 +306,11 @@ void Validate(const NodeConfig& c) {
       fail(std::string(key) + ": " + e.what());
     }
   }
+  if (!n.motor_integer.empty() && !ParseIntegerType(n.motor_integer, nullptr, nullptr))
+    fail(
+        "node.motor_integer must be empty or one of int8, uint8, int16, uint16, int32, uint32, "
+        "int64, uint64, got '" +
+        n.motor_integer + "'");
   if (n.lidar_depth < 1 || n.motor_depth < 1 || c.assemble.output_qos.depth < 1)
     fail("node.lidar_depth, node.motor_depth and assemble.output_depth must be >= 1");
   if (n.motor_frame.empty() || n.lidar_frame.empty() || c.assemble.assembler.cloud.frame_id.empty())

@@ -43,6 +43,7 @@
 #include "limo/ros2/dds.hpp"
 #include "limo/ros2/node.hpp"
 #include "limo/sim/simulate.hpp"
+#include "limo_msgs.h"
 #include "std_msgs.h"
 #include "tf2_msgs.h"
 
@@ -105,6 +106,8 @@ TEST(NodeConfig, BadInputIsAnErrorThatSaysWhere) {
   EXPECT_NE(message("calibrate:\n  encoder_timeout_s: -1\n").find("encoder_timeout_s"),
             std::string::npos);
   EXPECT_NE(message("node:\n  motor_depth: many\n").find("line 2"), std::string::npos);
+  EXPECT_NE(message("node:\n  motor_integer: int24\n").find("node.motor_integer"),
+            std::string::npos);
   try {
     ParseNodeConfig("node: [", "node.yaml");
     ADD_FAILURE();
@@ -118,8 +121,9 @@ TEST(NodeConfig, BadInputIsAnErrorThatSaysWhere) {
 // A live node
 // ---------------------------------------------------------------------------------------------
 
-/// A domain of this test's own (the integration test and test_ros2_dds use others).
-int TestDomain() { return 20 + static_cast<int>(::getpid() % 60); }
+/// A domain of this test's own (the integration test and test_ros2_dds use others; ctest may
+/// run this file's tests at once, each in its own process: `test` keeps them apart).
+int TestDomain(int test = 0) { return 20 + 40 * test + static_cast<int>(::getpid() % 40); }
 
 /// Loopback only, before the first participant: nothing leaves the machine.
 void UseLoopback() {
@@ -441,6 +445,92 @@ TEST(Node, BothRolesOnDdsMatchTheLibraryOnTheBag) {
 
   dds_delete(participant);
   fs::remove_all(b.dir);
+}
+
+TEST(Node, AnyHeaderPlusIntegerMotorIsReadWithMotorInteger) {
+  UseLoopback();
+  const int domain = TestDomain(1);
+  // A 16-bit encoder (65536 counts per turn) on a type limo has no IDL for.
+  Rig rig;
+  rig.motor.units = AngleUnits::kCounts;
+  rig.motor.counts_per_rev = 65536;
+  rig.motor_stream.topic = "/encoder";
+  NodeConfig config;
+  config.node.domain_id = domain;
+  config.node.discovery_period_s = 0.1;
+  config.node.motor_integer = "uint16";
+  config.assemble.tf_rate_hz = 0.0;  // base -> motor for every sample
+  std::vector<std::string> log;
+  std::mutex log_mutex;
+  Node node(NodeRoles::kAssemble,
+            config,
+            rig,
+            CalibrationConfig{},
+            [&](NodeLogLevel, const std::string& l) {
+              std::lock_guard<std::mutex> lock(log_mutex);
+              log.push_back(l);
+            });
+  std::atomic<bool> stop{false};
+  std::thread spin([&] { node.Run(stop); });
+  const dds_entity_t participant = dds_create_participant(domain, nullptr, nullptr);
+  ASSERT_GT(participant, 0);
+  // The publisher: the type compiled by idlc (with its XTypes information).
+  const dds_entity_t topic = dds_create_topic(
+      participant, &limo_msgs_msg_dds__StampedUInt16__desc, "rt/encoder", nullptr, nullptr);
+  const CycloneQos qos(DefaultQos());
+  const dds_entity_t writer = dds_create_writer(participant, topic, qos.get(), nullptr);
+  QosProfile keep_all = DefaultQos();
+  keep_all.depth = 1000;
+  const dds_entity_t tf = MakeReader(participant, "tf2_msgs/msg/TFMessage", "/tf", keep_all);
+  bool matched = false;
+  for (int i = 0; i < 400 && !matched; ++i) {
+    dds_publication_matched_status_t a;
+    dds_subscription_matched_status_t b;
+    dds_get_publication_matched_status(writer, &a);
+    dds_get_subscription_matched_status(tf, &b);
+    matched = a.current_count > 0 && b.current_count > 0;
+    if (!matched) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  ASSERT_TRUE(matched);
+  constexpr int kSamples = 20;
+  for (int k = 0; k < kSamples; ++k) {
+    limo_msgs_msg_dds__StampedUInt16_ m{};
+    m.header.stamp.sec = 100;
+    m.header.stamp.nanosec = static_cast<std::uint32_t>(k) * 10000000u;
+    m.header.frame_id = const_cast<char*>("encoder");
+    m.data = static_cast<std::uint16_t>(40000 + 1000 * k);  // above int16's range: unsigned
+    ASSERT_EQ(dds_write(writer, &m), DDS_RETCODE_OK);
+  }
+  std::vector<std::pair<double, double>> got;  // stamp, angle about z
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (got.size() < kSamples && std::chrono::steady_clock::now() < deadline) {
+    void* samples[8] = {};
+    dds_sample_info_t info[8];
+    const dds_return_t n = dds_take(tf, samples, info, 8, 8);
+    for (dds_return_t i = 0; i < n; ++i) {
+      const auto* m = static_cast<const tf2_msgs_msg_dds__TFMessage_*>(samples[i]);
+      for (std::uint32_t j = 0; info[i].valid_data && j < m->transforms._length; ++j) {
+        const auto& t = m->transforms._buffer[j];
+        got.emplace_back(t.header.stamp.sec + 1e-9 * t.header.stamp.nanosec,
+                         2.0 * std::atan2(t.transform.rotation.z, t.transform.rotation.w));
+      }
+    }
+    if (n > 0) dds_return_loan(tf, samples, n);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  stop.store(true);
+  spin.join();
+  dds_delete(participant);
+  std::string all_log;
+  for (const std::string& l : log) all_log += l + "\n";
+  SCOPED_TRACE(all_log);
+  EXPECT_NE(all_log.find("/encoder is limo_msgs/msg/StampedUInt16"), std::string::npos);
+  ASSERT_EQ(got.size(), static_cast<std::size_t>(kSamples));
+  for (int k = 0; k < kSamples; ++k) {
+    EXPECT_NEAR(got[k].first, 100.0 + 0.01 * k, 1e-9) << k;
+    const double expected = 2.0 * kPi * (40000 + 1000 * k) / 65536.0;
+    EXPECT_NEAR(std::remainder(got[k].second - expected, 2.0 * kPi), 0.0, 1e-9) << k;
+  }
 }
 
 }  // namespace

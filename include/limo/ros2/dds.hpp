@@ -93,4 +93,14 @@ void WriteDiagnostics(dds_entity_t writer,
 /// diagnostic_msgs/msg/DiagnosticArray, limo_msgs/msg/StampedInt32); nullptr for another.
 const dds_topic_descriptor_t* DescriptorOf(const std::string& ros_type);
 
+/// @brief A Cyclone DDS type for `ros_type` laid out as `std_msgs/Header header` + one integer
+/// of `bytes` (1, 2, 4, 8) bytes, signed or not: how a motor topic of a type limo has no IDL for
+/// is read live (NodeSettings::motor_integer). Built at run time, announced by its name only
+/// (no XTypes type information, so it matches a writer of that name whatever the writer
+/// announces). Lives as long as the process. Throws limo::Error(kInvalidConfig) for a type name
+/// that is not "<package>/msg/<Type>" or a width that is not 1, 2, 4 or 8.
+const dds_topic_descriptor_t* StampedIntDescriptor(const std::string& ros_type,
+                                                   int bytes,
+                                                   bool is_signed);
+
 }  // namespace limo::ros2

@@ -50,7 +50,11 @@ struct NodeSettings {
   InputReliability lidar_reliability = InputReliability::kAuto;
   int lidar_depth = 50;  ///< keep-last depth of the LiDAR reader [frames]
   InputReliability motor_reliability = InputReliability::kAuto;
-  int motor_depth = 2000;             ///< keep-last depth of the motor reader [samples]
+  int motor_depth = 2000;  ///< keep-last depth of the motor reader [samples]
+  /// A motor topic of a type limo has no IDL for is read as `std_msgs/Header header` + one
+  /// integer of this type: int8, uint8, int16, uint16, int32, uint32, int64 or uint64 (empty:
+  /// such a topic is an error). The header's stamp is the sample's time.
+  std::string motor_integer;
   std::string motor_frame = "motor";  ///< TF: base -> motor (encoder) -> lidar (calibration)
   std::string lidar_frame = "lidar";
   double discovery_period_s = 0.5;  ///< [s] how often discovery is polled for unresolved inputs
@@ -102,6 +106,10 @@ NodeConfig ParseNodeConfig(const std::string& yaml_text,
 std::string DumpNodeConfig(const NodeConfig& config);
 /// Throws limo::Error(kInvalidConfig) for a value out of range (names, depths, periods).
 void Validate(const NodeConfig& config);
+
+/// The width and signedness of a ROS integer type name (int8 ... uint64); false for another.
+/// Either pointer may be null.
+bool ParseIntegerType(const std::string& name, int* bytes, bool* is_signed);
 
 /// Which roles a node plays.
 enum class NodeRoles { kCalibrate, kAssemble, kAll };

@@ -100,13 +100,7 @@ const Stream& Get(limo::LidarMessageType type, int seconds) {
   return cache.emplace(key, std::move(s)).first->second;
 }
 
-void UseLoopback() {
-  setenv(
-      "CYCLONEDDS_URI",
-      "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\" multicast=\"false\"/>"
-      "</Interfaces></General></Domain></CycloneDDS>",
-      1);
-}
+void UseLoopback() { setenv("CYCLONEDDS_URI", limo::ros2::LoopbackConfig().c_str(), 1); }
 
 dds_entity_t Endpoint(dds_entity_t participant,
                       const std::string& type,

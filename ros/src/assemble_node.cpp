@@ -28,6 +28,7 @@
 #include "limo/core/error.hpp"
 #include "limo/core/format.hpp"
 #include "limo/core/units.hpp"
+#include "limo/io/result_summary.hpp"
 #include "limo/io/rig_yaml.hpp"
 #include "ros_streams.hpp"
 
@@ -249,18 +250,9 @@ void AssembleNode::OnCalibration(const std_msgs::String::ConstPtr& message) {
     const Rig rig = ParseRig(message->data, kResultTopic);
     assembler_.SetRig(rig);
     ++calibrations_;
-    const Extrinsic& e = rig.extrinsic;
-    ROS_INFO(
-        "limo: using the calibration from %s: roll %.4f pitch %.4f yaw %.4f deg, x %.5f y "
-        "%.5f z %.5f m, time offset %.5f s",
-        calibration_sub_.getTopic().c_str(),
-        RadToDeg(e.roll_rad),
-        RadToDeg(e.pitch_rad),
-        RadToDeg(e.yaw_rad),
-        e.translation.x(),
-        e.translation.y(),
-        e.translation.z(),
-        rig.motor.time_offset_s);
+    ROS_INFO("limo: using the calibration from %s: %s",
+             calibration_sub_.getTopic().c_str(),
+             RigSummaryLine(rig).c_str());
     if (settings_.publish_lidar_tf) PublishLidarTf(ros::Time::now());
   } catch (const std::exception& e) {
     ROS_ERROR("limo: ignored an unreadable calibration on %s: %s",

@@ -30,6 +30,7 @@
 #include "limo/core/units.hpp"
 #include "limo/io/config_yaml.hpp"
 #include "limo/io/files.hpp"
+#include "limo/io/result_summary.hpp"
 #include "limo/io/result_yaml.hpp"
 #include "limo/io/rig_yaml.hpp"
 #include "limo/pipeline/calibrate.hpp"
@@ -62,32 +63,6 @@ diagnostic_msgs::KeyValue Kv(const std::string& key, const std::string& value) {
   kv.key = key;
   kv.value = value;
   return kv;
-}
-
-/// The result in lines a person reads in the log (as `limo calibrate` prints it).
-std::vector<std::string> Describe(const CalibrationResult& r) {
-  const Extrinsic& e = r.rig.extrinsic;
-  const Uncertainty& u = r.uncertainty;
-  const double values[] = {
-      e.roll_rad * kRadToDeg, e.pitch_rad * kRadToDeg, e.translation.x(), e.translation.y()};
-  std::vector<std::string> lines;
-  std::string line = "calibrated:";
-  for (std::size_t k = 0; k < 4 && k < u.parameters.size(); ++k) {
-    line += " " + std::string(ToString(u.parameters[k])) + " " + Fixed(values[k], k < 2 ? 4 : 5) +
-            " +- " + Fixed(u.stddev[k], k < 2 ? 4 : 5) + " (" + ToString(u.verdict[k]) + ")";
-  }
-  lines.push_back(line);
-  lines.push_back("  yaw " + Fixed(e.yaw_rad * kRadToDeg, 4) + " deg and z " +
-                  Fixed(e.translation.z(), 4) + " m held (gauge); time offset " +
-                  Fixed(r.rig.motor.time_offset_s, 5) + " s (" + r.time_offset_note + ")");
-  lines.push_back("  verdict " + std::string(ToString(r.verdict)) + ", " +
-                  std::to_string(r.used_points) + " of " + std::to_string(r.input_points) +
-                  " points, " + std::to_string(r.residuals) + " residuals, starts agreed " +
-                  std::to_string(r.starts.agreed) + "/" + std::to_string(r.starts.total) + ", " +
-                  Fixed(r.runtime_s, 3) + " s");
-  for (const std::string& h : r.hints) lines.push_back("  hint: " + h);
-  for (const std::string& w : r.warnings) lines.push_back("  warning: " + w);
-  return lines;
 }
 
 class CalibrateNode {
@@ -301,7 +276,7 @@ void CalibrateNode::Run(Scan scan, EncoderSamples encoder, int run) {
     error = e.what();
   }
   if (result) {
-    for (const std::string& line : Describe(*result)) ROS_INFO("limo: %s", line.c_str());
+    for (const std::string& line : ResultSummaryLines(*result)) ROS_INFO("limo: %s", line.c_str());
     if (result->verdict == Verdict::kDegenerate) {
       error =
           "degenerate: the scene does not constrain every parameter (see the hints); the "
@@ -413,23 +388,8 @@ void CalibrateNode::PublishStatus() {
                                               : ProgressLine(snapshot_);
   if (last_result_) {
     const CalibrationResult& r = *last_result_;
-    const Extrinsic& e = r.rig.extrinsic;
-    s.values.push_back(Kv("roll_deg", Fixed(e.roll_rad * kRadToDeg, 6)));
-    s.values.push_back(Kv("pitch_deg", Fixed(e.pitch_rad * kRadToDeg, 6)));
-    s.values.push_back(Kv("yaw_deg", Fixed(e.yaw_rad * kRadToDeg, 6)));
-    s.values.push_back(Kv("x_m", Fixed(e.translation.x(), 6)));
-    s.values.push_back(Kv("y_m", Fixed(e.translation.y(), 6)));
-    s.values.push_back(Kv("z_m", Fixed(e.translation.z(), 6)));
-    s.values.push_back(Kv("time_offset_s", Fixed(r.rig.motor.time_offset_s, 6)));
-    for (std::size_t k = 0; k < r.uncertainty.parameters.size(); ++k) {
-      const std::string name = ToString(r.uncertainty.parameters[k]);
-      s.values.push_back(Kv("sigma_" + name, Fixed(r.uncertainty.stddev[k], 6)));
-      s.values.push_back(Kv("verdict_" + name, ToString(r.uncertainty.verdict[k])));
-    }
-    s.values.push_back(Kv("verdict", ToString(r.verdict)));
-    s.values.push_back(Kv("runtime_s", Fixed(r.runtime_s, 3)));
+    for (const auto& [key, value] : ResultStatusValues(r)) s.values.push_back(Kv(key, value));
     s.values.push_back(Kv("output", std::filesystem::absolute(settings_.output).string()));
-    for (const std::string& h : r.hints) s.values.push_back(Kv("hint", h));
     if (state_ == State::kIdle)
       s.message = std::string("calibrated: verdict ") + ToString(r.verdict);
     if (r.verdict != Verdict::kOk) s.level = diagnostic_msgs::DiagnosticStatus::WARN;

@@ -17,6 +17,7 @@
 #include "limo/core/error.hpp"
 #include "limo/core/format.hpp"
 #include "limo/core/units.hpp"
+#include "limo/io/result_summary.hpp"
 #include "limo/io/rig_yaml.hpp"
 #include "node_roles.hpp"
 #include "std_msgs.h"
@@ -141,18 +142,7 @@ void AssembleRole::OnCalibration() {
     const Rig rig = ParseRig(latest, topic);
     assembler_.SetRig(rig);
     ++calibrations_;
-    const Extrinsic& e = rig.extrinsic;
-    Log(NodeLogLevel::kInfo,
-        Format("using the calibration from %s: roll %.4f pitch %.4f yaw %.4f deg, x %.5f y %.5f "
-               "z %.5f m, time offset %.5f s",
-               topic.c_str(),
-               RadToDeg(e.roll_rad),
-               RadToDeg(e.pitch_rad),
-               RadToDeg(e.yaw_rad),
-               e.translation.x(),
-               e.translation.y(),
-               e.translation.z(),
-               rig.motor.time_offset_s));
+    Log(NodeLogLevel::kInfo, "using the calibration from " + topic + ": " + RigSummaryLine(rig));
     if (settings_.publish_lidar_tf) PublishLidarTf();
   } catch (const std::exception& e) {
     Log(NodeLogLevel::kError,

@@ -16,6 +16,7 @@
 #include "limo/core/format.hpp"
 #include "limo/core/units.hpp"
 #include "limo/io/files.hpp"
+#include "limo/io/result_summary.hpp"
 #include "limo/io/result_yaml.hpp"
 #include "limo/pipeline/calibrate.hpp"
 #include "node_roles.hpp"
@@ -25,32 +26,6 @@ namespace limo::ros2::detail {
 namespace {
 
 std::string Fixed(double v, int decimals) { return Format("%.*f", decimals, v); }
-
-/// The result in lines a person reads in the log (as `limo calibrate` prints it).
-std::vector<std::string> Describe(const CalibrationResult& r) {
-  const Extrinsic& e = r.rig.extrinsic;
-  const Uncertainty& u = r.uncertainty;
-  const double values[] = {
-      e.roll_rad * kRadToDeg, e.pitch_rad * kRadToDeg, e.translation.x(), e.translation.y()};
-  std::vector<std::string> lines;
-  std::string line = "calibrated:";
-  for (std::size_t k = 0; k < 4 && k < u.parameters.size(); ++k) {
-    line += " " + std::string(ToString(u.parameters[k])) + " " + Fixed(values[k], k < 2 ? 4 : 5) +
-            " +- " + Fixed(u.stddev[k], k < 2 ? 4 : 5) + " (" + ToString(u.verdict[k]) + ")";
-  }
-  lines.push_back(line);
-  lines.push_back("  yaw " + Fixed(e.yaw_rad * kRadToDeg, 4) + " deg and z " +
-                  Fixed(e.translation.z(), 4) + " m held (gauge); time offset " +
-                  Fixed(r.rig.motor.time_offset_s, 5) + " s (" + r.time_offset_note + ")");
-  lines.push_back("  verdict " + std::string(ToString(r.verdict)) + ", " +
-                  std::to_string(r.used_points) + " of " + std::to_string(r.input_points) +
-                  " points, " + std::to_string(r.residuals) + " residuals, starts agreed " +
-                  std::to_string(r.starts.agreed) + "/" + std::to_string(r.starts.total) + ", " +
-                  Fixed(r.runtime_s, 3) + " s");
-  for (const std::string& h : r.hints) lines.push_back("  hint: " + h);
-  for (const std::string& w : r.warnings) lines.push_back("  warning: " + w);
-  return lines;
-}
 
 bag::CalibrationWindow::Settings WindowSettings(const CalibrateRoleSettings& s,
                                                 const CalibrationConfig& c) {
@@ -236,7 +211,7 @@ void CalibrateRole::Run(Scan scan, EncoderSamples encoder, int run) {
     error = e.what();
   }
   if (result) {
-    for (const std::string& line : Describe(*result)) Log(NodeLogLevel::kInfo, line);
+    for (const std::string& line : ResultSummaryLines(*result)) Log(NodeLogLevel::kInfo, line);
     if (result->verdict == Verdict::kDegenerate) {
       error =
           "degenerate: the scene does not constrain every parameter (see the hints); the "
@@ -302,23 +277,8 @@ void CalibrateRole::PublishStatus() {
                                               : ProgressLine();
   if (last_result_) {
     const CalibrationResult& r = *last_result_;
-    const Extrinsic& e = r.rig.extrinsic;
-    kv("roll_deg", Fixed(e.roll_rad * kRadToDeg, 6));
-    kv("pitch_deg", Fixed(e.pitch_rad * kRadToDeg, 6));
-    kv("yaw_deg", Fixed(e.yaw_rad * kRadToDeg, 6));
-    kv("x_m", Fixed(e.translation.x(), 6));
-    kv("y_m", Fixed(e.translation.y(), 6));
-    kv("z_m", Fixed(e.translation.z(), 6));
-    kv("time_offset_s", Fixed(r.rig.motor.time_offset_s, 6));
-    for (std::size_t k = 0; k < r.uncertainty.parameters.size(); ++k) {
-      const std::string name = ToString(r.uncertainty.parameters[k]);
-      kv("sigma_" + name, Fixed(r.uncertainty.stddev[k], 6));
-      kv("verdict_" + name, ToString(r.uncertainty.verdict[k]));
-    }
-    kv("verdict", ToString(r.verdict));
-    kv("runtime_s", Fixed(r.runtime_s, 3));
+    for (auto& [key, value] : ResultStatusValues(r)) kv(key, value);
     kv("output", std::filesystem::absolute(settings_.output).string());
-    for (const std::string& h : r.hints) kv("hint", h);
     if (state_ == State::kIdle)
       s.message = std::string("calibrated: verdict ") + ToString(r.verdict);
     if (r.verdict != Verdict::kOk) s.level = DiagnosticStatus::kWarn;

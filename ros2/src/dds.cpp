@@ -51,6 +51,15 @@ builtin_interfaces_msg_dds__Time_ TimeOf(double stamp_s) {
 
 }  // namespace
 
+std::string LoopbackConfig(int max_participant_index) {
+  return "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/>"
+         "</Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery>"
+         "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>" +
+         std::to_string(max_participant_index) +
+         "</MaxAutoParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
+         "</Domain></CycloneDDS>";
+}
+
 CycloneQos::CycloneQos(const QosProfile& p) : qos_(dds_create_qos()) {
   dds_qset_reliability(qos_,
                        p.reliability == QosProfile::Reliability::kReliable

@@ -155,9 +155,8 @@ int main(int argc, char** argv) {
   }
   CLI11_PARSE(app, argc, argv);
   const std::string role_name = app.get_subcommands().front()->get_name();
-  const NodeRoles roles = role_name == "calibrate"  ? NodeRoles::kCalibrate
-                          : role_name == "assemble" ? NodeRoles::kAssemble
-                                                    : NodeRoles::kAll;
+  NodeRoles roles = NodeRoles::kAll;
+  limo::ros2::FromString(role_name, &roles);
   std::mutex log_mutex;
   const limo::ros2::NodeLog log = [&](limo::ros2::NodeLogLevel level, const std::string& line) {
     if (level == limo::ros2::NodeLogLevel::kDebug && !verbose) return;
@@ -180,9 +179,9 @@ int main(int argc, char** argv) {
     limo::ros2::NodeConfig config;
     if (!node_config_path.empty()) config = limo::ros2::LoadNodeConfig(node_config_path, config);
     const auto reliability = [](const std::string& s) {
-      return s == "reliable"      ? InputReliability::kReliable
-             : s == "best_effort" ? InputReliability::kBestEffort
-                                  : InputReliability::kAuto;
+      InputReliability r = InputReliability::kAuto;
+      limo::ros2::FromString(s, &r);  // CLI11 checked the name
+      return r;
     };
     limo::ros2::NodeSettings& n = config.node;
     if (domain) n.domain_id = *domain;

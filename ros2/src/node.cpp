@@ -17,35 +17,31 @@
 #include <vector>
 
 #include "limo/bag/messages.hpp"
+#include "limo/core/enum_names.hpp"
 #include "limo/core/error.hpp"
 #include "limo/core/format.hpp"
 #include "node_roles.hpp"
 
 namespace limo::ros2 {
 
-const char* ToString(InputReliability v) {
-  switch (v) {
-    case InputReliability::kAuto:
-      return "auto";
-    case InputReliability::kReliable:
-      return "reliable";
-    case InputReliability::kBestEffort:
-      return "best_effort";
-  }
-  return "?";
-}
+namespace {
 
-const char* ToString(NodeRoles v) {
-  switch (v) {
-    case NodeRoles::kCalibrate:
-      return "calibrate";
-    case NodeRoles::kAssemble:
-      return "assemble";
-    case NodeRoles::kAll:
-      return "all";
-  }
-  return "?";
+constexpr std::pair<const char*, InputReliability> kReliabilities[] = {
+    {"auto", InputReliability::kAuto},
+    {"reliable", InputReliability::kReliable},
+    {"best_effort", InputReliability::kBestEffort}};
+constexpr std::pair<const char*, NodeRoles> kRoles[] = {{"calibrate", NodeRoles::kCalibrate},
+                                                        {"assemble", NodeRoles::kAssemble},
+                                                        {"all", NodeRoles::kAll}};
+
+}  // namespace
+
+const char* ToString(InputReliability v) { return limo::detail::NameOf(kReliabilities, v); }
+bool FromString(const std::string& s, InputReliability* v) {
+  return limo::detail::ValueOf(kReliabilities, s, v);
 }
+const char* ToString(NodeRoles v) { return limo::detail::NameOf(kRoles, v); }
+bool FromString(const std::string& s, NodeRoles* v) { return limo::detail::ValueOf(kRoles, s, v); }
 
 namespace detail {
 

@@ -73,16 +73,6 @@ IfIs<S, AssembleRoleSettings> Fields(V& v, S& s) {
 }
 
 // Enum names.
-bool FromString(const std::string& t, InputReliability* v) {
-  for (InputReliability r :
-       {InputReliability::kAuto, InputReliability::kReliable, InputReliability::kBestEffort}) {
-    if (t == ToString(r)) {
-      *v = r;
-      return true;
-    }
-  }
-  return false;
-}
 const char* ToString(QosProfile::Reliability r) {
   return r == QosProfile::Reliability::kReliable ? "reliable" : "best_effort";
 }

@@ -126,13 +126,7 @@ TEST(NodeConfig, BadInputIsAnErrorThatSaysWhere) {
 int TestDomain(int test = 0) { return 20 + 40 * test + static_cast<int>(::getpid() % 40); }
 
 /// Loopback only, before the first participant: nothing leaves the machine.
-void UseLoopback() {
-  setenv(
-      "CYCLONEDDS_URI",
-      "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\" multicast=\"false\"/>"
-      "</Interfaces></General></Domain></CycloneDDS>",
-      1);
-}
+void UseLoopback() { setenv("CYCLONEDDS_URI", LoopbackConfig().c_str(), 1); }
 
 struct Bag {
   std::string dir, path;

@@ -4,6 +4,6 @@
 limo_add_layer(io
   SOURCES fields.cpp pcd.cpp ply.cpp point_cloud_writer.cpp encoder_csv.cpp files.cpp
           yaml.cpp config_yaml.cpp rig_yaml.cpp result_yaml.cpp
-          export.cpp
+          export.cpp result_summary.cpp
   PUBLIC limo::core
   PRIVATE yaml-cpp liblzf::liblzf)

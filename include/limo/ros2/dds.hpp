@@ -20,6 +20,13 @@
 
 namespace limo::ros2 {
 
+/// @brief A Cyclone DDS configuration (the XML `CYCLONEDDS_URI` takes) that keeps a process on
+/// loopback: the `lo` interface, no multicast (loopback has none), discovery by unicast to
+/// 127.0.0.1 at participant indices 0..max_participant_index (each participant takes the next
+/// free index, so its ports are known). What the tests and benchmarks run, and what a robot
+/// whose ROS 2 runs with ROS_LOCALHOST_ONLY=1 needs.
+std::string LoopbackConfig(int max_participant_index = 30);
+
 /// @brief A QosProfile as a Cyclone DDS QoS object (owned; deleted with this).
 class CycloneQos {
  public:

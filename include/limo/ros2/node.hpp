@@ -39,6 +39,8 @@ namespace limo::ros2 {
 /// The reliability of an input reader: as the discovered writer announces it, or fixed.
 enum class InputReliability { kAuto, kReliable, kBestEffort };
 const char* ToString(InputReliability v);
+/// "auto", "reliable", "best_effort". @return false for another text.
+bool FromString(const std::string& s, InputReliability* v);
 
 /// What every role shares: the DDS participant, the inputs and the TF frames.
 struct NodeSettings {
@@ -114,6 +116,8 @@ bool ParseIntegerType(const std::string& name, int* bytes, bool* is_signed);
 /// Which roles a node plays.
 enum class NodeRoles { kCalibrate, kAssemble, kAll };
 const char* ToString(NodeRoles v);
+/// "calibrate", "assemble", "all". @return false for another text.
+bool FromString(const std::string& s, NodeRoles* v);
 
 /// How a node's messages reach the user (the library never prints).
 enum class NodeLogLevel { kDebug, kInfo, kWarn, kError };

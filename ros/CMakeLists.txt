@@ -36,6 +36,7 @@ if(LIMO_BUILD_TESTS)
   target_link_libraries(test_ros_live PRIVATE limo_ros_core limo::sim RosbagStorage::RosbagStorage
                                               GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_ros_live PRIVATE LIMO_DATA_DIR="${LIMO_DATA_DIR}")
+  target_include_directories(test_ros_live PRIVATE "${PROJECT_SOURCE_DIR}/tests")  # cloud_points.hpp
   limo_set_warnings(test_ros_live)
   gtest_discover_tests(test_ros_live DISCOVERY_TIMEOUT 60)
 

@@ -54,6 +54,7 @@ if(LIMO_BUILD_TESTS)
   add_executable(test_ros2_node test/test_node.cpp)
   target_link_libraries(test_ros2_node PRIVATE limo_ros2_node limo::sim GTest::gtest
                                                GTest::gtest_main)
+  target_include_directories(test_ros2_node PRIVATE "${PROJECT_SOURCE_DIR}/tests")  # cloud_points.hpp
   limo_set_warnings(test_ros2_node)
   gtest_discover_tests(test_ros2_node DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds)
 endif()

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "cloud_points.hpp"
 #include "limo/bag/bag.hpp"
 #include "limo/bag/live.hpp"
 #include "limo/sim/simulate.hpp"
@@ -148,17 +149,7 @@ void ExpectSameClouds(const std::vector<sensor_msgs::PointCloud2>& expected,
       EXPECT_EQ(a.fields[f].offset, e.fields[f].offset);
       EXPECT_EQ(a.fields[f].datatype, e.fields[f].datatype);
     }
-    for (std::size_t i = 0; i < e.width; ++i) {
-      const std::uint8_t* pe = e.data.data() + i * e.point_step;
-      const std::uint8_t* pa = a.data.data() + i * a.point_step;
-      for (int c = 0; c < 3; ++c) {
-        float ve = 0, va = 0;
-        std::memcpy(&ve, pe + 4 * c, 4);
-        std::memcpy(&va, pa + 4 * c, 4);
-        ASSERT_NEAR(va, ve, 1e-5f + 1e-6f * std::fabs(ve)) << "frame " << k << " point " << i;
-      }
-      ASSERT_EQ(std::memcmp(pe + 12, pa + 12, 10), 0) << "frame " << k << " point " << i;
-    }
+    limo::test::ExpectSamePoints(e.data.data(), a.data.data(), e.width, e.point_step, k);
   }
 }
 

@@ -66,28 +66,34 @@ dds_entity_t CheckEntity(dds_entity_t e, const std::string& what) {
 
 }  // namespace
 
-dds_entity_t NodeContext::Writer(const dds_topic_descriptor_t* type,
-                                 const std::string& ros_topic,
-                                 const QosProfile& qos) const {
-  const std::string dds_name = Topic(ros_topic);
+namespace {
+
+dds_entity_t Endpoint(dds_entity_t participant,
+                      bool writer,
+                      const dds_topic_descriptor_t* type,
+                      const std::string& dds_name,
+                      const QosProfile& qos) {
   const dds_entity_t topic =
       CheckEntity(dds_create_topic(participant, type, dds_name.c_str(), nullptr, nullptr),
                   "the topic " + dds_name);
   const CycloneQos q(qos);
-  return CheckEntity(dds_create_writer(participant, topic, q.get(), nullptr),
-                     "a writer on " + dds_name);
+  return CheckEntity(writer ? dds_create_writer(participant, topic, q.get(), nullptr)
+                            : dds_create_reader(participant, topic, q.get(), nullptr),
+                     std::string(writer ? "a writer" : "a reader") + " on " + dds_name);
+}
+
+}  // namespace
+
+dds_entity_t NodeContext::Writer(const dds_topic_descriptor_t* type,
+                                 const std::string& ros_topic,
+                                 const QosProfile& qos) const {
+  return Endpoint(participant, true, type, Topic(ros_topic), qos);
 }
 
 dds_entity_t NodeContext::Reader(const dds_topic_descriptor_t* type,
                                  const std::string& ros_topic,
                                  const QosProfile& qos) const {
-  const std::string dds_name = Topic(ros_topic);
-  const dds_entity_t topic =
-      CheckEntity(dds_create_topic(participant, type, dds_name.c_str(), nullptr, nullptr),
-                  "the topic " + dds_name);
-  const CycloneQos q(qos);
-  return CheckEntity(dds_create_reader(participant, topic, q.get(), nullptr),
-                     "a reader on " + dds_name);
+  return Endpoint(participant, false, type, Topic(ros_topic), qos);
 }
 
 void NodeContext::Log(NodeLogLevel level, const std::string& role, const std::string& line) const {

@@ -30,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "cloud_points.hpp"
 #include "diagnostic_msgs.h"
 #include "limo/bag/bag.hpp"
 #include "limo/bag/messages.hpp"
@@ -342,19 +343,7 @@ TEST(Node, BothRolesOnDdsMatchTheLibraryOnTheBag) {
     for (std::size_t f = 0; f < e.fields.size(); ++f)
       EXPECT_EQ(got.fields[f].name, e.fields[f].name);
     ASSERT_EQ(got.data.size(), e.data.size()) << k;
-    // x y z within float rounding (the live encoder history unwraps from a later sample),
-    // intensity, time and ring exact.
-    for (std::size_t i = 0; i < e.width; ++i) {
-      const std::uint8_t* pe = e.data.data() + i * e.point_step;
-      const std::uint8_t* pa = got.data.data() + i * e.point_step;
-      for (int c = 0; c < 3; ++c) {
-        float ve = 0, va = 0;
-        std::memcpy(&ve, pe + 4 * c, 4);
-        std::memcpy(&va, pa + 4 * c, 4);
-        ASSERT_NEAR(va, ve, 1e-5f + 1e-6f * std::fabs(ve)) << "frame " << k << " point " << i;
-      }
-      ASSERT_EQ(std::memcmp(pe + 12, pa + 12, e.point_step - 12), 0) << "frame " << k;
-    }
+    limo::test::ExpectSamePoints(e.data.data(), got.data.data(), e.width, e.point_step, k);
   }
 
   // The calibration: what `limo calibrate --bag --max-points 200000` computes, exactly.

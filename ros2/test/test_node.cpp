@@ -457,10 +457,13 @@ TEST(Node, AnyHeaderPlusIntegerMotorIsReadWithMotorInteger) {
   std::thread spin([&] { node.Run(stop); });
   const dds_entity_t participant = dds_create_participant(domain, nullptr, nullptr);
   ASSERT_GT(participant, 0);
-  // The publisher: the type compiled by idlc (with its XTypes information).
+  // The publisher: the type compiled by idlc (with its XTypes information), best effort (the
+  // sensor-data profile): the node's reader follows it.
   const dds_entity_t topic = dds_create_topic(
       participant, &limo_msgs_msg_dds__StampedUInt16__desc, "rt/encoder", nullptr, nullptr);
-  const CycloneQos qos(DefaultQos());
+  QosProfile sensor = SensorDataQos();
+  sensor.depth = 100;
+  const CycloneQos qos(sensor);
   const dds_entity_t writer = dds_create_writer(participant, topic, qos.get(), nullptr);
   QosProfile keep_all = DefaultQos();
   keep_all.depth = 1000;
@@ -507,7 +510,8 @@ TEST(Node, AnyHeaderPlusIntegerMotorIsReadWithMotorInteger) {
   std::string all_log;
   for (const std::string& l : log) all_log += l + "\n";
   SCOPED_TRACE(all_log);
-  EXPECT_NE(all_log.find("/encoder is limo_msgs/msg/StampedUInt16"), std::string::npos);
+  EXPECT_NE(all_log.find("/encoder is limo_msgs/msg/StampedUInt16 (best effort"),
+            std::string::npos);
   ASSERT_EQ(got.size(), static_cast<std::size_t>(kSamples));
   for (int k = 0; k < kSamples; ++k) {
     EXPECT_NEAR(got[k].first, 100.0 + 0.01 * k, 1e-9) << k;

@@ -153,7 +153,12 @@ int main(int argc, char** argv) {
       sub->add_flag("--no-lidar-tf", no_lidar_tf, "do not publish motor -> lidar on /tf_static");
     }
   }
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;  // usage
+  }
   const std::string role_name = app.get_subcommands().front()->get_name();
   NodeRoles roles = NodeRoles::kAll;
   limo::ros2::FromString(role_name, &roles);
@@ -224,10 +229,10 @@ int main(int argc, char** argv) {
     node.Run(g_stop, duration_s, runs);
     for (const std::string& line : node.Summary()) log(limo::ros2::NodeLogLevel::kInfo, line);
   } catch (const limo::Error& e) {
-    std::cerr << "limo_ros2: " << e.what() << std::endl;
+    std::cerr << "limo_ros2: " << limo::ToString(e.code()) << ": " << e.what() << std::endl;
     return ExitCodeOf(e.code());
   } catch (const std::exception& e) {
-    std::cerr << "limo_ros2: " << e.what() << std::endl;
+    std::cerr << "limo_ros2: internal error: " << e.what() << std::endl;
     return 1;
   }
   return 0;

@@ -55,6 +55,10 @@ if(LIMO_BUILD_TESTS)
   target_link_libraries(test_ros2_node PRIVATE limo_ros2_node limo::sim GTest::gtest
                                                GTest::gtest_main)
   target_include_directories(test_ros2_node PRIVATE "${PROJECT_SOURCE_DIR}/tests")  # cloud_points.hpp
+  if(TARGET limo_ros2_cli)
+    target_compile_definitions(test_ros2_node PRIVATE LIMO_ROS2_BIN="$<TARGET_FILE:limo_ros2_cli>")
+    add_dependencies(test_ros2_node limo_ros2_cli)
+  endif()
   limo_set_warnings(test_ros2_node)
   gtest_discover_tests(test_ros2_node DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds)
 endif()

@@ -30,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli_run.hpp"
 #include "cloud_points.hpp"
 #include "diagnostic_msgs.h"
 #include "limo/bag/bag.hpp"
@@ -519,6 +520,58 @@ TEST(Node, AnyHeaderPlusIntegerMotorIsReadWithMotorInteger) {
     EXPECT_NEAR(std::remainder(got[k].second - expected, 2.0 * kPi), 0.0, 1e-9) << k;
   }
 }
+
+#ifdef LIMO_ROS2_BIN
+// ---------------------------------------------------------------------------------------------
+// The program
+// ---------------------------------------------------------------------------------------------
+
+TEST(Ros2Program, ExitCodesAndMessages) {
+  const std::string dir =
+      (fs::temp_directory_path() / ("limo_ros2_cli_" + std::to_string(::getpid()))).string();
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string rig = dir + "/rig.yaml";
+  std::ofstream(rig) << "extrinsic: {roll_deg: 0, pitch_deg: 0, yaw_deg: 0, x_m: 0, y_m: 0, "
+                        "z_m: 0}\nmotor: {sign: 1, units: rad}\n";
+  std::ofstream(dir + "/bad.yaml") << "node:\n  lidar_depht: 3\n";
+  const std::string bin =
+      std::string("env CYCLONEDDS_URI='") + LoopbackConfig() + "' " + LIMO_ROS2_BIN;
+  const auto run = [&](const std::string& args) {
+    return limo::test::RunShell(bin + " " + args, dir);
+  };
+  test::CliResult r = run("all");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--rig is required"), std::string::npos) << r.err;
+  r = run("all --rig " + rig + " --domain 300");
+  EXPECT_EQ(r.code, 2) << r.err;
+  r = run("all --rig " + rig + " --node-config " + dir + "/bad.yaml");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("unknown key 'node.lidar_depht' at line 2"), std::string::npos) << r.err;
+  r = limo::test::RunShell("ROS_DOMAIN_ID=abc " + bin + " assemble --rig " + rig, dir);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("ROS_DOMAIN_ID='abc'"), std::string::npos) << r.err;
+  r = run("calibrate --rig " + rig + " --lidar-topic '/a b' --domain 99");
+  EXPECT_EQ(r.code, 3) << r.err;
+  r = run("all --rig " + rig + " --motor-integer int24");
+  EXPECT_EQ(r.code, 3) << r.err;
+  // The settings in effect, readable back as a node YAML.
+  r = run("all --rig " + rig + " --domain 7 --lidar-reliability best_effort --print-config");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const NodeConfig printed = ParseNodeConfig(r.out, "printed");
+  EXPECT_EQ(printed.node.domain_id, 7);
+  EXPECT_EQ(printed.node.lidar_reliability, InputReliability::kBestEffort);
+  // A short run with no publisher: waits, then stops after --duration with its summary.
+  r = run("all --rig " + rig + " --domain " + std::to_string(TestDomain(2)) +
+          " --duration 0.5 --name limo_test");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("participant limo_test on DDS domain"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("limo_ros2 all: final: received 0 LiDAR and 0 motor samples"),
+            std::string::npos)
+      << r.out;
+  fs::remove_all(dir);
+}
+#endif
 
 }  // namespace
 }  // namespace limo::ros2

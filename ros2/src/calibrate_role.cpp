@@ -137,8 +137,12 @@ void CalibrateRole::OnTrigger() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (state_ == State::kCalibrating) {
-      Log(NodeLogLevel::kWarn,
-          "ignored a trigger: a calibration is running; trigger again when it has finished");
+      // Kept: a trigger sent as the result arrives (the run is finishing) is not lost.
+      if (!trigger_pending_)
+        Log(NodeLogLevel::kInfo,
+            "triggered while a calibration is running: gathering fresh data once it has "
+            "finished");
+      trigger_pending_ = true;
       return;
     }
   }
@@ -146,7 +150,18 @@ void CalibrateRole::OnTrigger() {
   PublishStatus();
 }
 
+void CalibrateRole::StartPending() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!trigger_pending_ || state_ != State::kIdle) return;
+    trigger_pending_ = false;
+  }
+  Start(Format("triggered: gathering fresh data (%zu points)", calibration_.input.max_points));
+  PublishStatus();
+}
+
 void CalibrateRole::Tick(double now_s) {
+  StartPending();    // a trigger that came during the last run
   MaybeCalibrate();  // the encoder wait may have timed out without a new message
   if (now_s < next_status_s_) return;
   next_status_s_ = now_s + settings_.status_period_s;

@@ -73,7 +73,8 @@ class CalibrateRole {
   dds_entity_t trigger_reader() const { return trigger_reader_; }
   void OnLidar(const LidarFrame& frame);
   void OnMotor(const MotorMessage& message, StampSource stamp);
-  /// Takes the triggers waiting; each starts a fresh gathering (unless one is running).
+  /// Takes the triggers waiting: a fresh gathering starts now, or after the running
+  /// calibration.
   void OnTrigger();
   /// The encoder wait, the status period.
   void Tick(double now_s);
@@ -85,6 +86,8 @@ class CalibrateRole {
  private:
   enum class State { kIdle, kGathering, kWaitingEncoder, kCalibrating };
   void Start(const std::string& why);
+  /// Starts the gathering a trigger asked for during a run, once the run has finished.
+  void StartPending();
   void MaybeCalibrate();
   void Run(Scan scan, EncoderSamples encoder, int run);
   void PublishResult(const CalibrationResult& result, const std::string& yaml);
@@ -107,6 +110,7 @@ class CalibrateRole {
   bag::CalibrationWindow::Progress progress_;
   std::size_t lidar_seen_ = 0, motor_seen_ = 0;
   int runs_ = 0;
+  bool trigger_pending_ = false;
   std::atomic<int> finished_{0};
   std::string last_error_;
   std::unique_ptr<CalibrationResult> last_result_;

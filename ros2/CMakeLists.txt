@@ -58,6 +58,24 @@ if(LIMO_BUILD_TESTS)
                                                 GTest::gtest GTest::gtest_main)
     limo_set_warnings(test_ros2_dds)
     gtest_discover_tests(test_ros2_dds DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds)
+
+    # The node's integration test: the independent Fast DDS peer plays a simulated ROS 2 bag to
+    # limo_ros2 (Cyclone DDS) on loopback, records what it publishes and checks it against the
+    # CLI on the same bag, and what discovery reports against ROS 2's conventions.
+    add_executable(limo_ros2_peer test/ros2_peer.cpp)
+    target_link_libraries(limo_ros2_peer PRIVATE limo::bag limo::io limo_ros2_fastdds_types
+                                                 yaml-cpp)
+    set_target_properties(limo_ros2_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                                                    ${PROJECT_BINARY_DIR}/bin)
+    limo_set_warnings(limo_ros2_peer)
+    if(TARGET limo_cli AND TARGET limo_ros2_node)
+      add_test(NAME ros2_nodes_integration
+               COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/test/ros2_integration.sh"
+                       $<TARGET_FILE:limo_cli> $<TARGET_FILE:limo_ros2_node>
+                       $<TARGET_FILE:limo_ros2_peer>)
+      set_tests_properties(ros2_nodes_integration PROPERTIES LABELS "dds;slow" TIMEOUT 400
+                                                            RUN_SERIAL TRUE)
+    endif()
   else()
     message(STATUS "limo: ROS 2 interoperation tests off (libfastrtps-dev and fastddsgen not "
                    "found)")

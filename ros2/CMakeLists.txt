@@ -68,10 +68,10 @@ if(LIMO_BUILD_TESTS)
     set_target_properties(limo_ros2_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                                                     ${PROJECT_BINARY_DIR}/bin)
     limo_set_warnings(limo_ros2_peer)
-    if(TARGET limo_cli AND TARGET limo_ros2_node)
+    if(TARGET limo_cli AND TARGET limo_ros2_cli)
       add_test(NAME ros2_nodes_integration
                COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/test/ros2_integration.sh"
-                       $<TARGET_FILE:limo_cli> $<TARGET_FILE:limo_ros2_node>
+                       $<TARGET_FILE:limo_cli> $<TARGET_FILE:limo_ros2_cli>
                        $<TARGET_FILE:limo_ros2_peer>)
       set_tests_properties(ros2_nodes_integration PROPERTIES LABELS "dds;slow" TIMEOUT 400
                                                             RUN_SERIAL TRUE)

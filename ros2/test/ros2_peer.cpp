@@ -1028,7 +1028,7 @@ int CheckRun(const Args& args) {
   const std::map<std::int64_t, Cloud> live = Clouds(d + "/nodes.mcap", "/limo/points");
   std::vector<std::map<std::int64_t, Cloud>> refs;
   for (std::size_t k = 0; k <= results.size(); ++k)
-    refs.push_back(Clouds(d + "/cli_assembled_" + std::to_string(k) + ".mcap", ""));
+    refs.push_back(Clouds(d + "/cli_assembled_" + std::to_string(k) + ".mcap", "/limo/points"));
   // Every frame but possibly the bag's last (its points end after the encoder's last sample).
   std::vector<std::int64_t> missing;
   bool subset = true;

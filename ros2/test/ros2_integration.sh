@@ -198,7 +198,6 @@ run_case() {
   local line
   for line in "limo_ros2 calibrate: listening on LiDAR /livox/lidar and motor" \
     "limo_ros2 assemble: listening on LiDAR /livox/lidar and motor" \
-    "limo_ros2 calibrate: /livox/lidar is $(lidar_type "$lidar")" \
     "limo_ros2 calibrate: calibration $runs written to $dir/node_result.yaml and published" \
     "limo_ros2 assemble: final: assembled"; do
     grep -qF "$line" "$dir/nodes.txt" || {
@@ -206,6 +205,11 @@ run_case() {
       return 1
     }
   done
+  # The input's type as resolved from discovery (logged by the participant: its role, or "all").
+  grep -qE "^limo_ros2 [a-z]+: /livox/lidar is $(lidar_type "$lidar")" "$dir/nodes.txt" || {
+    echo "ros2_integration: no log line \"limo_ros2 ...: /livox/lidar is $(lidar_type "$lidar")\""
+    return 1
+  }
 
   # The CLI's assembly with every rig the assembler used: the initial one, then each result.
   "$peer" check --dir "$dir" --dump-results >/dev/null

@@ -188,6 +188,11 @@ class Discovery : public fdds::DomainParticipantListener {
     std::vector<Endpoint> writers, readers;
   };
 
+  // DATA_ON_READERS goes to the participant's listener before DATA_AVAILABLE to the readers'
+  // (DDS 1.4 2.2.4.4.1): hand it on to them.
+  void on_data_on_readers(fdds::Subscriber* subscriber) override {
+    subscriber->notify_datareaders();
+  }
   void on_participant_discovery(fdds::DomainParticipant*,
                                 rtps::ParticipantDiscoveryInfo&& info) override {
     if (info.status != rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) return;
@@ -797,7 +802,7 @@ std::string Compare(const limo::bag::PointCloud2& node, const limo::bag::PointCl
 
 // The discovery file's participants.
 struct Announced {
-  std::string name;
+  std::string name, vendor;
   std::vector<std::map<std::string, std::string>> writers, readers;
 };
 std::vector<Announced> ReadDiscovery(const std::string& path) {
@@ -806,6 +811,7 @@ std::vector<Announced> ReadDiscovery(const std::string& path) {
   for (const YAML::Node& p : doc["participants"]) {
     Announced a;
     a.name = p["name"].as<std::string>();
+    a.vendor = p["vendor_id"].as<std::string>();
     for (const char* what : {"writers", "readers"}) {
       for (const YAML::Node& e : p[what]) {
         std::map<std::string, std::string> m;
@@ -873,6 +879,10 @@ void CheckDiscovery(const std::string& path,
     Check(p != nullptr,
           "discovery: a participant named " + role.participant + " (seen: " + names + ")");
     if (p == nullptr) continue;
+    // The RTPS vendor id (assigned by the OMG): the node is on the other implementation.
+    Check(p->vendor == "0x0110",
+          "discovery: " + role.participant + " runs on Eclipse Cyclone DDS (vendor id " +
+              p->vendor + "; the peer is eProsima Fast DDS, 0x010f)");
     for (const auto& [what, want, got] : {std::make_tuple("writer", &role.writers, &p->writers),
                                           std::make_tuple("reader", &role.readers, &p->readers)}) {
       for (const auto& w : *want) {

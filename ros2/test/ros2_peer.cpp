@@ -185,6 +185,7 @@ class Discovery : public fdds::DomainParticipantListener {
   };
   struct Participant {
     std::string name, vendor;
+    std::vector<std::string> locators;  // unicast and multicast, metatraffic and user data
     std::vector<Endpoint> writers, readers;
   };
 
@@ -206,6 +207,14 @@ class Discovery : public fdds::DomainParticipantListener {
                   static_cast<unsigned>(info.info.m_VendorId[0]),
                   static_cast<unsigned>(info.info.m_VendorId[1]));
     p.vendor = vendor;
+    p.locators.clear();
+    for (const rtps::RemoteLocatorList* list :
+         {&info.info.metatraffic_locators, &info.info.default_locators}) {
+      for (const rtps::Locator_t& l : list->unicast)
+        p.locators.push_back(rtps::IPLocator::ip_to_string(l) + ":" + std::to_string(l.port));
+      for (const rtps::Locator_t& l : list->multicast)
+        p.locators.push_back(rtps::IPLocator::ip_to_string(l) + ":" + std::to_string(l.port));
+    }
   }
   void on_publisher_discovery(fdds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
     if (info.status != rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
@@ -236,7 +245,10 @@ class Discovery : public fdds::DomainParticipantListener {
     for (const auto& [key, p] : participants_) {
       if (key == self) continue;
       out << "  - name: " << Quoted(p.name) << "\n    guid_prefix: " << key
-          << "\n    vendor_id: " << Quoted(p.vendor) << "\n";
+          << "\n    vendor_id: " << Quoted(p.vendor) << "\n    locators: [";
+      for (std::size_t i = 0; i < p.locators.size(); ++i)
+        out << (i ? ", " : "") << Quoted(p.locators[i]);
+      out << "]\n";
       for (const auto& [what, list] :
            {std::make_pair("writers", &p.writers), std::make_pair("readers", &p.readers)}) {
         out << "    " << what << ":" << (list->empty() ? " []" : "") << "\n";
@@ -803,6 +815,7 @@ std::string Compare(const limo::bag::PointCloud2& node, const limo::bag::PointCl
 // The discovery file's participants.
 struct Announced {
   std::string name, vendor;
+  std::vector<std::string> locators;
   std::vector<std::map<std::string, std::string>> writers, readers;
 };
 std::vector<Announced> ReadDiscovery(const std::string& path) {
@@ -812,6 +825,7 @@ std::vector<Announced> ReadDiscovery(const std::string& path) {
     Announced a;
     a.name = p["name"].as<std::string>();
     a.vendor = p["vendor_id"].as<std::string>();
+    for (const YAML::Node& l : p["locators"]) a.locators.push_back(l.as<std::string>());
     for (const char* what : {"writers", "readers"}) {
       for (const YAML::Node& e : p[what]) {
         std::map<std::string, std::string> m;
@@ -883,6 +897,15 @@ void CheckDiscovery(const std::string& path,
     Check(p->vendor == "0x0110",
           "discovery: " + role.participant + " runs on Eclipse Cyclone DDS (vendor id " +
               p->vendor + "; the peer is eProsima Fast DDS, 0x010f)");
+    // Where it can be reached: loopback only (the test's DDS configuration).
+    std::string where;
+    bool loopback = !p->locators.empty();
+    for (const std::string& l : p->locators) {
+      where += (where.empty() ? "" : " ") + l;
+      loopback = loopback && l.rfind("127.", 0) == 0;
+    }
+    Check(loopback,
+          "discovery: " + role.participant + " announces loopback locators only (" + where + ")");
     for (const auto& [what, want, got] : {std::make_tuple("writer", &role.writers, &p->writers),
                                           std::make_tuple("reader", &role.readers, &p->readers)}) {
       for (const auto& w : *want) {

@@ -1037,6 +1037,7 @@ int CheckRun(const Args& args) {
         "/tf base -> motor: " + std::to_string(base_motor) + " transforms, rotations about z");
   std::map<std::string, std::string> status;
   std::string status_name;
+  int status_level = -1;
   const auto statuses = Messages(*recorded, "/limo/status");
   if (!statuses.empty()) {
     diagnostic_msgs::msg::dds_::DiagnosticArray_ a;
@@ -1046,16 +1047,28 @@ int CheckRun(const Args& args) {
             bytes.data(), bytes.size(), &a) &&
         !a.status().empty()) {
       status_name = a.status()[0].name();
+      status_level = a.status()[0].level();
       for (const auto& kv : a.status()[0].values()) status[kv.key()] = kv.value();
     }
   }
-  const auto roll = status.find("roll_deg");
-  Check(status_name == "limo_ros2 calibrate: calibration" && status["verdict"] == "ok" &&
-            status["runs"] == std::to_string(runs) && roll != status.end() &&
-            std::fabs(std::stod(roll->second) - last.at("roll_deg")) < 1e-5 &&
-            status.count("sigma_roll_deg") != 0,
-        std::to_string(statuses.size()) + " /limo/status: \"" + status_name +
-            "\" reports the result, its 1-sigma and verdict (" + status["verdict"] + ")");
+  // The last status: the last result (printed with 6 decimals), a 1-sigma and verdict for each
+  // estimated parameter, the run count and the overall verdict.
+  bool status_ok = status_name == "limo_ros2 calibrate: calibration" && status_level == 0 &&
+                   status["verdict"] == "ok" && status["runs"] == std::to_string(runs) &&
+                   status.count("state") != 0 && status.count("points") != 0;
+  for (const char* k : {"roll_deg", "pitch_deg", "yaw_deg", "x_m", "y_m", "z_m"}) {
+    const auto it = status.find(k);
+    status_ok = status_ok && it != status.end() &&
+                std::fabs(std::strtod(it->second.c_str(), nullptr) - last.at(k)) < 1e-5;
+  }
+  for (const char* k : {"roll_deg", "pitch_deg", "x_m", "y_m"}) {
+    status_ok = status_ok && status.count(std::string("sigma_") + k) != 0 &&
+                status[std::string("verdict_") + k] == "ok";
+  }
+  Check(status_ok,
+        std::to_string(statuses.size()) + " on /limo/status; the last, \"" + status_name +
+            "\", reports result " + status["runs"] + ", its 1-sigma and verdicts (" +
+            status["verdict"] + ")");
 
   // ---- assemble role against `limo assemble --out-bag` with each rig in turn
   const std::map<std::int64_t, Cloud> live = Clouds(d + "/nodes.mcap", "/limo/points");

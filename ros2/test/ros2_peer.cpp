@@ -388,10 +388,10 @@ class Recorder {
    public:
     Topic(Recorder* recorder, std::size_t id, fdds::TopicDataType* type, std::string name)
         : recorder_(recorder), id_(id), type_(type), name_(std::move(name)) {}
-    void on_data_available(fdds::DataReader* reader) override {
+    void on_data_available(fdds::DataReader* r) override {
       void* sample = type_->createData();
       fdds::SampleInfo info;
-      while (reader->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
+      while (r->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
         const std::vector<std::uint8_t> bytes = ToCdr(type_, sample);
         recorder_->Write(id_, bytes);
@@ -399,13 +399,10 @@ class Recorder {
       }
       type_->deleteData(sample);
     }
-    void on_subscription_matched(fdds::DataReader*,
-                                 const fdds::SubscriptionMatchedStatus& s) override {
-      matched = s.current_count;
-    }
     void set_type(fdds::TopicDataType* type) { type_ = type; }
     const std::string& name() const { return name_; }
-    std::atomic<int> received{0}, matched{0};
+    std::atomic<int> received{0};
+    fdds::DataReader* reader = nullptr;
 
    private:
     Recorder* recorder_;
@@ -456,13 +453,21 @@ class Recorder {
   bool finished_ = false;
 };
 
-class WriterMatch : public fdds::DataWriterListener {
- public:
-  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
-    matched = s.current_count;
-  }
-  std::atomic<int> matched{0};
-};
+// How many readers a writer has matched (polled: a listener set after creation misses the
+// matches made before it).
+int Matched(fdds::DataWriter* w) {
+  fdds::PublicationMatchedStatus status;
+  if (w == nullptr || w->get_publication_matched_status(status) != ReturnCode_t::RETCODE_OK)
+    return 0;
+  return status.current_count;
+}
+// How many writers a reader has matched.
+int Matched(fdds::DataReader* r) {
+  fdds::SubscriptionMatchedStatus status;
+  if (r == nullptr || r->get_subscription_matched_status(status) != ReturnCode_t::RETCODE_OK)
+    return 0;
+  return status.current_count;
+}
 
 // ---------------------------------------------------------------------------------------------
 // Arguments: --name value pairs after the subcommand.
@@ -587,35 +592,32 @@ int Play(const Args& args) {
   for (const Output& o : NodeOutputs()) {
     Recorder::Topic* t = recorder.Add(o.topic, o.type, o.definition);
     t->set_type(peer.Type(o.type));
-    peer.Reader(o.topic, o.type, o.qos, t);
+    t->reader = peer.Reader(o.topic, o.type, o.qos, t);
     inputs.push_back(t);
     if (std::string(o.topic) == "/limo/calibration") calibration = t;
   }
   // The driver's side: the Livox ROS 2 driver publishes with the default profile (reliable,
   // keep last 10); the motor reliable, keep last 100.
-  WriterMatch lidar_match, motor_match, trigger_match;
   fdds::DataWriter* lidar_writer = peer.Writer(lt.name, lt.type, {true, false, 10});
-  lidar_writer->set_listener(&lidar_match);
   fdds::DataWriter* motor_writer = peer.Writer(mt.name, mt.type, {true, false, 100});
-  motor_writer->set_listener(&motor_match);
-  fdds::DataWriter* trigger_writer = nullptr;
-  if (trigger_after > 0) {
-    trigger_writer = peer.Writer("/limo/trigger", "std_msgs/msg/Empty", {true, false, 10});
-    trigger_writer->set_listener(&trigger_match);
-  }
+  fdds::DataWriter* trigger_writer =
+      trigger_after > 0 ? peer.Writer("/limo/trigger", "std_msgs/msg/Empty", {true, false, 10})
+                        : nullptr;
 
   // Everyone matched: the node's readers of both inputs (and of the trigger), its writers of
   // all five outputs.
   auto matched = [&] {
-    bool ok = lidar_match.matched >= subscribers && motor_match.matched >= subscribers &&
-              (trigger_writer == nullptr || trigger_match.matched >= 1);
-    for (Recorder::Topic* t : inputs) ok = ok && t->matched >= 1;
+    bool ok = Matched(lidar_writer) >= subscribers && Matched(motor_writer) >= subscribers &&
+              (trigger_writer == nullptr || Matched(trigger_writer) >= 1);
+    for (Recorder::Topic* t : inputs) ok = ok && Matched(t->reader) >= 1;
     return ok;
   };
   if (!recorder.WaitUntil(matched, deadline)) {
     std::cerr << "limo_ros2_peer: timed out waiting for the node: LiDAR readers "
-              << lidar_match.matched << ", motor readers " << motor_match.matched;
-    for (Recorder::Topic* t : inputs) std::cerr << ", " << t->name() << " writers " << t->matched;
+              << Matched(lidar_writer) << ", motor readers " << Matched(motor_writer);
+    if (trigger_writer != nullptr) std::cerr << ", trigger readers " << Matched(trigger_writer);
+    for (Recorder::Topic* t : inputs)
+      std::cerr << ", " << t->name() << " writers " << Matched(t->reader);
     std::cerr << std::endl;
     if (args.Has("--discovery"))
       std::ofstream(args.Get("--discovery")) << discovery.Yaml(peer.GuidPrefix());

@@ -205,6 +205,16 @@ run_case() {
       return 1
     }
   done
+  # Every message the peer played reached the assembler (reliable, keep last 10 / 100 as a
+  # ROS 2 driver publishes: a starved reader can still lose samples, which this names; the
+  # calibrate process of the split case has left after its last result).
+  local played assembler="${logs[-1]}"
+  played="$(sed -n 's/.*played \([0-9]* LiDAR and [0-9]* motor\) messages.*/\1/p' "$dir/peer.log")"
+  grep -q "final: received $played samples" "$assembler" || {
+    echo "ros2_integration: the assembler did not receive the $played messages played:"
+    grep "final: received" "$assembler" || true
+    return 1
+  }
   # The input's type as resolved from discovery (logged by the participant: its role, or "all").
   grep -qE "^limo_ros2 [a-z]+: /livox/lidar is $(lidar_type "$lidar")" "$dir/nodes.txt" || {
     echo "ros2_integration: no log line \"limo_ros2 ...: /livox/lidar is $(lidar_type "$lidar")\""

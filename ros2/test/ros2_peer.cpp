@@ -22,7 +22,7 @@
 //
 // Usage: limo_ros2_peer play --bag IN.mcap --domain N --record OUT.mcap [--rate 1]
 //          [--linger S] [--results R] [--trigger-after K] [--subscribers N] [--timeout S]
-//          [--discovery OUT.yaml]
+//          [--discovery OUT.yaml] [--lidar-depth 10] [--motor-depth 100]
 //        limo_ros2_peer check --dir DIR --runs R [--roles all|split] [--dump-results]
 
 #include <yaml-cpp/yaml.h>
@@ -598,8 +598,10 @@ int Play(const Args& args) {
   }
   // The driver's side: the Livox ROS 2 driver publishes with the default profile (reliable,
   // keep last 10); the motor reliable, keep last 100.
-  fdds::DataWriter* lidar_writer = peer.Writer(lt.name, lt.type, {true, false, 10});
-  fdds::DataWriter* motor_writer = peer.Writer(mt.name, mt.type, {true, false, 100});
+  const int lidar_depth = static_cast<int>(args.Number("--lidar-depth", 10));
+  const int motor_depth = static_cast<int>(args.Number("--motor-depth", 100));
+  fdds::DataWriter* lidar_writer = peer.Writer(lt.name, lt.type, {true, false, lidar_depth});
+  fdds::DataWriter* motor_writer = peer.Writer(mt.name, mt.type, {true, false, motor_depth});
   fdds::DataWriter* trigger_writer =
       trigger_after > 0 ? peer.Writer("/limo/trigger", "std_msgs/msg/Empty", {true, false, 10})
                         : nullptr;
@@ -634,7 +636,7 @@ int Play(const Args& args) {
   void* motor_sample = motor_type->createData();
   const Clock::time_point start = Clock::now();
   const std::int64_t first_ns = messages.front().log_ns;
-  std::size_t written = 0, failed = 0;
+  std::size_t written = 0, failed = 0, lidar_written = 0;
   bool triggered = false;
   for (std::size_t i = 0; i < messages.size(); ++i) {
     const Stored& m = messages[i];
@@ -647,6 +649,7 @@ int Play(const Args& args) {
     }
     const bool ok = (m.is_lidar ? lidar_writer : motor_writer)->write(sample);
     ok ? ++written : ++failed;
+    if (ok && m.is_lidar) ++lidar_written;
     if (trigger_writer != nullptr && !triggered && calibration->received >= trigger_after &&
         i + 1 < messages.size()) {
       std_msgs::msg::dds_::Empty_ empty;
@@ -661,7 +664,8 @@ int Play(const Args& args) {
   lidar_type->deleteData(lidar_sample);
   motor_type->deleteData(motor_sample);
   const double played = std::chrono::duration<double>(Clock::now() - start).count();
-  std::cout << "limo_ros2_peer: played " << written << " messages in " << played << " s (" << failed
+  std::cout << "limo_ros2_peer: played " << lidar_written << " LiDAR and "
+            << written - lidar_written << " motor messages in " << played << " s (" << failed
             << " writes failed)" << std::endl;
 
   // Linger, and wait for the results.
@@ -1147,7 +1151,7 @@ int main(int argc, char** argv) {
   const std::string usage =
       "usage: limo_ros2_peer play --bag IN.mcap --domain N --record OUT.mcap [--rate 1]\n"
       "         [--linger S] [--results R] [--trigger-after K] [--subscribers N] [--timeout S]\n"
-      "         [--discovery OUT.yaml]\n"
+      "         [--discovery OUT.yaml] [--lidar-depth 10] [--motor-depth 100]\n"
       "       limo_ros2_peer check --dir DIR [--runs R] [--roles all|split] [--dump-results]\n";
   if (argc < 2) {
     std::cerr << usage;

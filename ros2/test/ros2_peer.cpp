@@ -853,6 +853,20 @@ const std::map<std::string, std::string>* Find(
   return nullptr;
 }
 
+// What the node announces must be what a ROS 2 node announces, so that `ros2 topic list -t`
+// and `ros2 topic info -v` on a robot show it as one:
+// - topic names: the ROS 2 design article "Topic and Service name mapping to DDS"
+//   (design.ros2.org/articles/topic_and_service_names.html): a ROS topic /x/y is the DDS topic
+//   "rt/x/y" (the "rt" prefix for topics; "rq"/"rr" for services);
+// - type names: the DDS type of pkg/msg/T is "pkg::msg::dds_::T_" (the IDL rosidl generates for
+//   a .msg file lives in the module pkg::msg::dds_ and the struct is named with a trailing "_",
+//   as rmw_cyclonedds and rmw_fastrtps register it);
+// - QoS: rmw's qos_profiles.h (rmw_qos_profile_default: reliable, volatile, keep last 10) for
+//   /limo/points, /tf and /limo/status; tf2_ros's StaticTransformBroadcaster (reliable,
+//   transient local, keep last 1) for /tf_static, and the same for the latched result. The
+//   history depth is not part of DDS discovery data, so reliability and durability are checked.
+// The vendor id says which implementation announced it (RTPS 2.3 8.3.3.1.3: 0x0110 Eclipse
+// Cyclone DDS, 0x010f eProsima Fast DDS).
 void CheckDiscovery(const std::string& path,
                     const std::string& roles,
                     const limo::bag::StoredTopic& lidar,

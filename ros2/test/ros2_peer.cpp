@@ -53,6 +53,7 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -638,6 +639,15 @@ int Play(const Args& args) {
   const std::int64_t first_ns = messages.front().log_ns;
   std::size_t written = 0, failed = 0, lidar_written = 0;
   bool triggered = false;
+  int results_seen = 0;
+  // Logs each result's arrival (seconds since the play started).
+  const auto note_results = [&] {
+    for (; results_seen < calibration->received; ++results_seen) {
+      std::cout << "limo_ros2_peer: result " << results_seen + 1 << " received at " << std::fixed
+                << std::chrono::duration<double>(Clock::now() - start).count() << " s"
+                << std::defaultfloat << std::endl;
+    }
+  };
   for (std::size_t i = 0; i < messages.size(); ++i) {
     const Stored& m = messages[i];
     std::this_thread::sleep_until(start + std::chrono::nanoseconds(static_cast<std::int64_t>(
@@ -650,6 +660,7 @@ int Play(const Args& args) {
     const bool ok = (m.is_lidar ? lidar_writer : motor_writer)->write(sample);
     ok ? ++written : ++failed;
     if (ok && m.is_lidar) ++lidar_written;
+    note_results();
     if (trigger_writer != nullptr && !triggered && calibration->received >= trigger_after &&
         i + 1 < messages.size()) {
       std_msgs::msg::dds_::Empty_ empty;
@@ -674,6 +685,7 @@ int Play(const Args& args) {
   recorder.WaitUntil([&] { return false; }, linger_end);
   const bool all_results =
       recorder.WaitUntil([&] { return calibration->received >= want_results; }, deadline);
+  note_results();
   if (args.Has("--discovery")) {
     std::ofstream out(args.Get("--discovery"));
     out << discovery.Yaml(peer.GuidPrefix());

@@ -61,8 +61,7 @@ if(LIMO_BUILD_TESTS)
   endif()
   limo_set_warnings(test_ros2_node)
   gtest_discover_tests(test_ros2_node DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds)
-endif()
-if(LIMO_BUILD_TESTS)
+
   # The Fast DDS peer's types: fastddsgen on the same IDL (C++ with Fast CDR).
   find_package(fastrtps CONFIG QUIET)
   find_program(LIMO_FASTDDSGEN fastddsgen)

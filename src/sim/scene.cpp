@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "limo/core/error.hpp"
 #include "limo/core/units.hpp"
@@ -185,6 +186,19 @@ Eigen::Matrix3d AxesFromZ(const Eigen::Vector3d& z) {
 
 float Reflectivity(Rng& rng, double lo, double hi) {
   return static_cast<float>(rng.Uniform(lo, hi));
+}
+
+/// Half sizes drawn uniformly in [x.first, x.second] etc., in a fixed order (z, y, x). Every
+/// statement draws at most once per expression whose order C++ leaves open (function arguments,
+/// operands), so the scene is the same whatever the compiler.
+Eigen::Vector3d DrawHalfSizes(Rng& rng,
+                              std::pair<double, double> x,
+                              std::pair<double, double> y,
+                              std::pair<double, double> z) {
+  const double hz = rng.Uniform(z.first, z.second);
+  const double hy = rng.Uniform(y.first, y.second);
+  const double hx = rng.Uniform(x.first, x.second);
+  return {hx, hy, hz};
 }
 
 /// @brief Horizontal rectangle (floor, ceiling) of half sizes hx, hy turned by yaw.
@@ -497,7 +511,9 @@ bool DrawClearPoint(Rng& rng,
                     double clearance,
                     Eigen::Vector2d* out) {
   for (int k = 0; k < kPlacementTries; ++k) {
-    const Eigen::Vector2d p(rng.Uniform(lo.x(), hi.x()), rng.Uniform(lo.y(), hi.y()));
+    const double py = rng.Uniform(lo.y(), hi.y());  // draws in a fixed order (y first)
+    const double px = rng.Uniform(lo.x(), hi.x());
+    const Eigen::Vector2d p(px, py);
     if ((p - avoid).norm() < clearance) continue;
     *out = p;
     return true;
@@ -616,8 +632,7 @@ void AddCrates(const Room& r, Rng& rng, Scene* s) {
   const double hl = 0.5 * r.length, hw = 0.5 * r.width;
   const int n_boxes = rng.UniformInt(4, 12);
   for (int k = 0; k < n_boxes; ++k) {
-    const Eigen::Vector3d half(
-        rng.Uniform(0.2, 1.0), rng.Uniform(0.2, 0.75), rng.Uniform(0.2, 1.0));
+    const Eigen::Vector3d half = DrawHalfSizes(rng, {0.2, 1.0}, {0.2, 0.75}, {0.2, 1.0});
     const double reach = half.head<2>().norm();
     Eigen::Vector2d p;
     if (!DrawClearPoint(
@@ -634,8 +649,7 @@ void AddFurniture(const Room& r, Rng& rng, Scene* s) {
   const double hl = 0.5 * r.length, hw = 0.5 * r.width;
   const int n_shelves = rng.UniformInt(1, 4);
   for (int k = 0; k < n_shelves; ++k) {  // against the long walls (v = +-hw)
-    const Eigen::Vector3d half(
-        rng.Uniform(0.5, 1.5), rng.Uniform(0.2, 0.3), rng.Uniform(0.9, 1.25));
+    const Eigen::Vector3d half = DrawHalfSizes(rng, {0.5, 1.5}, {0.2, 0.3}, {0.9, 1.25});
     const double side = rng.Sign();
     const double u = rng.Uniform(-hl + half.x() + 0.2, hl - half.x() - 0.2);
     const double v = side * (hw - half.y() - 0.02);
@@ -726,12 +740,11 @@ void AddTrees(const Ground& g, const std::vector<Footprint>& fps, Rng& rng, Scen
     const Eigen::Vector3d foot = g.At(p) - Eigen::Vector3d(0.0, 0.0, 0.5);
     const Eigen::Vector3d crown = g.At(p) + Eigen::Vector3d(0.0, 0.0, base_h + rcz);
     s->Add(Cylinder(foot, crown, trunk_r, Reflectivity(rng, 0.2, 0.45)));
-    s->Add(Foliage(crown,
-                   rng.Uniform(0.0, kPi),
-                   {rc, rc * rng.Uniform(0.8, 1.2), rcz},
-                   rng.Uniform(0.3, 1.0),
-                   rng.Uniform(0.05, 0.3),
-                   Reflectivity(rng, 0.3, 0.6)));
+    // Drawn in a fixed order (the last argument first).
+    const float refl = Reflectivity(rng, 0.3, 0.6);
+    const double gap = rng.Uniform(0.05, 0.3), density = rng.Uniform(0.3, 1.0);
+    const double stretch = rng.Uniform(0.8, 1.2), yaw = rng.Uniform(0.0, kPi);
+    s->Add(Foliage(crown, yaw, {rc, rc * stretch, rcz}, density, gap, refl));
   }
 }
 
@@ -742,32 +755,33 @@ void AddClutter(const Ground& g, const std::vector<Footprint>& fps, Rng& rng, Sc
     const double rh = rng.Uniform(0.4, 1.2), rv = rng.Uniform(0.3, 0.9);
     Eigen::Vector2d p;
     if (!DrawOutdoorPoint(rng, 2.0 + rh, 20.0, fps, rh, &p)) continue;
+    const float refl = Reflectivity(rng, 0.3, 0.6);  // drawn last argument first
+    const double gap = rng.Uniform(0.0, 0.1), density = rng.Uniform(0.15, 0.4);
+    const double stretch = rng.Uniform(0.7, 1.0), yaw = rng.Uniform(0.0, kPi);
     s->Add(Foliage(g.At(p) + Eigen::Vector3d(0.0, 0.0, 0.6 * rv),
-                   rng.Uniform(0.0, kPi),
-                   {rh, rh * rng.Uniform(0.7, 1.0), rv},
-                   rng.Uniform(0.15, 0.4),
-                   rng.Uniform(0.0, 0.1),
-                   Reflectivity(rng, 0.3, 0.6)));
+                   yaw,
+                   {rh, rh * stretch, rv},
+                   density,
+                   gap,
+                   refl));
   }
   const int n_poles = rng.UniformInt(2, 5);
   for (int k = 0; k < n_poles; ++k) {
     Eigen::Vector2d p;
     if (!DrawOutdoorPoint(rng, 2.0, 20.0, fps, 0.5, &p)) continue;
     const Eigen::Vector3d foot = g.At(p) - Eigen::Vector3d(0.0, 0.0, 0.3);
-    s->Add(Cylinder(foot,
-                    foot + Eigen::Vector3d(0.0, 0.0, rng.Uniform(3.0, 8.0)),
-                    rng.Uniform(0.05, 0.12),
-                    Reflectivity(rng, 0.3, 0.8)));
+    const float refl = Reflectivity(rng, 0.3, 0.8);  // drawn last argument first
+    const double radius = rng.Uniform(0.05, 0.12), height = rng.Uniform(3.0, 8.0);
+    s->Add(Cylinder(foot, foot + Eigen::Vector3d(0.0, 0.0, height), radius, refl));
   }
   const int n_cars = rng.UniformInt(0, 2);
   for (int k = 0; k < n_cars; ++k) {
     Eigen::Vector2d p;
     if (!DrawOutdoorPoint(rng, 4.0, 20.0, fps, 3.0, &p)) continue;
     const Eigen::Vector3d half(2.25, 0.9, 0.75);
-    s->Add(Box(g.At(p) + Eigen::Vector3d(0.0, 0.0, half.z() - 0.1),
-               rng.Uniform(0.0, kPi),
-               half,
-               Reflectivity(rng, 0.1, 0.9)));
+    const float refl = Reflectivity(rng, 0.1, 0.9);  // drawn last argument first
+    const double yaw = rng.Uniform(0.0, kPi);
+    s->Add(Box(g.At(p) + Eigen::Vector3d(0.0, 0.0, half.z() - 0.1), yaw, half, refl));
   }
 }
 
@@ -829,27 +843,26 @@ void AddFloorStructures(const Hall& h, Rng& rng, Scene* s) {
   for (int k = 0; k < n_vertical; ++k) {
     if (!DrawClearPoint(rng, lo, hi, h.sensor, 2.0, &p)) continue;
     const Eigen::Vector3d a = h.layout.ToB(p.x(), p.y(), z0);
-    s->Add(Cylinder(a,
-                    a + Eigen::Vector3d(0.0, 0.0, h.height),
-                    rng.Uniform(0.05, 0.2),
-                    Reflectivity(rng, 0.2, 0.8)));
+    const float refl = Reflectivity(rng, 0.2, 0.8);  // drawn last argument first
+    const double radius = rng.Uniform(0.05, 0.2);
+    s->Add(Cylinder(a, a + Eigen::Vector3d(0.0, 0.0, h.height), radius, refl));
   }
   const int n_tanks = rng.UniformInt(1, 4);
   for (int k = 0; k < n_tanks; ++k) {
     const double r = rng.Uniform(1.0, 2.5);
     if (!DrawClearPoint(rng, lo, hi, h.sensor, 4.0 + r, &p)) continue;
     const Eigen::Vector3d a = h.layout.ToB(p.x(), p.y(), z0 - 0.1);
-    s->Add(Cylinder(
-        a, a + Eigen::Vector3d(0.0, 0.0, rng.Uniform(2.0, 6.0)), r, Reflectivity(rng, 0.3, 0.8)));
+    const float refl = Reflectivity(rng, 0.3, 0.8);  // drawn last argument first
+    const double height = rng.Uniform(2.0, 6.0);
+    s->Add(Cylinder(a, a + Eigen::Vector3d(0.0, 0.0, height), r, refl));
   }
   const int n_machines = rng.UniformInt(2, 6);
   for (int k = 0; k < n_machines; ++k) {
-    const Eigen::Vector3d half(rng.Uniform(0.5, 1.5), rng.Uniform(0.5, 1.5), rng.Uniform(0.4, 1.2));
+    const Eigen::Vector3d half = DrawHalfSizes(rng, {0.5, 1.5}, {0.5, 1.5}, {0.4, 1.2});
     if (!DrawClearPoint(rng, lo, hi, h.sensor, 1.5 + half.head<2>().norm(), &p)) continue;
-    s->Add(Box(h.layout.ToB(p.x(), p.y(), z0 + half.z()),
-               h.layout.yaw + rng.Uniform(0.0, kPi),
-               half,
-               Reflectivity(rng, 0.1, 0.8)));
+    const float refl = Reflectivity(rng, 0.1, 0.8);  // drawn last argument first
+    const double yaw = h.layout.yaw + rng.Uniform(0.0, kPi);
+    s->Add(Box(h.layout.ToB(p.x(), p.y(), z0 + half.z()), yaw, half, refl));
   }
 }
 
@@ -862,7 +875,9 @@ struct Run {
 /// sensor.
 Run DrawRun(Rng& rng, double dir, double z) {
   const Eigen::Vector2d u(std::cos(dir), std::sin(dir)), n(-u.y(), u.x());
-  const Eigen::Vector2d mid = n * rng.Uniform(-10.0, 10.0) + u * rng.Uniform(-5.0, 5.0);
+  const double along = rng.Uniform(-5.0, 5.0);  // drawn in a fixed order
+  const double across = rng.Uniform(-10.0, 10.0);
+  const Eigen::Vector2d mid = n * across + u * along;
   const double half = 0.5 * rng.Uniform(10.0, 30.0);
   const Eigen::Vector2d a = mid - u * half, b = mid + u * half;
   return {{a.x(), a.y(), z}, {b.x(), b.y(), z}};
@@ -873,9 +888,13 @@ void AddOverhead(const Hall& h, Rng& rng, Scene* s) {
   const double z_max = h.floor_z + h.height - 0.3;
   const int n_racks = rng.UniformInt(2, 4);
   for (int k = 0; k < n_racks; ++k) {
-    const double dir = rng.Uniform() < 0.7 ? h.layout.yaw + rng.UniformInt(0, 1) * 0.5 * kPi +
-                                                 rng.Uniform(-5.0, 5.0) * kDegToRad
-                                           : rng.Uniform(0.0, kPi);
+    double dir = 0.0;
+    if (rng.Uniform() < 0.7) {
+      const int quarter = rng.UniformInt(0, 1);  // drawn in a fixed order
+      dir = h.layout.yaw + quarter * 0.5 * kPi + rng.Uniform(-5.0, 5.0) * kDegToRad;
+    } else {
+      dir = rng.Uniform(0.0, kPi);
+    }
     const double z = std::min(h.floor_z + rng.Uniform(2.5, 5.0), z_max);
     const Run run = DrawRun(rng, dir, z);
     const Eigen::Vector3d u = (run.b - run.a).normalized();
@@ -894,7 +913,8 @@ void AddOverhead(const Hall& h, Rng& rng, Scene* s) {
   for (int k = 0; k < n_single; ++k) {
     const double z = std::min(h.floor_z + rng.Uniform(2.5, 5.0), z_max);
     const Run run = DrawRun(rng, rng.Uniform(0.0, kPi), z);
-    s->Add(Cylinder(run.a, run.b, rng.Uniform(0.05, 0.4), Reflectivity(rng, 0.2, 0.9)));
+    const float refl = Reflectivity(rng, 0.2, 0.9);  // drawn last argument first
+    s->Add(Cylinder(run.a, run.b, rng.Uniform(0.05, 0.4), refl));
   }
   const int n_beams = rng.UniformInt(4, 10);
   for (int k = 0; k < n_beams; ++k) {
@@ -962,8 +982,8 @@ Scene MakePipesScene(std::uint64_t seed) {
 Scene MakeFloorScene(std::uint64_t seed) {
   Rng rng(DeriveSeed(seed, Stream::kScene, kFloorTag));
   Scene s;
-  s.Add(HorizontalRect(
-      {0.0, 0.0, -rng.Uniform(0.6, 0.9)}, 0.0, 60.0, 60.0, Reflectivity(rng, 0.1, 0.3)));
+  const float refl = Reflectivity(rng, 0.1, 0.3);  // drawn last argument first
+  s.Add(HorizontalRect({0.0, 0.0, -rng.Uniform(0.6, 0.9)}, 0.0, 60.0, 60.0, refl));
   s.Build();
   return s;
 }

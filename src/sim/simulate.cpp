@@ -328,9 +328,12 @@ void SimulateBlock(const Context& ctx, std::uint64_t b, Block* out) {
     const double s = ctx.pattern.Time(i);
     const Eigen::Vector3d d_table = ctx.pattern.Direction(i);
     Eigen::Vector3d d_cast = d_table;
-    if (ang_sigma > 0.0)
-      d_cast = (d_table + ang_sigma * Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal()))
-                   .normalized();
+    if (ang_sigma > 0.0) {
+      // Drawn in a fixed order (z, y, x): not as constructor arguments, whose order C++ leaves
+      // open.
+      const double nz = rng.Normal(), ny = rng.Normal(), nx = rng.Normal();
+      d_cast = (d_table + ang_sigma * Eigen::Vector3d(nx, ny, nz)).normalized();
+    }
     if (ctx.vibration.active()) {
       const Extrinsic v = vibration.Perturb(ctx.truth);
       R = v.Rotation();

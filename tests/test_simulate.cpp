@@ -14,6 +14,7 @@
 #include <fstream>
 #include <numeric>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "limo/core/error.hpp"
@@ -507,6 +508,188 @@ TEST(Scenes, VolumetricCrownsReturnInsideOrPassThrough) {
   EXPECT_NEAR(depth / hits, 0.5, 0.03);
 }
 
+// ----- Room size, rough surfaces, least truth offsets -----
+
+TEST(Scenes, RoomHasTheRequestedSize) {
+  SimulationConfig c = CleanConfig(SceneKind::kRoom, 1);
+  // Default ranges: the floor (primitive 0, 5 m beyond the walls) and ceiling (primitive 1).
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    c.seed = seed;
+    const detail::Scene s = detail::BuildScene(c);
+    const detail::Primitive& floor = s.primitives()[0];
+    EXPECT_GE(2.0 * (floor.half.x() - 5.0), 12.0);
+    EXPECT_LE(2.0 * (floor.half.x() - 5.0), 25.0);
+    EXPECT_GE(2.0 * (floor.half.y() - 5.0), 8.0);
+    EXPECT_LE(2.0 * (floor.half.y() - 5.0), 15.0);
+  }
+  // A 30 x 20 x 8 m hall with the sensor at its centre: walls 10 and 15 m away.
+  c.room_length_min_m = c.room_length_max_m = 30.0;
+  c.room_width_min_m = c.room_width_max_m = 20.0;
+  c.room_height_min_m = c.room_height_max_m = 8.0;
+  c.room_sensor_offset_fraction = 0.0;
+  const detail::Scene s = detail::BuildScene(c);
+  const auto& prims = s.primitives();
+  EXPECT_NEAR(prims[0].half.x(), 15.0 + 5.0, 1e-9);
+  EXPECT_NEAR(prims[0].half.y(), 10.0 + 5.0, 1e-9);
+  EXPECT_NEAR(prims[1].center.z() - prims[0].center.z(), 8.0, 1e-9);
+  detail::Hit up, down;
+  ASSERT_TRUE(s.Cast({0.0, 0.0, 0.0}, Eigen::Vector3d::UnitZ(), 0.1, 40.0, 0, &up));
+  ASSERT_TRUE(s.Cast({0.0, 0.0, 0.0}, -Eigen::Vector3d::UnitZ(), 0.1, 40.0, 0, &down));
+  EXPECT_NEAR(up.range + down.range, 8.0, 1e-9);
+  // Wall distances: every full-height vertical rectangle (walls, door pieces, the corridor wall
+  // behind the door) is at least 10 m away, the nearest exactly 10 m, and 15 m occurs.
+  double nearest = 1e9;
+  int at15 = 0;
+  for (std::size_t k = 2; k < prims.size(); ++k) {
+    const detail::Primitive& p = prims[k];
+    if (p.shape != detail::Shape::kRect || std::abs(p.axes(2, 1)) < 0.5) continue;  // vertical
+    if (std::abs(p.half.y() - 4.0) > 1e-9) continue;                                // full height
+    const double d = std::abs(p.axes.col(2).dot(p.center));
+    nearest = std::min(nearest, d);
+    if (std::abs(d - 15.0) < 1e-9) ++at15;
+  }
+  EXPECT_NEAR(nearest, 10.0, 1e-9);
+  EXPECT_GE(at15, 1);
+  // And a simulation sees walls that far.
+  c.num_points = 20000;
+  const Simulation sim = Simulate(c);
+  double farthest = 0.0;
+  for (const auto& p : sim.scan.points) farthest = std::max(farthest, p.norm());
+  EXPECT_GT(farthest, 15.0);
+}
+
+/// @brief Per point of a clean simulation (no noise, vibration or outliers): where the beam hit
+/// the ideal surface (in B) and the rough surface's displacement along its normal there (from
+/// the measured minus the ideal range; only where |cos(incidence)| > 0.3, below the floor).
+struct RoughSample {
+  Eigen::Vector3d at;
+  double h = 0.0;
+};
+std::vector<RoughSample> RoughSamples(const Simulation& s, const detail::Scene& scene) {
+  const EncoderLookup enc(s.encoder, s.truth.motor);
+  const Eigen::Matrix3d R = s.truth.extrinsic.Rotation();
+  std::vector<RoughSample> out;
+  for (std::size_t i = 0; i < s.scan.size(); ++i) {
+    const Eigen::Matrix3d Rz = RotZ(enc.Theta(s.scan.times[i] + s.truth.motor.time_offset_s));
+    const Eigen::Vector3d& p = s.scan.points[i];
+    const Eigen::Vector3d o = Rz * s.truth.extrinsic.translation, d = Rz * R * p.normalized();
+    detail::Hit hit;
+    if (!scene.Cast(o, d, 0.1, 40.0, 0, &hit)) continue;
+    const double cos_inc = std::abs(hit.normal.dot(d));
+    if (cos_inc < 0.3) continue;
+    out.push_back({o + hit.range * d, -(p.norm() - hit.range) * cos_inc});
+  }
+  return out;
+}
+
+double Correlation(const std::vector<std::pair<double, double>>& pairs) {
+  double ma = 0, mb = 0;
+  for (const auto& [a, b] : pairs) ma += a, mb += b;
+  ma /= pairs.size(), mb /= pairs.size();
+  double sab = 0, saa = 0, sbb = 0;
+  for (const auto& [a, b] : pairs) {
+    sab += (a - ma) * (b - mb), saa += (a - ma) * (a - ma), sbb += (b - mb) * (b - mb);
+  }
+  return sab / std::sqrt(saa * sbb);
+}
+
+TEST(Roughness, IsCorrelatedOverItsLengthAndHasTheRequestedSigma) {
+  SimulationConfig c = CleanConfig(SceneKind::kRoom, 100000);
+  c.surface_roughness_m = 0.01;
+  c.surface_roughness_length_m = 0.1;
+  const Simulation s = Simulate(c);
+  const std::vector<RoughSample> v = RoughSamples(s, detail::BuildScene(c));
+  ASSERT_GT(v.size(), 50000u);
+  double sum2 = 0.0;
+  for (const RoughSample& r : v) sum2 += r.h * r.h;
+  EXPECT_NEAR(std::sqrt(sum2 / v.size()), 0.01, 0.0025);
+  // Nearby returns (< 2 cm apart: found through a 2 cm voxel hash) agree; returns > 1 m apart
+  // do not; at the correlation length the correlation is about exp(-1/2).
+  std::vector<std::size_t> order(v.size());
+  std::iota(order.begin(), order.end(), 0);
+  const auto key = [&](std::size_t i) {
+    const Eigen::Vector3d q = (v[i].at / 0.02).array().floor();
+    return std::make_tuple(q.x(), q.y(), q.z());
+  };
+  std::sort(
+      order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  std::vector<std::pair<double, double>> near, far;
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    const RoughSample &a = v[order[k - 1]], &b = v[order[k]];
+    if (key(order[k - 1]) == key(order[k]) && (a.at - b.at).norm() < 0.02)
+      near.push_back({a.h, b.h});
+  }
+  for (std::size_t i = 0; i + v.size() / 2 < v.size(); i += 3) {
+    const RoughSample &a = v[i], &b = v[i + v.size() / 2];
+    if ((a.at - b.at).norm() > 1.0) far.push_back({a.h, b.h});
+  }
+  ASSERT_GT(near.size(), 200u);
+  ASSERT_GT(far.size(), 5000u);
+  EXPECT_GT(Correlation(near), 0.95);
+  EXPECT_LT(std::abs(Correlation(far)), 0.2);
+  // Per-return noise would not correlate at all: the same scan with range noise instead.
+  c.surface_roughness_m = 0.0;
+  c.range_noise_m = 0.01;
+  const Simulation n = Simulate(c);
+  const std::vector<RoughSample> w = RoughSamples(n, detail::BuildScene(c));
+  std::vector<std::pair<double, double>> near_noise;
+  for (std::size_t i = 1; i < w.size(); ++i)
+    if ((w[i].at - w[i - 1].at).norm() < 0.02) near_noise.push_back({w[i - 1].h, w[i].h});
+  if (near_noise.size() > 100) EXPECT_LT(std::abs(Correlation(near_noise)), 0.3);
+}
+
+TEST(Roughness, ChangesOnlyTheRanges) {
+  SimulationConfig c;  // default noise, vibration, outliers
+  c.num_points = 40000;
+  const Simulation a = Simulate(c);
+  c.surface_roughness_m = 0.005;
+  const Simulation b = Simulate(c);
+  ASSERT_EQ(a.scan.size(), b.scan.size());
+  EXPECT_TRUE(a.scan.times == b.scan.times);
+  EXPECT_TRUE(a.encoder.angles == b.encoder.angles);
+  EXPECT_EQ(a.truth.extrinsic.roll_rad, b.truth.extrinsic.roll_rad);
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < a.scan.size(); ++i) {
+    ASSERT_LT((a.scan.points[i].normalized() - b.scan.points[i].normalized()).norm(), 1e-9);
+    if (a.scan.points[i] != b.scan.points[i]) ++moved;
+  }
+  EXPECT_GT(moved, a.scan.size() * 9 / 10);
+  // The room-size fields at their defaults change nothing.
+  c.surface_roughness_m = 0.0;
+  c.room_length_min_m = 12.0, c.room_length_max_m = 25.0;
+  c.room_sensor_offset_fraction = 0.7;
+  ExpectSameSimulation(a, Simulate(c));
+}
+
+TEST(Simulate, LeastTruthOffsetsGiveMagnitudesInRangeWithBothSigns) {
+  SimulationConfig c = CleanConfig(SceneKind::kRoom, 1000);
+  c.min_angle_offset_deg = 0.5, c.max_angle_offset_deg = 3.0;
+  c.min_translation_offset_m = 0.005, c.max_translation_offset_m = 0.03;
+  int negative = 0, positive = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    c.seed = seed;
+    const Extrinsic t = Simulate(c).truth.extrinsic;
+    for (const double d : {t.roll_rad - c.nominal.roll_rad, t.pitch_rad - c.nominal.pitch_rad}) {
+      EXPECT_GE(std::abs(d), 0.5 * kDeg - 1e-12);
+      EXPECT_LE(std::abs(d), 3.0 * kDeg + 1e-12);
+      (d < 0 ? negative : positive)++;
+    }
+    for (const double d : {t.translation.x(), t.translation.y()}) {
+      EXPECT_GE(std::abs(d), 0.005 - 1e-12);
+      EXPECT_LE(std::abs(d), 0.03 + 1e-12);
+      (d < 0 ? negative : positive)++;
+    }
+  }
+  EXPECT_GT(negative, 10);
+  EXPECT_GT(positive, 10);
+  // Exact corners: min = max.
+  c.min_angle_offset_deg = c.max_angle_offset_deg = 10.0;
+  c.min_translation_offset_m = c.max_translation_offset_m = 0.1;
+  const Extrinsic t = Simulate(c).truth.extrinsic;
+  EXPECT_NEAR(std::abs(t.roll_rad - c.nominal.roll_rad), 10.0 * kDeg, 1e-12);
+  EXPECT_NEAR(std::abs(t.translation.y()), 0.1, 1e-12);
+}
+
 // ----- Configuration -----
 
 TEST(Config, InvalidValuesThrowInvalidConfigListingEveryProblem) {
@@ -518,6 +701,18 @@ TEST(Config, InvalidValuesThrowInvalidConfigListingEveryProblem) {
   EXPECT_EQ(bad([](SimulationConfig& c) { c.num_points = 0; }), ErrorCode::kInvalidConfig);
   EXPECT_EQ(bad([](SimulationConfig& c) { c.point_rate_hz = -1.0; }), ErrorCode::kInvalidConfig);
   EXPECT_EQ(bad([](SimulationConfig& c) { c.outlier_fraction = 1.5; }), ErrorCode::kInvalidConfig);
+  EXPECT_EQ(bad([](SimulationConfig& c) { c.surface_roughness_m = -0.01; }),
+            ErrorCode::kInvalidConfig);
+  EXPECT_EQ(bad([](SimulationConfig& c) { c.surface_roughness_length_m = 0.0; }),
+            ErrorCode::kInvalidConfig);
+  EXPECT_EQ(bad([](SimulationConfig& c) { c.room_length_min_m = 30.0; }),  // above the max
+            ErrorCode::kInvalidConfig);
+  EXPECT_EQ(bad([](SimulationConfig& c) { c.room_width_min_m = c.room_width_max_m = 4.0; }),
+            ErrorCode::kInvalidConfig);
+  EXPECT_EQ(bad([](SimulationConfig& c) { c.room_sensor_offset_fraction = 1.5; }),
+            ErrorCode::kInvalidConfig);
+  EXPECT_EQ(bad([](SimulationConfig& c) { c.min_angle_offset_deg = 5.0; }),  // above the max
+            ErrorCode::kInvalidConfig);
   EXPECT_EQ(bad([](SimulationConfig& c) { c.max_range_m = 0.05; }), ErrorCode::kInvalidConfig);
   EXPECT_EQ(bad([](SimulationConfig& c) { c.encoder_rate_hz = 0.0; }), ErrorCode::kInvalidConfig);
   EXPECT_EQ(bad([](SimulationConfig& c) { c.speed_ripple = 1.0; }), ErrorCode::kInvalidConfig);

@@ -2,9 +2,9 @@
 // Copyright (c) 2026 the limo-calib authors
 //
 // What a real site adds to the ideal scene (SimulationConfig, "Disturbances"): the robot's own
-// body under the motor, people walking through the scan, airborne dust and multipath returns.
-// Each is off by default and draws from its own random stream, so a run without it is unchanged
-// bit for bit.
+// body under the motor, people walking through the scan, airborne dust and multipath returns,
+// and rough surfaces. Each is off by default and draws from its own random stream, so a run
+// without it is unchanged bit for bit.
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -78,6 +78,27 @@ bool InSight(const Scene& scene, const Eigen::Vector2d& p) {
 }
 
 }  // namespace
+
+Roughness::Roughness(double sigma_m, double length_m, std::uint64_t seed) {
+  active_ = sigma_m > 0.0 && length_m > 0.0;
+  if (!active_) return;
+  // Wave vectors ~ N(0, I / L^2) give E[cos(k.d)] = exp(-|d|^2 / (2 L^2)): a Gaussian
+  // correlation of length L; uniform phases make the sum stationary with variance sigma^2.
+  Rng rng(DeriveSeed(seed, Stream::kRoughness));
+  for (int w = 0; w < kWaves; ++w) {
+    const double kx = rng.Normal(), ky = rng.Normal(), kz = rng.Normal();
+    k_[w] = Eigen::Vector3d(kx, ky, kz) / length_m;
+    phase_[w] = rng.Uniform(0.0, kTwoPi);
+  }
+  amplitude_ = sigma_m * std::sqrt(2.0 / kWaves);
+}
+
+double Roughness::At(const Eigen::Vector3d& x) const {
+  if (!active_) return 0.0;
+  double h = 0.0;
+  for (int w = 0; w < kWaves; ++w) h += std::cos(k_[w].dot(x) + phase_[w]);
+  return amplitude_ * h;
+}
 
 void AddRobotBody(Scene* scene) {
   const double mid_z = 0.5 * (kBodyTopZ + kBodyBottomZ);

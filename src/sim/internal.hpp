@@ -31,6 +31,7 @@ enum class Stream : std::uint64_t {
   kEncoder = 5,    ///< encoder timing jitter (one draw per sample index)
   kFiring = 6,     ///< per-block noise draws (one generator per block of firings)
   kPeople = 7,     ///< walking people: paths
+  kRoughness = 8,  ///< surface roughness field: wave vectors and phases
 };
 
 /// @brief SplitMix64 finaliser: a bijective 64-bit mixer.
@@ -224,8 +225,35 @@ double DistanceToPrimitive(const Primitive& p, const Eigen::Vector3d& x);
 /// @brief Axis-aligned bounding box of a primitive in B.
 void PrimitiveBounds(const Primitive& p, Eigen::Vector3d* lo, Eigen::Vector3d* hi);
 
+/// @brief Size ranges of the room scene (SimulationConfig::room_*).
+struct RoomSize {
+  double length_min = 12.0, length_max = 25.0;  ///< [m]
+  double width_min = 8.0, width_max = 15.0;     ///< [m]
+  double height_min = 3.0, height_max = 6.0;    ///< [m]
+  double sensor_offset_fraction = 0.7;          ///< see SimulationConfig
+};
+
 /// @brief Indoor hall (Site 1): floor, ceiling, four walls with a doorway, pillars, furniture.
-Scene MakeRoomScene(std::uint64_t seed);
+Scene MakeRoomScene(std::uint64_t seed, const RoomSize& size = RoomSize{});
+
+/// @brief Surface roughness (SimulationConfig::surface_roughness_m): a stationary Gaussian random
+/// field over B as a sum of random cosines (random Fourier features of a Gaussian correlation),
+/// seeded from Stream::kRoughness. Thread-safe after construction.
+class Roughness {
+ public:
+  /// @param sigma_m [m] 1-sigma; @param length_m [m] correlation length; 0 sigma: inactive.
+  Roughness(double sigma_m, double length_m, std::uint64_t seed);
+  bool active() const { return active_; }
+  /// @brief [m] displacement of the surface along its normal at the point x of B.
+  double At(const Eigen::Vector3d& x) const;
+
+ private:
+  static constexpr int kWaves = 64;
+  Eigen::Vector3d k_[kWaves];  ///< [rad/m] wave vectors
+  double phase_[kWaves] = {};
+  double amplitude_ = 0.0;  ///< sigma * sqrt(2 / kWaves)
+  bool active_ = false;
+};
 /// @brief Outdoor (Site 2): sloped ground, facades, trees with foliage crowns, bushes, poles.
 Scene MakeTreesScene(std::uint64_t seed);
 /// @brief Industrial (Site 3): floor, walls, columns, overhead pipes and beams, tanks.

@@ -535,15 +535,16 @@ struct Room {
   Layout layout;
 };
 
-Room DrawRoom(Rng& rng) {
+Room DrawRoom(Rng& rng, const RoomSize& size) {
   Room r;
-  r.length = rng.Uniform(12.0, 25.0);
-  r.width = rng.Uniform(8.0, 15.0);
-  r.height = rng.Uniform(3.0, 6.0);
+  r.length = rng.Uniform(size.length_min, size.length_max);
+  r.width = rng.Uniform(size.width_min, size.width_max);
+  r.height = rng.Uniform(size.height_min, size.height_max);
   r.floor_z = -rng.Uniform(0.5, 0.8);
   constexpr double kWallClearance = 2.5;  // [m] sensor to the nearest wall, at least
-  r.sensor = {rng.Uniform(-1.0, 1.0) * (0.5 * r.length - kWallClearance) * 0.7,
-              rng.Uniform(-1.0, 1.0) * (0.5 * r.width - kWallClearance) * 0.7};
+  const double f = size.sensor_offset_fraction;
+  r.sensor = {rng.Uniform(-1.0, 1.0) * (0.5 * r.length - kWallClearance) * f,
+              rng.Uniform(-1.0, 1.0) * (0.5 * r.width - kWallClearance) * f};
   r.layout = MakeLayout(rng.Uniform(0.0, kTwoPi), r.sensor);
   return r;
 }
@@ -932,9 +933,9 @@ void AddOverhead(const Hall& h, Rng& rng, Scene* s) {
 
 }  // namespace
 
-Scene MakeRoomScene(std::uint64_t seed) {
+Scene MakeRoomScene(std::uint64_t seed, const RoomSize& size) {
   Rng rng(DeriveSeed(seed, Stream::kScene, kRoomTag));
-  const Room room = DrawRoom(rng);
+  const Room room = DrawRoom(rng, size);
   Scene s;
   AddRoomShell(room, rng, &s);
   AddPillars(room, rng, &s);
@@ -1017,8 +1018,14 @@ namespace {
 
 Scene BuildSite(const SimulationConfig& config) {
   switch (config.scene) {
-    case SceneKind::kRoom:
-      return MakeRoomScene(config.seed);
+    case SceneKind::kRoom: {
+      RoomSize size;
+      size.length_min = config.room_length_min_m, size.length_max = config.room_length_max_m;
+      size.width_min = config.room_width_min_m, size.width_max = config.room_width_max_m;
+      size.height_min = config.room_height_min_m, size.height_max = config.room_height_max_m;
+      size.sensor_offset_fraction = config.room_sensor_offset_fraction;
+      return MakeRoomScene(config.seed, size);
+    }
     case SceneKind::kTrees:
       return MakeTreesScene(config.seed);
     case SceneKind::kPipes:

@@ -49,6 +49,9 @@ constexpr float kMaxIntensity = 255.0f;
 constexpr double kDiffuseShare = 0.75;  ///< share of intensity that follows cos(incidence)
 constexpr float kOutlierIntensity = 5.0f;
 constexpr int kMaxPeople = 100;
+constexpr double kMinRoomSideM = 6.0;    ///< [m] room length/width: sensor clearance, a doorway
+constexpr double kMinRoomHeightM = 2.5;  ///< [m] room height: a doorway
+constexpr double kMinRoughCos = 0.25;    ///< |cos(incidence)| floor of the roughness' range change
 
 // ---------------------------------------------------------------------------------------------
 // Config validation.
@@ -73,6 +76,21 @@ void ValidateSensor(const SimulationConfig& c, Problems* p) {
                c.dust_fraction + c.multipath_fraction <= 1.0,
            "dust_fraction and multipath_fraction must be >= 0 with a sum <= 1");
   p->Check(c.people >= 0 && c.people <= kMaxPeople, "people must be in [0, 100]");
+  p->Check(NonNegative(c.surface_roughness_m), "surface_roughness_m must be >= 0");
+  p->Check(Positive(c.surface_roughness_length_m), "surface_roughness_length_m must be > 0");
+  if (c.scene == SceneKind::kRoom) {
+    const auto range_ok = [](double lo, double hi, double least) {
+      return std::isfinite(lo) && std::isfinite(hi) && lo >= least && hi >= lo;
+    };
+    p->Check(range_ok(c.room_length_min_m, c.room_length_max_m, kMinRoomSideM),
+             "room_length_min_m/max_m must satisfy 6 <= min <= max");
+    p->Check(range_ok(c.room_width_min_m, c.room_width_max_m, kMinRoomSideM),
+             "room_width_min_m/max_m must satisfy 6 <= min <= max");
+    p->Check(range_ok(c.room_height_min_m, c.room_height_max_m, kMinRoomHeightM),
+             "room_height_min_m/max_m must satisfy 2.5 <= min <= max");
+    p->Check(NonNegative(c.room_sensor_offset_fraction) && c.room_sensor_offset_fraction <= 1.0,
+             "room_sensor_offset_fraction must be in [0, 1]");
+  }
   if (c.scene == SceneKind::kReal) {
     p->Check(!c.real_scan_path.empty(), "scene 'real' needs real_scan_path");
     p->Check(NonNegative(c.real_min_range_m), "real_min_range_m must be >= 0");
@@ -106,6 +124,11 @@ void ValidateMount(const SimulationConfig& c, Problems* p) {
   p->Check(NonNegative(c.max_angle_offset_deg) && c.max_angle_offset_deg <= kMaxAngleOffsetDeg,
            "max_angle_offset_deg must be in [0, 45]");
   p->Check(NonNegative(c.max_translation_offset_m), "max_translation_offset_m must be >= 0");
+  p->Check(NonNegative(c.min_angle_offset_deg) && c.min_angle_offset_deg <= c.max_angle_offset_deg,
+           "min_angle_offset_deg must be in [0, max_angle_offset_deg]");
+  p->Check(NonNegative(c.min_translation_offset_m) &&
+               c.min_translation_offset_m <= c.max_translation_offset_m,
+           "min_translation_offset_m must be in [0, max_translation_offset_m]");
   p->Check(NonNegative(c.vibration_deg), "vibration_deg must be >= 0");
   p->Check(NonNegative(c.vibration_m), "vibration_m must be >= 0");
 }
@@ -200,11 +223,28 @@ EncoderSamples MakeEncoder(const SimulationConfig& c,
   return enc;
 }
 
-/// @brief True extrinsic: roll, pitch, x, y drawn uniformly around nominal; yaw and z nominal.
+/// @brief True extrinsic: roll, pitch, x, y drawn uniformly around nominal (or, with a least
+/// offset, a random sign times a magnitude uniform in [min, max]); yaw and z nominal.
 Extrinsic DrawTruth(const SimulationConfig& c) {
   detail::Rng rng(detail::DeriveSeed(c.seed, detail::Stream::kTruth));
   const double da = c.max_angle_offset_deg * kDegToRad, dt = c.max_translation_offset_m;
   Extrinsic e = c.nominal;
+  if (c.min_angle_offset_deg > 0.0 || c.min_translation_offset_m > 0.0) {
+    const double a0 = c.min_angle_offset_deg * kDegToRad, t0 = c.min_translation_offset_m;
+    // One draw each, in a fixed order: sign from the first half of [0, 1), magnitude from the
+    // position within the half.
+    const auto signed_draw = [&rng](double lo, double hi) {
+      const double v = 2.0 * rng.Uniform() - 1.0;
+      return (v < 0.0 ? -1.0 : 1.0) * (lo + (hi - lo) * std::abs(v));
+    };
+    const double roll = signed_draw(a0, da), pitch = signed_draw(a0, da);
+    const double x = signed_draw(t0, dt), y = signed_draw(t0, dt);
+    e.roll_rad += roll;
+    e.pitch_rad += pitch;
+    e.translation.x() += x;
+    e.translation.y() += y;
+    return e;
+  }
   e.roll_rad += rng.Uniform(-da, da);
   e.pitch_rad += rng.Uniform(-da, da);
   e.translation.x() += rng.Uniform(-dt, dt);
@@ -293,6 +333,7 @@ struct Context {
   const Vibration& vibration;
   const Extrinsic& truth;
   const std::vector<detail::Walker>& walkers;  ///< people, moving with the firing time
+  const detail::Roughness& roughness;          ///< surface roughness (inactive: ideal)
 };
 
 /// @brief Returns of one block of firings, times relative to the first firing.
@@ -350,6 +391,11 @@ void SimulateBlock(const Context& ctx, std::uint64_t b, Block* out) {
       found = detail::CastWalkers(ctx.walkers, s, origin, dir, c.min_range_m, tmax, &hit) || found;
     }
     if (!found) continue;
+    if (ctx.roughness.active()) {  // the surface displaced along its normal at the hit point
+      const double cos_inc = std::max(std::abs(hit.normal.dot(dir)), kMinRoughCos);
+      hit.range = std::max(hit.range - ctx.roughness.At(origin + hit.range * dir) / cos_inc,
+                           kMinReportedRangeM);
+    }
     double range = hit.range + c.range_noise_m * noise;
     float intensity = Intensity(hit, dir);
     if (u_outlier < c.outlier_fraction) {
@@ -444,7 +490,10 @@ Simulation Simulate(const SimulationConfig& config) {
                                 static_cast<double>(config.num_points) / config.point_rate_hz,
                                 config.seed)
           : std::vector<detail::Walker>{};
-  const Context ctx{config, pattern, scene, motor, vibration, sim.truth.extrinsic, walkers};
+  const detail::Roughness roughness(
+      config.surface_roughness_m, config.surface_roughness_length_m, config.seed);
+  const Context ctx{
+      config, pattern, scene, motor, vibration, sim.truth.extrinsic, walkers, roughness};
   sim.scan = Assemble(FireUntilEnough(ctx), config.num_points, config.start_time_s);
   const double s_last = sim.scan.times.back() - config.start_time_s;
   sim.encoder = MakeEncoder(config, sim.truth.motor, motor, s_last);

@@ -67,6 +67,25 @@ struct SimulationConfig {
   double max_range_m = 40.0;           ///< [m] no return beyond this
   double start_time_s = 1700000000.0;  ///< [s] absolute time of the first firing
 
+  // Room scene (kRoom) size: length, width and height drawn uniformly in [min, max] (equal
+  // bounds: that size exactly); the defaults are the benchmark's rooms. 30 x 20 x 8 m with
+  // room_sensor_offset_fraction 0.2 is a large hall whose walls are 10-15 m from the sensor.
+  double room_length_min_m = 12.0, room_length_max_m = 25.0;  ///< [m] >= 6
+  double room_width_min_m = 8.0, room_width_max_m = 15.0;     ///< [m] >= 6
+  double room_height_min_m = 3.0, room_height_max_m = 6.0;    ///< [m] >= 2.5
+  /// How far off the room's centre the sensor may stand, as a fraction of (half size - 2.5 m),
+  /// per axis, uniform in [-f, f]; 0: at the centre. In [0, 1].
+  double room_sensor_offset_fraction = 0.7;
+
+  /// [m] 1-sigma roughness of every surface: each surface is displaced along its normal by a
+  /// smooth, stationary Gaussian random field of the hit point (the same spot always gets the
+  /// same displacement: returns from one spot agree, unlike range_noise_m), whose correlation is
+  /// exp(-d^2 / (2 L^2)) with L = surface_roughness_length_m. The range changes by the
+  /// displacement / |cos(incidence)| (|cos| floored at 0.25). 0: ideal surfaces. Drawn from its
+  /// own random stream: turning it on changes no other draw.
+  double surface_roughness_m = 0.0;
+  double surface_roughness_length_m = 0.1;  ///< [m] correlation length L of the roughness, > 0
+
   // Disturbances of a real site, all off by default (docs/method.md, "Outliers, people and the
   // robot's own body"). Each draws from its own random stream: turning one on leaves every
   // other draw, and so a run without it, unchanged.
@@ -98,10 +117,13 @@ struct SimulationConfig {
   /// truth's time offset is encoder_time_offset_s.
   MotorModel motor;
 
-  // Mount: nominal rig and random truth offsets drawn uniformly in +-max.
+  // Mount: nominal rig and random truth offsets drawn uniformly in +-max; with a min > 0 (of
+  // either kind) each offset is instead a random sign times a magnitude uniform in [min, max].
   Extrinsic nominal{0.0, DegToRad(-60.0), 0.0, Eigen::Vector3d::Zero()};
   double max_angle_offset_deg = 3.0;       ///< [deg] roll and pitch offsets of the truth
   double max_translation_offset_m = 0.03;  ///< [m] x and y offsets of the truth
+  double min_angle_offset_deg = 0.0;       ///< [deg] least |roll|, |pitch| offset, <= max
+  double min_translation_offset_m = 0.0;   ///< [m] least |x|, |y| offset, <= max
   double vibration_deg = 0.005;            ///< [deg] 1-sigma mount vibration (roll/pitch), 20-80 Hz
   double vibration_m = 0.0002;             ///< [m] 1-sigma mount vibration (translation)
 };

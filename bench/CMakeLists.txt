@@ -69,3 +69,10 @@ if(fastcdr_FOUND)
 else()
   message(STATUS "limo: bench_cdr skipped (libfastcdr-dev not found)")
 endif()
+
+# docs/matrix.md: the adverse-condition matrix of issue 15 (scripts/bench_matrix.sh).
+add_executable(limo_matrix matrix.cpp)
+target_link_libraries(limo_matrix PRIVATE limo::limo limo::sim CLI11::CLI11)
+target_compile_definitions(limo_matrix PRIVATE LIMO_DATA_DIR="${LIMO_DATA_DIR}")
+set_target_properties(limo_matrix PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+limo_set_warnings(limo_matrix)

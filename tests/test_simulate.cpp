@@ -593,6 +593,24 @@ double Correlation(const std::vector<std::pair<double, double>>& pairs) {
   return sab / std::sqrt(saa * sbb);
 }
 
+/// @brief Pairs of samples closer than `d` (neighbours in a hash of voxels of size d).
+std::vector<std::pair<double, double>> NearPairs(const std::vector<RoughSample>& v, double d) {
+  const auto key = [&](std::size_t i) {
+    const Eigen::Vector3d q = (v[i].at / d).array().floor();
+    return std::make_tuple(q.x(), q.y(), q.z());
+  };
+  std::vector<std::size_t> order(v.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(
+      order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  std::vector<std::pair<double, double>> pairs;
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    const RoughSample &a = v[order[k - 1]], &b = v[order[k]];
+    if (key(order[k - 1]) == key(order[k]) && (a.at - b.at).norm() < d) pairs.push_back({a.h, b.h});
+  }
+  return pairs;
+}
+
 TEST(Roughness, IsCorrelatedOverItsLengthAndHasTheRequestedSigma) {
   SimulationConfig c = CleanConfig(SceneKind::kRoom, 100000);
   c.surface_roughness_m = 0.01;
@@ -603,22 +621,9 @@ TEST(Roughness, IsCorrelatedOverItsLengthAndHasTheRequestedSigma) {
   double sum2 = 0.0;
   for (const RoughSample& r : v) sum2 += r.h * r.h;
   EXPECT_NEAR(std::sqrt(sum2 / v.size()), 0.01, 0.0025);
-  // Nearby returns (< 2 cm apart: found through a 2 cm voxel hash) agree; returns > 1 m apart
-  // do not; at the correlation length the correlation is about exp(-1/2).
-  std::vector<std::size_t> order(v.size());
-  std::iota(order.begin(), order.end(), 0);
-  const auto key = [&](std::size_t i) {
-    const Eigen::Vector3d q = (v[i].at / 0.02).array().floor();
-    return std::make_tuple(q.x(), q.y(), q.z());
-  };
-  std::sort(
-      order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
-  std::vector<std::pair<double, double>> near, far;
-  for (std::size_t k = 1; k < order.size(); ++k) {
-    const RoughSample &a = v[order[k - 1]], &b = v[order[k]];
-    if (key(order[k - 1]) == key(order[k]) && (a.at - b.at).norm() < 0.02)
-      near.push_back({a.h, b.h});
-  }
+  // Nearby returns (< 2 cm apart) agree; returns > 1 m apart do not.
+  const std::vector<std::pair<double, double>> near = NearPairs(v, 0.02);
+  std::vector<std::pair<double, double>> far;
   for (std::size_t i = 0; i + v.size() / 2 < v.size(); i += 3) {
     const RoughSample &a = v[i], &b = v[i + v.size() / 2];
     if ((a.at - b.at).norm() > 1.0) far.push_back({a.h, b.h});
@@ -632,10 +637,9 @@ TEST(Roughness, IsCorrelatedOverItsLengthAndHasTheRequestedSigma) {
   c.range_noise_m = 0.01;
   const Simulation n = Simulate(c);
   const std::vector<RoughSample> w = RoughSamples(n, detail::BuildScene(c));
-  std::vector<std::pair<double, double>> near_noise;
-  for (std::size_t i = 1; i < w.size(); ++i)
-    if ((w[i].at - w[i - 1].at).norm() < 0.02) near_noise.push_back({w[i - 1].h, w[i].h});
-  if (near_noise.size() > 100) EXPECT_LT(std::abs(Correlation(near_noise)), 0.3);
+  const std::vector<std::pair<double, double>> near_noise = NearPairs(w, 0.02);
+  ASSERT_GT(near_noise.size(), 200u);
+  EXPECT_LT(std::abs(Correlation(near_noise)), 0.3);
 }
 
 TEST(Roughness, ChangesOnlyTheRanges) {

@@ -78,12 +78,25 @@ std::vector<Condition> AllConditions() {
        [](C& c) { c.vibration_deg = 0.02, c.vibration_m = 0.0003; }},
       {"hall30x20", "room 30 x 20 x 8 m, walls 10-15 m away", Hall, true},
       {"rough", "rough surfaces: 1 cm 1-sigma, 0.1 m correlation", Rough},
-      {"100k", "100k points", [](C& c) { c.num_points = 100000; }},
+      {"100k", "100k points (0.5 s: a fifth of a motor turn)", [](C& c) { c.num_points = 100000; }},
       {"rough100k",
-       "rough surfaces and 100k points",
+       "rough surfaces and 100k points (a fifth of a turn)",
        [](C& c) {
          Rough(c);
          c.num_points = 100000;
+       }},
+      {"100k1turn",
+       "100k points over one motor turn (40 kHz firing)",
+       [](C& c) {
+         c.num_points = 100000;
+         c.point_rate_hz = 40000.0;
+       }},
+      {"rough100k1turn",
+       "rough surfaces and 100k points over one motor turn (40 kHz firing)",
+       [](C& c) {
+         Rough(c);
+         c.num_points = 100000;
+         c.point_rate_hz = 40000.0;
        }},
       {"far",
        "truth 10 deg / 10 cm from the nominal in every parameter, random signs",
@@ -324,12 +337,25 @@ bool WellPosed(const Row& r) {
 /// @brief The statistics of a set of runs, as one table row.
 struct Summary {
   int runs = 0, failed = 0, converged = 0, agreed = 0, beyond3 = 0, z_count = 0;
+  int unconstrained = 0;  ///< parameters the verdict calls unconstrained (no z)
   double max_err[4] = {0, 0, 0, 0}, rms_err[4] = {0, 0, 0, 0};
   double z95 = kNaN, zmax = kNaN, median_s = kNaN, max_s = kNaN;
 };
 
 const char* kErr[4] = {"err_roll_deg", "err_pitch_deg", "err_x_mm", "err_y_mm"};
 const char* kZ[4] = {"z_roll", "z_pitch", "z_x", "z_y"};
+
+/// @brief |error| / sigma of parameter i, NaN when its sigma is not finite or the verdict calls
+/// it unconstrained (held at its initial value: its sigma says nothing; counted apart).
+double ZOf(const Row& r, int i, bool* unconstrained = nullptr) {
+  std::stringstream ss(r.at("verdict_params"));
+  std::string v;
+  for (int k = 0; k <= i && ss >> v; ++k) {
+  }
+  const bool held = v == "unconstrained";
+  if (unconstrained) *unconstrained = held;
+  return held ? kNaN : Field(r, kZ[i]);
+}
 
 Summary Summarize(const std::vector<const Row*>& rows) {
   Summary s;
@@ -348,7 +374,9 @@ Summary Summarize(const std::vector<const Row*>& rows) {
       const double e = Field(*r, kErr[i]);
       s.max_err[i] = std::max(s.max_err[i], std::abs(e));
       s.rms_err[i] += e * e;
-      const double zi = Field(*r, kZ[i]);
+      bool held = false;
+      const double zi = ZOf(*r, i, &held);
+      s.unconstrained += held;
       if (std::isfinite(zi)) {
         z.push_back(zi);
         s.beyond3 += zi > kZMaxBar;
@@ -371,16 +399,16 @@ void PrintSummaryHeader(const char* first) {
   std::printf(
       "| %s | runs | failed | roll max [deg] | pitch max [deg] | x max [mm] | y max [mm] | "
       "roll rms | pitch rms | x rms | y rms | converged | starts agreed | z p95 | z max | "
-      "> 3 sigma | median [s] |\n",
+      "> 3 sigma | unconstrained | median [s] |\n",
       first);
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
 }
 
 void PrintSummary(const std::string& label, const Summary& s) {
   const int ok = s.runs - s.failed;
   std::printf(
       "| %s | %d | %d | %.4f | %.4f | %.3f | %.3f | %.4f | %.4f | %.3f | %.3f | %s | %s | %.2f | "
-      "%.2f | %d of %d | %.2f |\n",
+      "%.2f | %d of %d | %d | %.2f |\n",
       label.c_str(),
       s.runs,
       s.failed,
@@ -398,6 +426,7 @@ void PrintSummary(const std::string& label, const Summary& s) {
       s.zmax,
       s.beyond3,
       s.z_count,
+      s.unconstrained,
       s.median_s);
 }
 
@@ -450,11 +479,18 @@ void PrintBars(const std::vector<Row>& rows) {
       wp.size(),
       list(disagree, 20).c_str());
   // Sigma honesty over every run and parameter with a finite sigma.
-  std::vector<double> z;
-  std::vector<std::string> beyond;
+  std::vector<double> z, zall;
+  std::vector<std::string> beyond, held_beyond;
+  int held = 0;
   for (const Row* r : all_ok)
     for (int i = 0; i < 4; ++i) {
-      const double zi = Field(*r, kZ[i]);
+      bool unconstrained = false;
+      const double zi = ZOf(*r, i, &unconstrained);
+      const double zraw = Field(*r, kZ[i]);
+      if (std::isfinite(zraw)) zall.push_back(zraw);
+      held += unconstrained;
+      if (unconstrained && zraw > kZMaxBar)
+        held_beyond.push_back(Cell(*r) + " " + std::string(kZ[i] + 2) + " " + Num(zraw, 3));
       if (!std::isfinite(zi)) continue;
       z.push_back(zi);
       if (zi > kZMaxBar)
@@ -463,11 +499,13 @@ void PrintBars(const std::vector<Row>& rows) {
   std::vector<double> zwp;
   for (const Row* r : wp)
     for (int i = 0; i < 4; ++i)
-      if (std::isfinite(Field(*r, kZ[i]))) zwp.push_back(Field(*r, kZ[i]));
+      if (std::isfinite(ZOf(*r, i))) zwp.push_back(ZOf(*r, i));
   std::printf(
-      "- **|error| / sigma** over all %zu (run, parameter) pairs with a finite sigma: 95th "
-      "percentile %.2f (bar: <= %.0f), max %.1f, %zu beyond %.0f sigma (bar: none); on the "
-      "well-posed scenes only: 95th percentile %.2f over %zu. Beyond 3 sigma: %s.\n",
+      "- **|error| / sigma** over all %zu (run, parameter) pairs with a finite sigma and a verdict "
+      "other than unconstrained: 95th percentile %.2f (bar: <= %.0f), max %.1f, %zu beyond %.0f "
+      "sigma (bar: none); on the well-posed scenes only: 95th percentile %.2f over %zu. Beyond 3 "
+      "sigma: %s. (%d parameters were called unconstrained and held at the initial guess; counting "
+      "them too, the 95th percentile is %.2f and %zu more are beyond 3 sigma: %s.)\n",
       z.size(),
       Quantile(z, 0.95),
       kZ95Bar,
@@ -476,7 +514,11 @@ void PrintBars(const std::vector<Row>& rows) {
       kZMaxBar,
       Quantile(zwp, 0.95),
       zwp.size(),
-      list(beyond, 15).c_str());
+      list(beyond, 40).c_str(),
+      held,
+      Quantile(zall, 0.95),
+      held_beyond.size(),
+      list(held_beyond).c_str());
   // x/y on well-posed 500k scenes.
   std::vector<std::string> xy_miss;
   std::size_t xy_runs = 0;
@@ -497,26 +539,29 @@ void PrintBars(const std::vector<Row>& rows) {
       xy_max,
       list(xy_miss, 20).c_str());
   // Roll/pitch on rough 100k rooms (room and the real-scan room).
-  std::vector<std::string> rp_miss;
-  std::size_t rp_runs = 0;
-  double rp_max = 0.0;
-  for (const Row* r : all_ok) {
-    if (r->at("condition") != "rough100k" || (r->at("scene") != "room" && r->at("scene") != "real"))
-      continue;
-    ++rp_runs;
-    const double m =
-        std::max(std::abs(Field(*r, "err_roll_deg")), std::abs(Field(*r, "err_pitch_deg")));
-    rp_max = std::max(rp_max, m);
-    if (m > kRotationBarDeg) rp_miss.push_back(Cell(*r) + " " + Num(m, 3) + " deg");
+  for (const char* cond : {"rough100k", "rough100k1turn"}) {
+    std::vector<std::string> rp_miss;
+    std::size_t rp_runs = 0;
+    double rp_max = 0.0;
+    for (const Row* r : all_ok) {
+      if (r->at("condition") != cond || (r->at("scene") != "room" && r->at("scene") != "real"))
+        continue;
+      ++rp_runs;
+      const double m =
+          std::max(std::abs(Field(*r, "err_roll_deg")), std::abs(Field(*r, "err_pitch_deg")));
+      rp_max = std::max(rp_max, m);
+      if (m > kRotationBarDeg) rp_miss.push_back(Cell(*r) + " " + Num(m, 3) + " deg");
+    }
+    std::printf(
+        "- **roll/pitch within %.2f deg** on rough 100k rooms (%s on room and real): %zu of %zu "
+        "runs, the worst %.4f deg. Beyond: %s.\n",
+        kRotationBarDeg,
+        cond,
+        rp_runs - rp_miss.size(),
+        rp_runs,
+        rp_max,
+        list(rp_miss).c_str());
   }
-  std::printf(
-      "- **roll/pitch within %.2f deg** on rough 100k rooms (rough100k on room and real): %zu of "
-      "%zu runs, the worst %.4f deg. Beyond: %s.\n",
-      kRotationBarDeg,
-      rp_runs - rp_miss.size(),
-      rp_runs,
-      rp_max,
-      list(rp_miss).c_str());
   // Runtime of 500k-point runs.
   std::vector<double> secs;
   std::size_t slow = 0;

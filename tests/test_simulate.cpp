@@ -620,7 +620,7 @@ TEST(Roughness, IsCorrelatedOverItsLengthAndHasTheRequestedSigma) {
   ASSERT_GT(v.size(), 50000u);
   double sum2 = 0.0;
   for (const RoughSample& r : v) sum2 += r.h * r.h;
-  EXPECT_NEAR(std::sqrt(sum2 / v.size()), 0.01, 0.0025);
+  EXPECT_NEAR(std::sqrt(sum2 / v.size()), 0.01, 0.0015);
   // Nearby returns (< 2 cm apart) agree; returns > 1 m apart do not.
   const std::vector<std::pair<double, double>> near = NearPairs(v, 0.02);
   std::vector<std::pair<double, double>> far;
@@ -630,8 +630,15 @@ TEST(Roughness, IsCorrelatedOverItsLengthAndHasTheRequestedSigma) {
   }
   ASSERT_GT(near.size(), 200u);
   ASSERT_GT(far.size(), 5000u);
-  EXPECT_GT(Correlation(near), 0.95);
-  EXPECT_LT(std::abs(Correlation(far)), 0.2);
+  const double rms = std::sqrt(sum2 / v.size()), c_near = Correlation(near),
+               c_far = Correlation(far);
+  EXPECT_GT(c_near, 0.95);
+  EXPECT_LT(std::abs(c_far), 0.2);
+  // The measured values, in the XML report (--gtest_output=xml).
+  RecordProperty("rms_mm", std::to_string(rms * 1e3));
+  RecordProperty("near_pairs", std::to_string(near.size()));
+  RecordProperty("near_correlation", std::to_string(c_near));
+  RecordProperty("far_correlation", std::to_string(c_far));
   // Per-return noise would not correlate at all: the same scan with range noise instead.
   c.surface_roughness_m = 0.0;
   c.range_noise_m = 0.01;
@@ -640,6 +647,7 @@ TEST(Roughness, IsCorrelatedOverItsLengthAndHasTheRequestedSigma) {
   const std::vector<std::pair<double, double>> near_noise = NearPairs(w, 0.02);
   ASSERT_GT(near_noise.size(), 200u);
   EXPECT_LT(std::abs(Correlation(near_noise)), 0.3);
+  RecordProperty("noise_near_correlation", std::to_string(Correlation(near_noise)));
 }
 
 TEST(Roughness, ChangesOnlyTheRanges) {

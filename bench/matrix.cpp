@@ -462,22 +462,33 @@ void PrintBars(const std::vector<Row>& rows) {
   std::vector<std::string> not_conv;
   for (const Row* r : wp)
     if (Field(*r, "converged") != 1.0) not_conv.push_back(Cell(*r));
+  // The same counted over the runs whose verdict is ok (every parameter constrained).
+  const auto among_ok = [&](const std::function<bool(const Row&)>& pass) {
+    int n = 0, k = 0;
+    for (const Row* r : wp)
+      if (r->at("verdict") == "ok") ++n, k += pass(*r);
+    return std::to_string(k) + " of " + std::to_string(n);
+  };
   std::printf(
       "- **converged** on the well-posed scenes (room, pipes, trees, real): %zu of %zu runs (bar: "
-      "all). Not converged: %s.\n",
+      "all); of those whose verdict is ok: %s. Not converged: %s.\n",
       wp.size() - not_conv.size(),
       wp.size(),
-      list(not_conv, 20).c_str());
+      among_ok([](const Row& r) { return Field(r, "converged") == 1.0; }).c_str(),
+      list(not_conv, 40).c_str());
   std::vector<std::string> disagree;
   for (const Row* r : wp)
     if (Field(*r, "starts_agreed") != Field(*r, "starts_total"))
       disagree.push_back(Cell(*r) + " " + r->at("starts_agreed") + "/" + r->at("starts_total"));
   std::printf(
-      "- **starts agreed** (all of them) on the well-posed scenes: %zu of %zu runs (bar: all). "
-      "Disagreeing: %s.\n",
+      "- **starts agreed** (all of them) on the well-posed scenes: %zu of %zu runs (bar: all); of "
+      "those whose verdict is ok: %s. Disagreeing: %s.\n",
       wp.size() - disagree.size(),
       wp.size(),
-      list(disagree, 20).c_str());
+      among_ok([](const Row& r) {
+        return Field(r, "starts_agreed") == Field(r, "starts_total");
+      }).c_str(),
+      list(disagree, 40).c_str());
   // Sigma honesty over every run and parameter with a finite sigma.
   std::vector<double> z, zall;
   std::vector<std::string> beyond, held_beyond;

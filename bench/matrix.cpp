@@ -60,6 +60,19 @@ void Rough(limo::SimulationConfig& c) {
   c.surface_roughness_length_m = 0.1;
 }
 
+/// @brief Issue 15's combined case: its recordings' motor, encoder, noise, vibration, hall and
+/// truth offsets.
+void Issue15(limo::SimulationConfig& c) {
+  c.motor_speed_rad_s = 3.0;
+  c.speed_ripple = 0.12, c.speed_ripple_hz = 0.7;
+  c.encoder_counts_per_rev = 16384, c.encoder_rate_hz = 200.0;
+  c.angular_noise_deg = 0.05;
+  c.vibration_deg = 0.02, c.vibration_m = 0.0003;
+  if (c.scene == limo::SceneKind::kRoom) Hall(c);
+  c.min_angle_offset_deg = 0.5, c.max_angle_offset_deg = 3.0;
+  c.min_translation_offset_m = 0.005, c.max_translation_offset_m = 0.03;
+}
+
 std::vector<Condition> AllConditions() {
   using C = limo::SimulationConfig;
   return {
@@ -107,15 +120,21 @@ std::vector<Condition> AllConditions() {
       {"issue15",
        "ripple 12 % at 0.7 Hz on 3 rad/s, 14 bit 200 Hz, 0.05 deg, vibration 0.02 deg / 0.3 mm, "
        "30x20x8 m hall (room), truth 0.5-3 deg / 5-30 mm",
+       Issue15},
+      {"issue15hall",
+       "issue15 with the truth 2.5-3 deg / 20-30 mm away (the issue's hall: 2.7 deg / 22 mm)",
        [](C& c) {
-         c.motor_speed_rad_s = 3.0;
-         c.speed_ripple = 0.12, c.speed_ripple_hz = 0.7;
-         c.encoder_counts_per_rev = 16384, c.encoder_rate_hz = 200.0;
-         c.angular_noise_deg = 0.05;
-         c.vibration_deg = 0.02, c.vibration_m = 0.0003;
-         if (c.scene == limo::SceneKind::kRoom) Hall(c);
-         c.min_angle_offset_deg = 0.5, c.max_angle_offset_deg = 3.0;
-         c.min_translation_offset_m = 0.005, c.max_translation_offset_m = 0.03;
+         Issue15(c);
+         c.min_angle_offset_deg = 2.5, c.max_angle_offset_deg = 3.0;
+         c.min_translation_offset_m = 0.02, c.max_translation_offset_m = 0.03;
+       },
+       true},
+      {"issue15far",
+       "issue15 with the truth 10 deg / 10 cm away in every parameter, random signs",
+       [](C& c) {
+         Issue15(c);
+         c.min_angle_offset_deg = c.max_angle_offset_deg = 10.0;
+         c.min_translation_offset_m = c.max_translation_offset_m = 0.1;
        }},
   };
 }

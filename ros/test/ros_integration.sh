@@ -14,66 +14,14 @@ package_path="$2"
 checker="$3"
 python=/usr/bin/python3  # Debian's: rosbag, rospkg and yaml are its packages
 work="$(mktemp -d "${TMPDIR:-/tmp}/limo_ros_test.XXXXXX")"
-groups=()
 start=$SECONDS
-
-# Stops every process group started here (SIGINT first: rosbag record closes its bag, roslaunch
-# its nodes), then removes the work directory.
-cleanup() {
-  local code=$?
-  for pg in "${groups[@]}"; do kill -INT -- "-$pg" 2>/dev/null || true; done
-  for _ in $(seq 50); do
-    local alive=0
-    for pg in "${groups[@]}"; do kill -0 -- "-$pg" 2>/dev/null && alive=1; done
-    [ "$alive" = 0 ] && break
-    sleep 0.1
-  done
-  for pg in "${groups[@]}"; do kill -KILL -- "-$pg" 2>/dev/null || true; done
-  if [ "$code" != 0 ]; then
-    echo "ros_integration: FAILED (exit $code); logs:"
-    for f in "$work"/*.log "$work"/*/*.log; do
-      [ -f "$f" ] && { echo "---- $f"; tail -n 40 "$f"; }
-    done
-  fi
-  if [ "${LIMO_ROS_TEST_KEEP:-0}" = 1 ]; then echo "kept $work"; else rm -rf "$work"; fi
-  exit "$code"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-
-# Starts "$@" in a new process group (setsid), output to the log $1; the group id is kept.
-spawn() {
-  local log="$1"
-  shift
-  setsid "$@" >"$log" 2>&1 &
-  groups+=("$!")
-  last_pid=$!
-}
-
-# Waits until the command "$2..." succeeds, at most $1 seconds.
-wait_for() {
-  local timeout="$1"
-  shift
-  local deadline=$((SECONDS + timeout))
-  until "$@" >/dev/null 2>&1; do
-    if [ "$SECONDS" -ge "$deadline" ]; then
-      echo "ros_integration: timed out after ${timeout} s waiting for: $*"
-      return 1
-    fi
-    sleep 0.2
-  done
-}
+pg_name=ros_integration
+# Process groups, cleanup on exit, spawn / wait_for / stop.
+source "$(dirname "${BASH_SOURCE[0]}")/../../tests/tools/process_groups.sh"
 
 # True when the node $2 subscribes to the topic $1 (asks the master).
 subscribed() {
   rostopic info "$1" 2>/dev/null | sed -n '/Subscribers:/,$p' | grep -q " $2 "
-}
-
-# Stops one process group and waits for it.
-stop() {
-  kill -INT -- "-$1" 2>/dev/null || true
-  for _ in $(seq 100); do kill -0 -- "-$1" 2>/dev/null || return 0; sleep 0.1; done
-  kill -KILL -- "-$1" 2>/dev/null || true
 }
 
 # A ROS master on loopback, on a free port, with its logs in the work directory.

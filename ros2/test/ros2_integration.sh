@@ -29,64 +29,11 @@ limo="$1"
 node="$2"
 peer="$3"
 work="$(mktemp -d "${TMPDIR:-/tmp}/limo_ros2_test.XXXXXX")"
-groups=()
 start=$SECONDS
-
-# Stops every process group started here (SIGINT first: the node prints its final line), then
-# removes the work directory.
-cleanup() {
-  local code=$?
-  for pg in "${groups[@]}"; do kill -INT -- "-$pg" 2>/dev/null || true; done
-  for _ in $(seq 50); do
-    local alive=0
-    for pg in "${groups[@]}"; do kill -0 -- "-$pg" 2>/dev/null && alive=1; done
-    [ "$alive" = 0 ] && break
-    sleep 0.1
-  done
-  for pg in "${groups[@]}"; do kill -KILL -- "-$pg" 2>/dev/null || true; done
-  if [ "$code" != 0 ]; then
-    echo "ros2_integration: FAILED (exit $code); logs:"
-    for f in "$work"/*/*.log; do
-      [ -f "$f" ] && { echo "---- $f"; tail -n 40 "$f"; }
-    done
-  fi
-  if [ "${LIMO_ROS_TEST_KEEP:-0}" = 1 ]; then echo "kept $work"; else rm -rf "$work"; fi
-  exit "$code"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-
-# Starts "$@" in a new process group (setsid), output to the log $1; the group id is kept.
-spawn() {
-  local log="$1"
-  shift
-  setsid "$@" >"$log" 2>&1 &
-  groups+=("$!")
-  last_pid=$!
-}
-
-# Waits until the command "$2..." succeeds, at most $1 seconds.
-wait_for() {
-  local timeout="$1"
-  shift
-  local deadline=$((SECONDS + timeout))
-  until "$@" >/dev/null 2>&1; do
-    if [ "$SECONDS" -ge "$deadline" ]; then
-      echo "ros2_integration: timed out after ${timeout} s waiting for: $*"
-      return 1
-    fi
-    sleep 0.2
-  done
-}
-
-# Stops one process group (SIGINT: a clean exit of the node) and waits for it.
-stop() {
-  kill -INT -- "-$1" 2>/dev/null || true
-  for _ in $(seq 100); do kill -0 -- "-$1" 2>/dev/null || return 0; sleep 0.1; done
-  echo "ros2_integration: process group $1 ignored SIGINT for 10 s"
-  kill -KILL -- "-$1" 2>/dev/null || true
-  return 1
-}
+pg_name=ros2_integration
+pg_strict_stop=1
+# Process groups, cleanup on exit, spawn / wait_for / stop.
+source "$(dirname "${BASH_SOURCE[0]}")/../../tests/tools/process_groups.sh"
 
 # A domain of this run's own (ROS 2 maps 0..232 to UDP ports), both DDS implementations on
 # loopback only. Loopback has no multicast: Cyclone DDS discovers by unicast to 127.0.0.1 (a

@@ -49,6 +49,9 @@ int main(int argc, char** argv) {
   using limo::ros2::InputReliability;
   using limo::ros2::NodeRoles;
   std::setvbuf(stdout, nullptr, _IOLBF, BUFSIZ);
+  // First: a stop asked for while the node starts up is kept (and stops it once it runs).
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
   CLI::App app{
       "limo_ros2: limo-calib's ROS 2 node over DDS (Cyclone DDS; no ROS 2 installation needed). "
       "calibrate: calibrates T_motor_lidar from the live LiDAR and motor topics and publishes it "
@@ -223,8 +226,6 @@ int main(int argc, char** argv) {
       std::cout << limo::ros2::DumpNodeConfig(config);
       return 0;
     }
-    std::signal(SIGINT, OnSignal);
-    std::signal(SIGTERM, OnSignal);
     limo::ros2::Node node(roles, config, rig, calibration, log);
     node.Run(g_stop, duration_s, runs);
     for (const std::string& line : node.Summary()) log(limo::ros2::NodeLogLevel::kInfo, line);

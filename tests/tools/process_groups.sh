@@ -13,12 +13,17 @@ pg_strict_stop=${pg_strict_stop:-0}
 # their final lines), then removes the work directory.
 cleanup() {
   local code=$?
-  for pg in "${groups[@]}"; do kill -INT -- "-$pg" 2>/dev/null || true; done
-  for _ in $(seq 50); do
-    local alive=0
-    for pg in "${groups[@]}"; do kill -0 -- "-$pg" 2>/dev/null && alive=1; done
-    [ "$alive" = 0 ] && break
-    sleep 0.1
+  # SIGINT, then SIGTERM (a background job ignores a SIGINT that arrives before its program has
+  # set a handler), then SIGKILL.
+  local sig
+  for sig in INT TERM; do
+    for pg in "${groups[@]}"; do kill -"$sig" -- "-$pg" 2>/dev/null || true; done
+    for _ in $(seq 30); do
+      local alive=0
+      for pg in "${groups[@]}"; do kill -0 -- "-$pg" 2>/dev/null && alive=1; done
+      [ "$alive" = 0 ] && break
+      sleep 0.1
+    done
   done
   for pg in "${groups[@]}"; do kill -KILL -- "-$pg" 2>/dev/null || true; done
   if [ "$code" != 0 ]; then

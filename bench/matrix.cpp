@@ -26,6 +26,7 @@
 
 #include "limo/core/error.hpp"
 #include "limo/core/parameters.hpp"
+#include "limo/io/config_yaml.hpp"
 #include "limo/pipeline/calibrate.hpp"
 #include "limo/sim/simulate.hpp"
 
@@ -167,6 +168,12 @@ const std::vector<std::string> kColumns = {"condition",
                                            "z_pitch",
                                            "z_x",
                                            "z_y",
+                                           "zind_roll",
+                                           "zind_pitch",
+                                           "zind_x",
+                                           "zind_y",
+                                           "clusters",
+                                           "bins",
                                            "verdict",
                                            "verdict_params",
                                            "converged",
@@ -201,7 +208,11 @@ std::string Clean(std::string s) {  // one CSV field: no commas, quotes or newli
   return s;
 }
 
-Row Run(const Condition& cond, const std::string& scene, int seed, const std::string& real_scan) {
+Row Run(const Condition& cond,
+        const std::string& scene,
+        int seed,
+        const std::string& real_scan,
+        const limo::CalibrationConfig& config) {
   limo::SimulationConfig sc;
   sc.scene = limo::SceneKindFromString(scene);
   sc.real_scan_path = real_scan;
@@ -229,7 +240,6 @@ Row Run(const Condition& cond, const std::string& scene, int seed, const std::st
   row["start_pitch_deg"] = Num((t.pitch_rad - n.pitch_rad) * kRadToDeg);
   row["start_x_mm"] = Num((t.translation.x() - n.translation.x()) * 1e3);
   row["start_y_mm"] = Num((t.translation.y() - n.translation.y()) * 1e3);
-  const limo::CalibrationConfig config;  // the default method
   limo::CalibrationResult r;
   try {
     r = limo::Calibrate(sim.scan, sim.encoder, sim.initial, config);
@@ -260,12 +270,20 @@ Row Run(const Condition& cond, const std::string& scene, int seed, const std::st
     row[std::string("sig_") + names[i] + units[i]] = Num(sigma);
     row[std::string("z_") + names[i]] =
         Num(sigma > 0.0 && std::isfinite(sigma) ? std::abs(err[i]) / sigma : kNaN, 4);
+    // The same against the 1-sigma of independent residuals (what the sandwich corrects).
+    const double sigma_ind = k >= 0 && static_cast<std::size_t>(k) < u.stddev_independent.size()
+                                 ? u.stddev_independent[static_cast<std::size_t>(k)] * scale[i]
+                                 : kNaN;
+    row[std::string("zind_") + names[i]] =
+        Num(sigma_ind > 0.0 && std::isfinite(sigma_ind) ? std::abs(err[i]) / sigma_ind : kNaN, 4);
     if (i > 0) verdicts += ' ';
     verdicts += k >= 0 && static_cast<std::size_t>(k) < u.verdict.size()
                     ? limo::ToString(u.verdict[static_cast<std::size_t>(k)])
                     : "-";
   }
   row["verdict_params"] = verdicts;
+  row["clusters"] = std::to_string(u.clusters);
+  row["bins"] = std::to_string(u.bins);
   row["err_dt_ms"] = Num((r.rig.motor.time_offset_s - sim.truth.motor.time_offset_s) * 1e3);
   const int kdt = u.Find(limo::Parameter::kTimeOffset);
   row["sig_dt_ms"] = Num(kdt >= 0 && static_cast<std::size_t>(kdt) < u.stddev.size()
@@ -682,7 +700,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> scenes = {"room", "pipes", "trees", "real", "corridor"};
   std::vector<std::string> names;
   std::string real_scan = std::string(LIMO_DATA_DIR) + "/real/pjlab_factory_room_pandar64_1.pcd";
-  std::string csv, from_csv;
+  std::string csv, from_csv, config_path;
   bool append = false, list = false;
   app.add_option("--seeds", seeds, "seeds per condition and scene (101, 102, ...)")
       ->capture_default_str();
@@ -693,7 +711,10 @@ int main(int argc, char** argv) {
   app.add_flag("--append", append, "append to --csv and skip the runs already in it");
   app.add_option("--from-csv", from_csv, "no runs: tabulate this CSV");
   app.add_flag("--list", list, "list the conditions and exit");
+  app.add_option("--config", config_path, "calibration config YAML (default: the default method)");
   CLI11_PARSE(app, argc, argv);
+  const limo::CalibrationConfig config =
+      config_path.empty() ? limo::CalibrationConfig{} : limo::LoadConfig(config_path);
 
   const std::vector<Condition> all = AllConditions();
   if (list) {
@@ -731,7 +752,7 @@ int main(int argc, char** argv) {
               return r.at("condition") == c.name && r.at("scene") == scene && r.at("seed") == seed;
             }))
           continue;
-        const Row row = Run(c, scene, s, real_scan);
+        const Row row = Run(c, scene, s, real_scan, config);
         std::fprintf(stderr,
                      "%s %s %s: roll %s pitch %s deg x %s y %s mm z %s %s %s %s conv %s starts "
                      "%s/%s passes %s %s s %s\n",

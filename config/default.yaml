@@ -85,25 +85,31 @@ solver:                             # stage 8: the Ceres problem
   # which solver minimises the point-to-plane levels; both minimise the same cost:
   # reduced (normals eliminated analytically, faster) | ceres (DENSE_SCHUR)
   refine_solver: reduced
+  score_bin_deg: 5.0                # [deg] reduced: scores also per motor-angle bin of this
+                                    # width (the covariance's time clusters); 0 = none
 
 outer:                              # stage 9: outer loop (re-assemble, re-extract, re-solve)
   levels:                           # run in order; [] = one level at kernels.voxel_size_m
     - voxel_size_m: 2.0             # [m] kernel voxel edge at this level
       sample_fraction: 0.125        # fraction of the points the neighbourhoods are taken from
-      max_outer_iterations: 4       # re-extractions at this level at most
+      max_outer_iterations: 12      # re-extractions at this level at most (a safety net)
       residual: point_pair          # point_pair (paper eq. 4) | point_to_plane (refinement)
       neighborhood: adaptive_knn    # adaptive_knn (eq. 6) | radius (vanilla) | voxel
       homogenize: true              # normal homogenization at this level
+      sigma_tolerance: 3.0          # the level's test: converged when its last pass moved every
+                                    # parameter <= this x its 1-sigma (a coarse level re-draws
+                                    # its sub-sample and pairs: it only has to reach the basin)
     - voxel_size_m: 0.5             # refinement on the selected primitives
       sample_fraction: 1.0
-      max_outer_iterations: 3
+      max_outer_iterations: 8
       residual: point_to_plane
       neighborhood: voxel
       homogenize: false             # every planar primitive: more data, lower variance
-  relative_cost_tolerance: 1.0e-06  # paper: stop when |dc|/c falls below this
-  rotation_tolerance_deg: 0.0001    # [deg] stop when a pass moves roll/pitch less
-  translation_tolerance_m: 1.0e-05  # [m] stop when a pass moves x/y less
-  sigma_tolerance: 0.5              # stop when a pass moves every parameter < this x its 1-sigma
+      sigma_tolerance: 0.5          # converged: the result's `converged`
+  rotation_tolerance_deg: 0.0001    # [deg] a roll/pitch change below this counts as none
+  translation_tolerance_m: 1.0e-05  # [m] the same for x/y
+  relative_cost_tolerance: 0.0      # paper's test: a level also converges when its solve changed
+                                    # the cost by less than this (relative); 0 = off
 
 starts:                            # several starts of the first level (wide basin)
   count: 3                          # the initial guess and count - 1 displaced ones; 1 = off
@@ -111,8 +117,16 @@ starts:                            # several starts of the first level (wide bas
   spread_m: 0.05                    # [m] x/y displacement of the extra starts
   agree_deg: 0.1                    # [deg] ends agree when roll and pitch differ less than this
   agree_m: 0.01                     # [m] ... and x and y less than this (coarse level)
+  confirm_sigmas: 3.0               # a start that did not agree runs the finer levels too and
+                                    # agrees when within this x the result's 1-sigma of it
 
-observability:                      # thresholds of the per-parameter observability verdict
+observability:                      # the 1-sigma (docs/trust.md) and the verdict's thresholds
+  # cluster_robust (the sandwich over clusters of primitives and motor-angle bins) |
+  # independent (sigma^2 H^-1: every residual independent; too small)
+  covariance: cluster_robust
+  cluster_size_m: 0.0               # [m] primitives in one cube of this edge: one cluster;
+                                    # 0 = one per primitive
+  sigma_scale: 1.6                 # factor on every 1-sigma, calibrated on the benchmark matrix
   weak_rotation_deg: 0.01           # [deg] 1-sigma of roll/pitch above this: "weak"
   weak_translation_m: 0.0005        # [m] 1-sigma of x/y above this: "weak"
   weak_time_offset_s: 0.001         # [s] 1-sigma of the time offset above this: "weak"

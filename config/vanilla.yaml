@@ -65,6 +65,7 @@ solver:
   min_speed_variation: 0.05
   max_time_offset_step_s: 0.05      # [s]
   refine_solver: reduced            # point-to-plane levels only: reduced | ceres (same cost)
+  score_bin_deg: 5.0                # [deg]
 
 outer:
   levels:                           # vanilla: a single level on 1.0 m voxels
@@ -74,10 +75,10 @@ outer:
       residual: point_pair
       neighborhood: radius          # all points within radius_factor * voxel (capped)
       homogenize: false
-  relative_cost_tolerance: 1.0e-06
+      sigma_tolerance: 0.5
   rotation_tolerance_deg: 0.0001    # [deg]
   translation_tolerance_m: 1.0e-05  # [m]
-  sigma_tolerance: 0.5              # stop when a pass moves every parameter < this x its 1-sigma
+  relative_cost_tolerance: 1.0e-06  # vanilla: the paper's test
 
 starts:                            # vanilla: one start, as published
   count: 1
@@ -85,8 +86,12 @@ starts:                            # vanilla: one start, as published
   spread_m: 0.05                    # [m]
   agree_deg: 0.1                    # [deg]
   agree_m: 0.01                     # [m]
+  confirm_sigmas: 3.0
 
 observability:
+  covariance: cluster_robust
+  cluster_size_m: 0.0               # [m]
+  sigma_scale: 1.6
   weak_rotation_deg: 0.01           # [deg]
   weak_translation_m: 0.0005        # [m]
   weak_time_offset_s: 0.001         # [s]

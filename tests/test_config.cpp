@@ -70,13 +70,16 @@ CalibrationConfig EveryFieldChanged() {
   c.solver.min_speed_variation = 0.5;
   c.solver.max_time_offset_step_s = 0.002;
   c.solver.refine_solver = RefineSolver::kCeres;
+  c.solver.score_bin_deg = 7.5;
   c.outer.levels = {
-      {4.0, 0.0625, 2, ResidualModel::kPointToPlane, NeighborhoodMode::kRadius, false},
-      {0.25, 0.75, 5, ResidualModel::kPointPair, NeighborhoodMode::kAdaptiveKnn, true}};
+      {4.0, 0.0625, 2, ResidualModel::kPointToPlane, NeighborhoodMode::kRadius, false, 1.5},
+      {0.25, 0.75, 5, ResidualModel::kPointPair, NeighborhoodMode::kAdaptiveKnn, true, 0.125}};
   c.outer.relative_cost_tolerance = 1e-12;
   c.outer.rotation_tolerance_deg = 3e-5;
   c.outer.translation_tolerance_m = 2e-7;
-  c.outer.sigma_tolerance = 0.125;
+  c.observability.covariance = CovarianceModel::kIndependent;
+  c.observability.cluster_size_m = 1.5;
+  c.observability.sigma_scale = 1.25;
   c.observability.weak_rotation_deg = 0.02;
   c.observability.weak_translation_m = 0.001;
   c.observability.weak_time_offset_s = 0.0025;
@@ -89,6 +92,7 @@ CalibrationConfig EveryFieldChanged() {
   c.starts.spread_m = 0.04;
   c.starts.agree_deg = 0.02;
   c.starts.agree_m = 0.003;
+  c.starts.confirm_sigmas = 2.5;
   return c;
 }
 

@@ -27,7 +27,8 @@ CalibrationConfig MakeVanillaConfig(CalibrationConfig c) {
   c.homogenize.enabled = false;
   c.correspondences.pairing = PairStrategy::kStar;
   c.outer.levels = {{1.0, 1.0, 8, ResidualModel::kPointPair, NeighborhoodMode::kRadius, false}};
-  c.starts.count = 1;  // one start, as published
+  c.outer.relative_cost_tolerance = 1e-6;  // the paper's test
+  c.starts.count = 1;                      // one start, as published
   return c;
 }
 
@@ -37,7 +38,8 @@ CalibrationConfig MakePaperConfig(double voxel_size_m, double min_planarity, Cal
   c.plane.min_planarity = min_planarity;
   c.outer.levels = {
       {voxel_size_m, 1.0, 6, ResidualModel::kPointPair, NeighborhoodMode::kAdaptiveKnn, true}};
-  c.starts.count = 1;  // one start, as the paper
+  c.outer.relative_cost_tolerance = 1e-6;  // the paper's test
+  c.starts.count = 1;                      // one start, as the paper
   return c;
 }
 
@@ -137,6 +139,8 @@ void CheckSolver(const CalibrationConfig& c, Problems* p) {
            "solver.min_speed_variation must be >= 0");
   p->Check(Finite(so.max_time_offset_step_s) && so.max_time_offset_step_s > 0.0,
            "solver.max_time_offset_step_s must be > 0");
+  p->Check(Finite(so.score_bin_deg) && so.score_bin_deg >= 0.0,
+           "solver.score_bin_deg must be >= 0 (0 = no bins)");
 }
 
 // Stage 9: the levels and their convergence tests.
@@ -148,6 +152,8 @@ void CheckOuterLoop(const CalibrationConfig& c, Problems* p) {
     p->Check(Finite(l.sample_fraction) && l.sample_fraction > 0.0 && l.sample_fraction <= 1.0,
              at + ".sample_fraction must be in (0, 1]");
     p->Check(l.max_outer_iterations >= 1, at + ".max_outer_iterations must be >= 1");
+    p->Check(Finite(l.sigma_tolerance) && l.sigma_tolerance >= 0.0,
+             at + ".sigma_tolerance must be >= 0");
   }
   p->Check(Finite(c.outer.relative_cost_tolerance) && c.outer.relative_cost_tolerance >= 0.0,
            "outer.relative_cost_tolerance must be >= 0");
@@ -155,8 +161,6 @@ void CheckOuterLoop(const CalibrationConfig& c, Problems* p) {
            "outer.rotation_tolerance_deg must be >= 0");
   p->Check(Finite(c.outer.translation_tolerance_m) && c.outer.translation_tolerance_m >= 0.0,
            "outer.translation_tolerance_m must be >= 0");
-  p->Check(Finite(c.outer.sigma_tolerance) && c.outer.sigma_tolerance >= 0.0,
-           "outer.sigma_tolerance must be >= 0 (0 = off)");
 }
 
 // The first level's starts.
@@ -169,6 +173,8 @@ void CheckStarts(const CalibrationConfig& c, Problems* p) {
            "starts.spread_m must be in [0, 1]");
   p->Check(Finite(st.agree_deg) && st.agree_deg > 0.0, "starts.agree_deg must be > 0");
   p->Check(Finite(st.agree_m) && st.agree_m > 0.0, "starts.agree_m must be > 0");
+  p->Check(Finite(st.confirm_sigmas) && st.confirm_sigmas >= 0.0,
+           "starts.confirm_sigmas must be >= 0");
 }
 
 // The verdict thresholds.
@@ -180,6 +186,9 @@ void CheckObservability(const CalibrationConfig& c, Problems* p) {
            "observability.weak_translation_m must be > 0");
   p->Check(Finite(ob.weak_time_offset_s) && ob.weak_time_offset_s > 0.0,
            "observability.weak_time_offset_s must be > 0");
+  p->Check(Finite(ob.cluster_size_m) && ob.cluster_size_m >= 0.0,
+           "observability.cluster_size_m must be >= 0");
+  p->Check(Finite(ob.sigma_scale) && ob.sigma_scale > 0.0, "observability.sigma_scale must be > 0");
   p->Check(Finite(ob.unconstrained_factor) && ob.unconstrained_factor >= 1.0,
            "observability.unconstrained_factor must be >= 1");
   p->Check(Finite(ob.min_translation_sensitivity) && ob.min_translation_sensitivity >= 0.0,
@@ -236,6 +245,9 @@ const std::pair<const char*, TimeOffsetMode> kTimeOffsetNames[] = {
     {"off", TimeOffsetMode::kOff}, {"on", TimeOffsetMode::kOn}, {"auto", TimeOffsetMode::kAuto}};
 const std::pair<const char*, RefineSolver> kRefineSolverNames[] = {
     {"ceres", RefineSolver::kCeres}, {"reduced", RefineSolver::kReduced}};
+const std::pair<const char*, CovarianceModel> kCovarianceNames[] = {
+    {"independent", CovarianceModel::kIndependent},
+    {"cluster_robust", CovarianceModel::kClusterRobust}};
 const std::pair<const char*, CropFrame> kCropFrameNames[] = {{"base", CropFrame::kBase},
                                                              {"lidar", CropFrame::kLidar}};
 
@@ -247,6 +259,7 @@ const char* ToString(PairStrategy v) { return NameOf(kPairNames, v); }
 const char* ToString(ResidualModel v) { return NameOf(kResidualNames, v); }
 const char* ToString(TimeOffsetMode v) { return NameOf(kTimeOffsetNames, v); }
 const char* ToString(RefineSolver v) { return NameOf(kRefineSolverNames, v); }
+const char* ToString(CovarianceModel v) { return NameOf(kCovarianceNames, v); }
 const char* ToString(CropFrame v) { return NameOf(kCropFrameNames, v); }
 void FromString(const std::string& s, NeighborhoodMode* v) {
   ParseName(s, "neighborhood mode", kNeighborhoodNames, v);
@@ -263,6 +276,9 @@ void FromString(const std::string& s, TimeOffsetMode* v) {
 }
 void FromString(const std::string& s, RefineSolver* v) {
   ParseName(s, "refine solver", kRefineSolverNames, v);
+}
+void FromString(const std::string& s, CovarianceModel* v) {
+  ParseName(s, "covariance model", kCovarianceNames, v);
 }
 void FromString(const std::string& s, CropFrame* v) {
   ParseName(s, "crop box frame", kCropFrameNames, v);

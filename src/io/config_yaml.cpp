@@ -128,6 +128,7 @@ IfIs<S, SolverConfig> Fields(V& v, S& c) {
   v("min_speed_variation", c.min_speed_variation);
   v("max_time_offset_step_s", c.max_time_offset_step_s);
   v.Choice("refine_solver", c.refine_solver);
+  v("score_bin_deg", c.score_bin_deg);
 }
 
 template <class V, class S>
@@ -138,6 +139,7 @@ IfIs<S, LevelConfig> Fields(V& v, S& c) {
   v.Choice("residual", c.residual);
   v.Choice("neighborhood", c.neighborhood);
   v("homogenize", c.homogenize);
+  v("sigma_tolerance", c.sigma_tolerance);
 }
 
 template <class V, class S>
@@ -146,7 +148,6 @@ IfIs<S, OuterLoopConfig> Fields(V& v, S& c) {
   v("relative_cost_tolerance", c.relative_cost_tolerance);
   v("rotation_tolerance_deg", c.rotation_tolerance_deg);
   v("translation_tolerance_m", c.translation_tolerance_m);
-  v("sigma_tolerance", c.sigma_tolerance);
 }
 
 template <class V, class S>
@@ -156,10 +157,14 @@ IfIs<S, StartsConfig> Fields(V& v, S& c) {
   v("spread_m", c.spread_m);
   v("agree_deg", c.agree_deg);
   v("agree_m", c.agree_m);
+  v("confirm_sigmas", c.confirm_sigmas);
 }
 
 template <class V, class S>
 IfIs<S, ObservabilityConfig> Fields(V& v, S& c) {
+  v.Choice("covariance", c.covariance);
+  v("cluster_size_m", c.cluster_size_m);
+  v("sigma_scale", c.sigma_scale);
   v("weak_rotation_deg", c.weak_rotation_deg);
   v("weak_translation_m", c.weak_translation_m);
   v("weak_time_offset_s", c.weak_time_offset_s);

@@ -109,6 +109,13 @@ void Fields(V& v, const Counts<R>& c) {
 template <class V, class S>
 IfIs<S, Uncertainty> Fields(V& v, S& u) {
   v.PerParameter("stddev", u.parameters, u.stddev, "1 sigma, in the unit of the name");
+  v.Quoted("covariance_model", u.covariance_model);
+  v("clusters", u.clusters, "primitives' clusters of the cluster-robust covariance");
+  v("bins", u.bins, "its motor-angle bins (two-way clustering; 0: none)");
+  v.PerParameter("stddev_independent",
+                 u.parameters,
+                 u.stddev_independent,
+                 "1 sigma if every residual were independent (smaller)");
   v("condition_number", u.condition_number);
   v("information_eigenvalues", u.information_eigenvalues);
   v.PerParameter("verdict", u.parameters, u.verdict, "ok | weak | unconstrained");
@@ -143,6 +150,7 @@ template <class V, class S>
 IfIs<S, StartsReport> Fields(V& v, S& s) {
   v("total", s.total);
   v("agreed", s.agreed, "ends agreeing with the chosen one, itself included");
+  v("confirmed", s.confirmed, "of those: agreeing only at the final level");
   v("chosen", s.chosen, "went on to the next levels; 0 = the initial guess");
   v.Runs("runs", s, "[roll_deg, pitch_deg, x_m, y_m] where each began and ended");
 }
@@ -172,6 +180,8 @@ IfIs<S, PassReport> Fields(V& v, S& p) {
   v.Section("estimate", p.estimate);
   v("time_offset_s", p.time_offset_s);
   v("seconds", p.seconds);
+  v("step_sigmas", p.step_sigmas, "largest parameter change in its 1-sigma");
+  v("unchanged", p.unchanged, "the primitives of the pass before: not solved again");
   v("iteration_costs", p.iteration_costs, "at the start and after each");
 }
 

@@ -38,6 +38,7 @@ namespace limo {
 
 using detail::Clock;
 using detail::ExtrinsicOf;
+using detail::JointTuning;
 using detail::LevelContext;
 using detail::LevelRun;
 using detail::Workspace;
@@ -253,7 +254,8 @@ LevelRun RunStarts(const LevelConfig& level,
                    const SolveState& initial,
                    const LevelContext& lc,
                    Workspace* ws,
-                   CalibrationResult* result) {
+                   CalibrationResult* result,
+                   std::vector<LevelRun>* others) {
   const CalibrationConfig& config = *lc.config;
   const std::vector<SolveState> begins = detail::StartStates(initial, config.starts);
   std::vector<LevelRun> first(begins.size());
@@ -286,7 +288,14 @@ LevelRun RunStarts(const LevelConfig& level,
   }
   result->starts = detail::GroupStarts(begins, first, ok, config.starts);
   if (result->starts.chosen < 0) throw first_error;  // every start failed
-  LevelRun run = std::move(first[static_cast<std::size_t>(result->starts.chosen)]);
+  const auto chosen = static_cast<std::size_t>(result->starts.chosen);
+  // The starts that did not agree at the first level (ok, outside the chosen group).
+  for (std::size_t si = 0; si < begins.size(); ++si)
+    if (ok[si] && si != chosen &&
+        !detail::Agree(
+            ExtrinsicOf(first[si].state), ExtrinsicOf(first[chosen].state), config.starts))
+      others->push_back(first[si]);
+  LevelRun run = std::move(first[chosen]);
   ws->SetTuning(run.tuning);  // the recordings' weights and holds as the chosen start left them
   if (begins.size() > 1) {
     if (ws->log)
@@ -316,6 +325,77 @@ void RunLevels(const std::vector<LevelConfig>& levels,
   }
 }
 
+// The scores of part r's primitives of a joint solve (its own cluster-robust covariance).
+void PartScores(const SolveReport& joint, std::size_t r, SolveReport* alone) {
+  std::vector<Eigen::Index> columns;
+  for (std::size_t p = 0; p < joint.score_parts.size(); ++p)
+    if (joint.score_parts[p] == r) columns.push_back(static_cast<Eigen::Index>(p));
+  const auto count = static_cast<Eigen::Index>(columns.size());
+  const bool infos = joint.score_information.cols() == joint.scores.cols();
+  alone->scores.resize(joint.scores.rows(), count);
+  if (infos) alone->score_information.resize(joint.score_information.rows(), count);
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    alone->scores.col(static_cast<Eigen::Index>(k)) = joint.scores.col(columns[k]);
+    if (infos)
+      alone->score_information.col(static_cast<Eigen::Index>(k)) =
+          joint.score_information.col(columns[k]);
+    alone->score_centroids.push_back(joint.score_centroids[static_cast<std::size_t>(columns[k])]);
+    alone->score_parts.push_back(0);
+  }
+}
+
+// A start that ended the first level away from the chosen one may still reach the same answer:
+// the first level is coarse and its own test stops it within a few of its (large) 1-sigma. Each
+// such start runs the finer levels too; it agrees when its final estimate is within
+// StartsConfig::confirm_sigmas of the chosen one's 1-sigma in every parameter (or within the
+// absolute agreement tolerances). Only then do starts count as disagreeing.
+void ConfirmStarts(const std::vector<LevelConfig>& levels,
+                   std::vector<LevelRun> others,
+                   const LevelRun& chosen,
+                   const LevelContext& lc,
+                   Workspace* ws,
+                   CalibrationResult* result) {
+  if (others.empty() || levels.size() < 2) return;
+  const CalibrationConfig& config = *lc.config;
+  const Uncertainty u = EstimateUncertainty(
+      chosen.last_solve, chosen.state, lc.yaw0, lc.estimate_dt, config.observability);
+  const Extrinsic target = ExtrinsicOf(chosen.state);
+  const JointTuning tuning = ws->Tuning();
+  const double offset = ws->recordings.front().prepared->time_offset_s;
+  for (std::size_t k = 0; k < others.size(); ++k) {
+    LevelRun& run = others[k];
+    if (ws->log)
+      ws->log(Format("start that disagreed %zu of %zu: the finer levels", k + 1, others.size()));
+    ws->SetTuning(run.tuning);
+    if (ws->recordings.front().prepared->time_offset_s != run.prepared_offset_s)
+      ws->UpdateMotorAngles(run.prepared_offset_s);
+    try {
+      RunLevels(levels, lc, ws, &run);
+    } catch (const Error& e) {
+      if (ws->log) ws->log(Format("  failed: %s", e.what()));
+      continue;
+    }
+    const Extrinsic end = ExtrinsicOf(run.state);
+    const double d[4] = {RadToDeg(std::abs(end.roll_rad - target.roll_rad)),
+                         RadToDeg(std::abs(end.pitch_rad - target.pitch_rad)),
+                         std::abs(end.translation.x() - target.translation.x()),
+                         std::abs(end.translation.y() - target.translation.y())};
+    bool agrees = u.stddev.size() >= 4;
+    for (std::size_t i = 0; agrees && i < 4; ++i)
+      agrees = d[i] <= config.starts.confirm_sigmas * u.stddev[i] || std::isinf(u.stddev[i]);
+    agrees = agrees || detail::Agree(end, target, config.starts);
+    if (ws->log)
+      ws->log(Format("  %s the chosen start at the final level",
+                     agrees ? "agrees with" : "disagrees with"));
+    if (agrees) {
+      ++result->starts.agreed;
+      ++result->starts.confirmed;
+    }
+  }
+  ws->SetTuning(tuning);
+  if (ws->recordings.front().prepared->time_offset_s != offset) ws->UpdateMotorAngles(offset);
+}
+
 // What each recording contributes, from its part of the last solve: its share of the joint
 // information per parameter, its sensitivity, and the 1-sigma and verdict it would give alone.
 void AddRecordingReports(const LevelRun& run, const LevelContext& lc, CalibrationResult* result) {
@@ -342,6 +422,7 @@ void AddRecordingReports(const LevelRun& run, const LevelContext& lc, Calibratio
     if (rep.translation_held) alone.information(2, 2) = alone.information(3, 3) = 1.0;
     alone.sigma2 = joint.part_sigma2[r];
     alone.residuals = joint.part_residuals[r];
+    PartScores(joint, r, &alone);
     Uncertainty u =
         EstimateUncertainty(alone, run.state, lc.yaw0, lc.estimate_dt, lc.config->observability);
     for (std::size_t i = 2; rep.translation_held && i < 4 && i < u.stddev.size(); ++i) {
@@ -418,8 +499,10 @@ CalibrationResult CalibrateInArena(const std::vector<Input>& inputs,
                         initial.motor.time_offset_s,
                         config.solver.max_time_offset_step_s,
                         initial.extrinsic.yaw_rad};
-  LevelRun run = RunStarts(levels[0], detail::StateOf(initial), lc, &ws, &result);
+  std::vector<LevelRun> others;  // starts that did not agree at the first level
+  LevelRun run = RunStarts(levels[0], detail::StateOf(initial), lc, &ws, &result, &others);
   RunLevels(levels, lc, &ws, &run);
+  ConfirmStarts(levels, std::move(others), run, lc, &ws, &result);
   MakeResult(std::move(run), lc, &result);
   Diagnose(config, travel_deg, &result);
   result.timings = ws.timings.list();

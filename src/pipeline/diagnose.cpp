@@ -135,16 +135,16 @@ void StartsWarnings(const StartsConfig& c,
   }
   if (st.total > 1 && st.agreed < st.total) {
     result->warnings.push_back(Format(
-        "%d of %d starts of the first level agreed (within %.3g deg and %.3g mm; the others began "
-        "%.3g deg and %.3g mm from the initial guess): either the initial guess is far off and "
-        "they did not get there within the first level's passes, or the scene constrains the "
-        "answer weakly (a flat cost, or several minima); "
-        "the largest agreeing group was taken (calibration.starts). Run again from the result "
-        "to confirm",
+        "%d of %d starts agreed (at the end of the first level within %.3g deg and %.3g mm, or "
+        "after the finer levels within %.3g of the result's 1-sigma; the others began %.3g deg "
+        "and %.3g mm from the initial guess): the scene constrains the answer weakly (a flat "
+        "cost, or several minima within the starts' spread); the largest agreeing group was "
+        "taken (calibration.starts). Run again from the result to confirm",
         st.agreed,
         st.total,
         c.agree_deg,
         c.agree_m * 1e3,
+        c.confirm_sigmas,
         c.spread_deg,
         c.spread_m * 1e3));
   }
@@ -230,9 +230,12 @@ void Diagnose(const CalibrationConfig& config, double rotation_deg, CalibrationR
   StartsWarnings(config.starts, ConstrainedExtrinsics(u), result);
   if (!result->converged)
     result->warnings.push_back(
-        "the last level used all its passes: its last pass still moved a parameter by more than "
-        "outer.sigma_tolerance of its 1-sigma (see calibration.passes); the result is within "
-        "that noise");
+        Format("the last level used all its %d passes and its last still moved a parameter by "
+               "%.2f of its 1-sigma, more than the level's sigma_tolerance %.2f (see "
+               "calibration.passes): the passes did not settle; the 1-sigma understates the error",
+               config.outer.levels.empty() ? 0 : config.outer.levels.back().max_outer_iterations,
+               result->passes.empty() ? 0.0 : result->passes.back().step_sigmas,
+               config.outer.levels.empty() ? 0.0 : config.outer.levels.back().sigma_tolerance));
 }
 
 }  // namespace limo

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "limo/core/error.hpp"
@@ -45,6 +46,9 @@ struct PassContext {
   double dt_lo, dt_hi;
   std::uint64_t seed;
   Diagnostics* diagnostics;  ///< filled by this pass when set (the run's first pass)
+  /// The pass before at this level (null for the first): its primitives' fingerprint and solve.
+  const SolveReport* previous_solve;
+  std::uint64_t previous_fingerprint;
 };
 
 // One recording's primitives of a pass: what its part of the solve points into.
@@ -134,13 +138,31 @@ void ExtractPrimitives(const PassContext& ctx,
   fit_stats->trimmed_points += stats.trimmed_points;
 }
 
+// A fingerprint of the primitives that enter the solve: the members of every selected one.
+std::uint64_t Fingerprint(const std::vector<Primitives>& primitives) {
+  std::uint64_t h = 0x11AB'0F15'C0DEull;
+  for (const Primitives& pr : primitives) {
+    h = Mix(h, pr.selected.size());
+    for (const std::uint32_t p : pr.selected) {
+      const std::uint32_t nb = pr.planes[p].neighborhood;
+      h = Mix(h, pr.members.count(nb));
+      for (std::uint32_t k = pr.members.offsets[nb]; k < pr.members.offsets[nb + 1]; ++k)
+        h = Mix(h, pr.members.index[k]);
+    }
+  }
+  return h;
+}
+
 // One outer pass: every recording's primitives (ExtractPrimitives), then one joint solve of
-// eqs. 9-12 over all of them.
+// eqs. 9-12 over all of them. A point-to-plane pass whose primitives are those of the pass
+// before is not solved again: that solve, from where it ended, ends there (its normals are
+// free parameters), so the pass reports it, unchanged.
 PassReport RunPass(const PassContext& ctx,
                    Workspace* ws,
                    SolveState* state,
                    SolveReport* solve_report,
-                   std::vector<RecordingCounts>* counts) {
+                   std::vector<RecordingCounts>* counts,
+                   std::uint64_t* fingerprint) {
   const CalibrationConfig& cfg = *ctx.config;
   PassReport rep;
   rep.voxel_size_m = ctx.level->voxel_size_m;
@@ -169,10 +191,20 @@ PassReport RunPass(const PassContext& ctx,
                                  ws->recordings[r].weight,
                                  ws->recordings[r].hold_translation});
   }
-  // Eqs. 9-12: weighted (w_i = alpha_i), Huber-robust Levenberg-Marquardt in Ceres.
+  *fingerprint = Fingerprint(primitives);
   const Clock solve_clock;
-  *solve_report =
-      Solve(parts, ctx.level->residual, cfg.solver, ctx.estimate_dt, ctx.dt_lo, ctx.dt_hi, state);
+  if (ctx.level->residual == ResidualModel::kPointToPlane && ctx.previous_solve &&
+      *fingerprint == ctx.previous_fingerprint) {
+    *solve_report = *ctx.previous_solve;
+    solve_report->cost_before = solve_report->cost_after;
+    solve_report->iterations = 0;
+    solve_report->iteration_costs = {solve_report->cost_after};
+    rep.unchanged = true;
+  } else {
+    // Eqs. 9-12: weighted (w_i = alpha_i), Huber-robust Levenberg-Marquardt.
+    *solve_report =
+        Solve(parts, ctx.level->residual, cfg.solver, ctx.estimate_dt, ctx.dt_lo, ctx.dt_hi, state);
+  }
   ws->timings.Add("solve", solve_clock.Seconds());
   for (std::size_t r = 0; r < counts->size() && r < solve_report->part_residuals.size(); ++r)
     (*counts)[r].residuals = solve_report->part_residuals[r];
@@ -201,26 +233,43 @@ PassReport RunPass(const PassContext& ctx,
   return rep;
 }
 
-// A pass converged when its update is below the absolute tolerances, below sigma_tolerance of
-// each parameter's standard deviation (further passes only re-draw the re-extraction noise), or
-// when its solve changed the cost by less than the paper's relative tolerance.
-bool PassConverged(const Extrinsic& a,
-                   const Extrinsic& b,
-                   double dt_step,
-                   const PassReport& rep,
-                   const Uncertainty& u,
-                   const OuterLoopConfig& c) {
-  const double d_roll = RadToDeg(std::abs(a.roll_rad - b.roll_rad));
-  const double d_pitch = RadToDeg(std::abs(a.pitch_rad - b.pitch_rad));
-  const Eigen::Vector2d d_xy = (a.translation - b.translation).head<2>().cwiseAbs();
-  const bool params = std::max(d_roll, d_pitch) < c.rotation_tolerance_deg &&
-                      d_xy.norm() < c.translation_tolerance_m;
-  bool within_noise = c.sigma_tolerance > 0.0 && u.stddev.size() >= 4;
-  const double steps[5] = {d_roll, d_pitch, d_xy.x(), d_xy.y(), std::abs(dt_step)};
-  for (std::size_t i = 0; within_noise && i < u.stddev.size(); ++i)
-    within_noise = steps[i] < c.sigma_tolerance * u.stddev[i];
+// How far a pass moved the parameters in their 1-sigma: max_i |step_i| / sigma_i over the
+// estimated ones; a step below the absolute tolerance counts as none, so does any step of a
+// parameter whose 1-sigma is infinite (unconstrained: the verdict says so). Infinite when the
+// solve gave no covariance.
+double StepInSigmas(const Extrinsic& a,
+                    const Extrinsic& b,
+                    double dt_step,
+                    const Uncertainty& u,
+                    const OuterLoopConfig& c) {
+  if (u.stddev.size() < 4) return std::numeric_limits<double>::infinity();
+  const double steps[5] = {RadToDeg(std::abs(a.roll_rad - b.roll_rad)),
+                           RadToDeg(std::abs(a.pitch_rad - b.pitch_rad)),
+                           std::abs(a.translation.x() - b.translation.x()),
+                           std::abs(a.translation.y() - b.translation.y()),
+                           std::abs(dt_step)};
+  const double floors[5] = {c.rotation_tolerance_deg,
+                            c.rotation_tolerance_deg,
+                            c.translation_tolerance_m,
+                            c.translation_tolerance_m,
+                            0.0};
+  double worst = 0.0;
+  for (std::size_t i = 0; i < u.stddev.size() && i < 5; ++i) {
+    if (steps[i] <= floors[i] || std::isinf(u.stddev[i])) continue;
+    worst = std::max(
+        worst,
+        u.stddev[i] > 0.0 ? steps[i] / u.stddev[i] : std::numeric_limits<double>::infinity());
+  }
+  return worst;
+}
+
+// A pass converged when it moved every parameter by at most the level's sigma_tolerance of its
+// 1-sigma, or
+// (the paper's test, when on) when its solve changed the cost by less than the relative tolerance.
+bool PassConverged(const PassReport& rep, const LevelConfig& level, const OuterLoopConfig& c) {
   const double rel = rep.cost_before > 0 ? (rep.cost_before - rep.cost_after) / rep.cost_before : 0;
-  return params || within_noise || rel < c.relative_cost_tolerance;
+  return rep.unchanged || rep.step_sigmas <= level.sigma_tolerance ||
+         (c.relative_cost_tolerance > 0.0 && rel < c.relative_cost_tolerance);
 }
 
 // A joint solve weights each recording by the inverse of its residual noise variance (a noisier
@@ -311,6 +360,7 @@ LevelRun RunLevel(std::size_t li,
   const PreparedScan* prepared = ws->recordings.front().prepared;  // every one at one offset
   const LogCallback& log = ws->log;
   LevelRun run;
+  std::uint64_t fingerprint = 0;  // of the last pass's primitives
   for (int pass = 0; pass < level.max_outer_iterations && !run.converged; ++pass) {
     if (log)
       log(Format("level %zu (voxel %.2f m, sample %.3f) pass %d",
@@ -333,10 +383,12 @@ LevelRun RunLevel(std::size_t li,
                           lc.dt0 - lc.margin,
                           lc.dt0 + lc.margin,
                           Mix(config.seed, li),
-                          run.passes.empty() ? diagnostics : nullptr};
+                          run.passes.empty() ? diagnostics : nullptr,
+                          run.passes.empty() ? nullptr : &run.last_solve,
+                          fingerprint};
     SolveReport solve;
     std::vector<RecordingCounts> counts;
-    PassReport rep = RunPass(ctx, ws, &state, &solve, &counts);
+    PassReport rep = RunPass(ctx, ws, &state, &solve, &counts, &fingerprint);
     if (!solve.usable) {
       throw Error(solve.residuals == 0 ? ErrorCode::kDegenerate : ErrorCode::kNotConverged,
                   Format("level %zu pass %d: %s (%zu planes, %zu residuals); the scene may lack "
@@ -355,12 +407,13 @@ LevelRun RunLevel(std::size_t li,
     rep.time_offset_s = state.time_offset_s;
     const Uncertainty pass_uncertainty =
         EstimateUncertainty(solve, state, lc.yaw0, lc.estimate_dt, config.observability);
-    run.converged = PassConverged(
-        before, rep.estimate, state.time_offset_s - dt_before, rep, pass_uncertainty, config.outer);
+    rep.step_sigmas = StepInSigmas(
+        before, rep.estimate, state.time_offset_s - dt_before, pass_uncertainty, config.outer);
+    run.converged = PassConverged(rep, level, config.outer);
     if (log)
       log(
           Format("  cost %.6g -> %.6g in %d iterations; roll %.5f pitch %.5f deg, x %.5f y "
-                 "%.5f m, dt %.6f s; %.3f s",
+                 "%.5f m, dt %.6f s; moved %.2f sigma; %.3f s",
                  rep.cost_before,
                  rep.cost_after,
                  rep.solver_iterations,
@@ -369,6 +422,7 @@ LevelRun RunLevel(std::size_t li,
                  rep.estimate.translation.x(),
                  rep.estimate.translation.y(),
                  rep.time_offset_s,
+                 rep.step_sigmas,
                  rep.seconds));
     run.passes.push_back(rep);
     run.last_solve = solve;

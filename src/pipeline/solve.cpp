@@ -17,6 +17,20 @@ namespace {
 using detail::Observe;
 using detail::PointObservation;
 
+// The primitive of every residual row, in the order the rows are added (one primitive's rows
+// share its error: EstimateUncertainty's clusters), with each primitive's centroid and part.
+struct Clusters {
+  std::vector<std::uint32_t> row;
+  std::vector<Eigen::Vector3d> centroid;
+  std::vector<std::uint32_t> part;
+  std::uint32_t current_part = 0;
+  std::uint32_t Add(const Eigen::Vector3d& c) {
+    centroid.push_back(c);
+    part.push_back(current_part);
+    return static_cast<std::uint32_t>(centroid.size() - 1);
+  }
+};
+
 // The paper's residual blocks: one per pair, Huber scaled by the primitive's planarity (eq. 9).
 std::size_t AddPairResiduals(const SolveProblem& sp,
                              const SolverConfig& config,
@@ -24,12 +38,15 @@ std::size_t AddPairResiduals(const SolveProblem& sp,
                              double* t,
                              double* dt,
                              std::vector<std::unique_ptr<ceres::LossFunction>>* losses,
-                             ceres::Problem* problem) {
+                             ceres::Problem* problem,
+                             Clusters* clusters) {
   const auto& planes = *sp.planes;
   std::vector<ceres::LossFunction*> loss_of_plane(planes.size(), nullptr);
+  std::vector<std::uint32_t> cluster_of_plane(planes.size(), 0);
   for (const PointPair& pair : *sp.pairs) {
     ceres::LossFunction*& loss = loss_of_plane[pair.plane];
     if (!loss) {
+      cluster_of_plane[pair.plane] = clusters->Add(planes[pair.plane].centroid);
       // The Problem does not own the losses (DO_NOT_TAKE_OWNERSHIP): `losses` does.
       losses->push_back(std::make_unique<ceres::ScaledLoss>(
           new ceres::HuberLoss(config.huber_m),
@@ -42,6 +59,7 @@ std::size_t AddPairResiduals(const SolveProblem& sp,
                                                Observe(*sp.scan, pair.n),
                                                sp.scan->time_offset_s);
     problem->AddResidualBlock(cost, loss, q, t, dt);  // the Problem owns `cost`
+    clusters->row.push_back(cluster_of_plane[pair.plane]);
   }
   return sp.pairs->size();
 }
@@ -54,7 +72,8 @@ std::size_t AddPlaneResiduals(const SolveProblem& sp,
                               double* t,
                               double* dt,
                               std::vector<Eigen::Vector3d>* normals,
-                              ceres::Problem* problem) {
+                              ceres::Problem* problem,
+                              Clusters* clusters) {
   std::size_t count = 0;
   const Neighborhoods& nb = *sp.neighborhoods;
   for (const std::uint32_t p : *sp.selected) {
@@ -65,6 +84,7 @@ std::size_t AddPlaneResiduals(const SolveProblem& sp,
          ++k)
       obs.push_back(Observe(*sp.scan, nb.index[k]));
     count += obs.size();
+    clusters->row.insert(clusters->row.end(), obs.size(), clusters->Add(plane.centroid));
     normals->push_back(plane.normal);
     double* n = normals->back().data();
     auto* cost =
@@ -87,6 +107,7 @@ void Information(ceres::Problem* problem,
                  int num_calib,
                  const std::vector<std::size_t>& part_rows,
                  const std::vector<std::size_t>& part_normals,
+                 const Clusters& clusters,
                  SolveReport* report) {
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = blocks;
@@ -104,16 +125,33 @@ void Information(ceres::Problem* problem,
   // Rows of one primitive are contiguous; accumulate its blocks, then eliminate its normal.
   Eigen::MatrixXd A_B = Eigen::MatrixXd::Zero(nc, 2);
   Eigen::Matrix2d B_B = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d g_B = Eigen::Vector2d::Zero();  // the normal's gradient
+  // Per primitive: its score, the sum of a r over its rows less A_B B_B^-1 g_B (its normal
+  // profiled out), and its information, sum a a^T less A_B B_B^-1 A_B^T.
+  const bool scored = clusters.row.size() == static_cast<std::size_t>(J.num_rows);
+  const auto count = static_cast<Eigen::Index>(scored ? clusters.centroid.size() : 0);
+  Eigen::MatrixXd scores = Eigen::MatrixXd::Zero(nc, count);
+  Eigen::MatrixXd infos = Eigen::MatrixXd::Zero(nc * nc, count);
+  const auto add_info = [&](std::size_t cluster, const Eigen::MatrixXd& h) {
+    infos.col(static_cast<Eigen::Index>(cluster)) +=
+        Eigen::Map<const Eigen::VectorXd>(h.data(), nc * nc);
+  };
   int current = -1;
-  std::size_t part = 0, current_part = 0;
+  std::size_t part = 0, current_part = 0, current_row = 0;
   const auto flush = [&]() {
     if (current >= 0 && B_B.determinant() > 1e-300) {
       const Eigen::MatrixXd schur = A_B * B_B.inverse() * A_B.transpose();
       H -= schur;
       if (!H_part.empty()) H_part[current_part] -= schur;
+      if (scored) {
+        const std::size_t cluster = clusters.row[current_row];
+        scores.col(static_cast<Eigen::Index>(cluster)) -= A_B * (B_B.inverse() * g_B);
+        add_info(cluster, -schur);
+      }
     }
     A_B.setZero();
     B_B.setZero();
+    g_B.setZero();
   };
   for (int r = 0; r < J.num_rows; ++r) {
     while (part + 1 < part_end.size() && static_cast<std::size_t>(r) >= part_end[part]) ++part;
@@ -132,16 +170,30 @@ void Information(ceres::Problem* problem,
       flush();
       current = block;
       current_part = part;
+      current_row = static_cast<std::size_t>(r);
     }
+    const double res = residuals[static_cast<std::size_t>(r)];
     H += a * a.transpose();
     if (!H_part.empty()) H_part[part] += a * a.transpose();
+    if (scored) {
+      const std::size_t cluster = clusters.row[static_cast<std::size_t>(r)];
+      scores.col(static_cast<Eigen::Index>(cluster)) += a * res;
+      add_info(cluster, a * a.transpose());
+    }
     if (block >= 0) {
       A_B += a * b.transpose();
       B_B += b * b.transpose();
+      g_B += b * res;
     }
   }
   flush();
   report->information = H;
+  if (scored) {
+    report->scores = std::move(scores);
+    report->score_information = std::move(infos);
+    report->score_centroids = clusters.centroid;
+    report->score_parts = clusters.part;
+  }
   const double dof = static_cast<double>(residuals.size()) - static_cast<double>(J.num_cols);
   report->sigma2 = dof > 0 ? 2.0 * cost / dof : 0.0;
   // Per part: its rows' cost over its rows less its parameters (its normals and the calibration).
@@ -216,16 +268,19 @@ SolveReport Solve(const std::vector<SolveProblem>& parts,
   // A part that holds the translation sees a constant copy of it (HoldsTranslation).
   std::vector<std::array<double, 3>> held_t;
   held_t.reserve(parts.size());  // no reallocation: the Problem keeps raw pointers
+  Clusters clusters;
   for (const SolveProblem& sp : parts) {
+    clusters.current_part = static_cast<std::uint32_t>(part_rows.size());
     double* part_t = t;
     if (sp.hold_translation) {
       held_t.push_back({t[0], t[1], t[2]});
       part_t = held_t.back().data();
     }
     const std::size_t before = normals.size();
-    part_rows.push_back(residual == ResidualModel::kPointPair
-                            ? AddPairResiduals(sp, config, q, part_t, dt, &losses, &problem)
-                            : AddPlaneResiduals(sp, config, q, part_t, dt, &normals, &problem));
+    part_rows.push_back(
+        residual == ResidualModel::kPointPair
+            ? AddPairResiduals(sp, config, q, part_t, dt, &losses, &problem, &clusters)
+            : AddPlaneResiduals(sp, config, q, part_t, dt, &normals, &problem, &clusters));
     part_normals.push_back(normals.size() - before);
     if (sp.hold_translation && problem.HasParameterBlock(part_t))
       problem.SetParameterBlockConstant(part_t);
@@ -290,7 +345,7 @@ SolveReport Solve(const std::vector<SolveProblem>& parts,
   if (estimate_time_offset) blocks.push_back(dt);
   const int num_calib = estimate_time_offset ? 5 : 4;
   for (auto& n : normals) blocks.push_back(n.data());
-  Information(&problem, blocks, num_calib, part_rows, part_normals, &report);
+  Information(&problem, blocks, num_calib, part_rows, part_normals, clusters, &report);
   return report;
 }
 

@@ -44,6 +44,7 @@
 #include <vector>
 
 #include "limo/core/format.hpp"
+#include "limo/core/units.hpp"
 #include "limo/pipeline/solve.hpp"
 #include "pipeline/residuals.hpp"
 
@@ -102,8 +103,9 @@ struct Block {
   MatK<K> H_cc;
   Eigen::Vector2d g_n;
   VecK<K> g_c;
-  Eigen::Vector3d u, v;  // the tangent basis of the normal the rows were taken in
-  double cost = 0.0;     // 1/2 sum_j r_j^2
+  Eigen::Vector3d u, v;      // the tangent basis of the normal the rows were taken in
+  Eigen::Vector3d centroid;  // c_p, base frame
+  double cost = 0.0;         // 1/2 sum_j r_j^2
 };
 
 // All blocks plus their fixed-order sums.
@@ -127,6 +129,15 @@ struct Scratch {
 struct Context {
   double huber_m = 0.0;
   double dt_lo = 0.0, dt_hi = 0.0;
+  double bin_rad = 0.0;  // motor-angle bins of the scores (SolverConfig::score_bin_deg)
+};
+
+// One primitive's score over its points in one motor-angle bin: (the bin, J_c^T r, J_n^T r).
+template <int K>
+struct BinSum {
+  std::int64_t bin = 0;
+  VecK<K> g_c = VecK<K>::Zero();
+  Eigen::Vector2d g_n = Eigen::Vector2d::Zero();
 };
 
 // The primitives with at least one member, part after part, each in the order of its selected.
@@ -197,7 +208,8 @@ void LinearizePrimitive(const PointObservation* obs,
                         const Estimate& x,
                         const Context& ctx,
                         Scratch<K>* s,
-                        Block<K>* out) {
+                        Block<K>* out,
+                        std::vector<BinSum<K>>* bins = nullptr) {
   // Pass 1: base-frame points and calibration rows, and their means (the centroid moves).
   const double ddt = x.dt - dt_ref;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
@@ -240,8 +252,16 @@ void LinearizePrimitive(const PointObservation* obs,
     g_n += r * jn;
     g_c += r * jc;
     sum_sq += r * r;
+    if (bins) {  // this point's share of its motor-angle bin's score
+      const auto bin = static_cast<std::int64_t>(std::floor(obs[j].theta / ctx.bin_rad));
+      auto it = std::find_if(
+          bins->begin(), bins->end(), [bin](const BinSum<K>& b) { return b.bin == bin; });
+      if (it == bins->end()) it = bins->insert(bins->end(), BinSum<K>{bin});
+      it->g_c += r * jc;
+      it->g_n += r * jn;
+    }
   }
-  *out = Block<K>{H_nn, H_nc, H_cc, g_n, g_c, u, v, 0.5 * sum_sq};
+  *out = Block<K>{H_nn, H_nc, H_cc, g_n, g_c, u, v, c, 0.5 * sum_sq};
 }
 
 // Linearises every primitive in parallel (fixed blocks of primitives, one slot each) and sums
@@ -256,6 +276,21 @@ class Linearizer {
         scratch_([n = m.max_points] { return Scratch<K>(n); }) {}
 
   void operator()(const Estimate& x, Linearization<K>* lin) {
+    Run(x, lin, nullptr);
+    Sum(lin);
+  }
+
+  // As operator(), and every primitive's score per motor-angle bin (ctx.bin_rad > 0).
+  void WithBins(const Estimate& x,
+                Linearization<K>* lin,
+                std::vector<std::vector<BinSum<K>>>* bins) {
+    bins->assign(m_.size(), {});
+    Run(x, lin, bins);
+    Sum(lin);
+  }
+
+ private:
+  void Run(const Estimate& x, Linearization<K>* lin, std::vector<std::vector<BinSum<K>>>* bins) {
     arena_.execute([&] {
       tbb::parallel_for(
           tbb::blocked_range<std::size_t>(0, m_.size(), kGrain),
@@ -272,11 +307,15 @@ class Linearizer {
                                     x,
                                     ctx_,
                                     &s,
-                                    &lin->blocks[p]);
+                                    &lin->blocks[p],
+                                    bins ? &(*bins)[p] : nullptr);
             }
           },
           tbb::simple_partitioner());
     });
+  }
+
+  void Sum(Linearization<K>* lin) const {
     lin->H_cc.setZero();
     lin->g_c.setZero();
     lin->cost = 0.0;
@@ -287,7 +326,6 @@ class Linearizer {
     }
   }
 
- private:
   const Members& m_;
   const Context ctx_;
   tbb::task_arena arena_;
@@ -420,7 +458,10 @@ double Norm(const Estimate& x) {
 // Ceres Jacobian) and sigma^2 = 2 F / (rows - cols), cols = k + 2 primitives.
 // Per part the same over its own primitives (the parts' information matrices sum to H).
 template <int K>
-void Information(const Linearization<K>& lin, const Members& m, SolveReport* report) {
+void Information(const Linearization<K>& lin,
+                 const Members& m,
+                 const std::vector<std::vector<BinSum<K>>>& bins,
+                 SolveReport* report) {
   const auto reduced = [&](const Block<K>& b) -> MatK<K> {
     return b.H_nn.determinant() > 1e-300 ? MatK<K>(b.H_nc.transpose() * b.H_nn.inverse() * b.H_nc)
                                          : MatK<K>::Zero();
@@ -448,6 +489,44 @@ void Information(const Linearization<K>& lin, const Members& m, SolveReport* rep
     report->part_sigma2.push_back(part_dof > 0 ? 2.0 * cost / part_dof : 0.0);
     report->part_residuals.push_back(part_rows);
     begin = end;
+  }
+  // Scores: g_c,p - H_nc,p^T H_nn,p^-1 g_n,p (the gradient with the normal profiled out).
+  report->scores.resize(K, static_cast<Eigen::Index>(lin.blocks.size()));
+  report->score_information.resize(K * K, static_cast<Eigen::Index>(lin.blocks.size()));
+  report->score_centroids.reserve(lin.blocks.size());
+  report->score_parts.reserve(lin.blocks.size());
+  std::uint32_t part = 0;
+  for (std::size_t p = 0; p < lin.blocks.size(); ++p) {
+    const Block<K>& b = lin.blocks[p];
+    while (part + 1 < m.part_end.size() && p >= m.part_end[part]) ++part;
+    VecK<K> score = b.g_c;
+    if (b.H_nn.determinant() > 1e-300) score -= b.H_nc.transpose() * (b.H_nn.inverse() * b.g_n);
+    report->scores.col(static_cast<Eigen::Index>(p)) = score;
+    const MatK<K> H_p = b.H_cc - reduced(b);
+    report->score_information.col(static_cast<Eigen::Index>(p)) =
+        Eigen::Map<const VecK<K * K>>(H_p.data());
+    report->score_centroids.push_back(b.centroid);
+    report->score_parts.push_back(part);
+  }
+  // The same per motor-angle bin of each primitive (its bins' scores sum to its score).
+  if (bins.size() != lin.blocks.size()) return;
+  std::size_t entries = 0;
+  for (const auto& v : bins) entries += v.size();
+  report->bin_scores.resize(K, static_cast<Eigen::Index>(entries));
+  report->bin_index.reserve(entries);
+  report->bin_primitive.reserve(entries);
+  for (std::size_t p = 0; p < bins.size(); ++p) {
+    const Block<K>& b = lin.blocks[p];
+    const bool profile = b.H_nn.determinant() > 1e-300;
+    const Eigen::Matrix<double, K, 2> W =
+        profile ? Eigen::Matrix<double, K, 2>(b.H_nc.transpose() * b.H_nn.inverse())
+                : Eigen::Matrix<double, K, 2>::Zero();
+    for (const BinSum<K>& e : bins[p]) {
+      report->bin_scores.col(static_cast<Eigen::Index>(report->bin_index.size())) =
+          e.g_c - W * e.g_n;
+      report->bin_index.push_back(e.bin);
+      report->bin_primitive.push_back(static_cast<std::uint32_t>(p));
+    }
   }
 }
 
@@ -534,7 +613,9 @@ SolveReport Minimize(const Members& m,
   report.usable = true;
   report.message =
       Message(why ? why : "maximum number of iterations reached", iterations, lm.lin.cost);
-  Information(lm.lin, m, &report);
+  std::vector<std::vector<BinSum<K>>> bins;
+  if (ctx.bin_rad > 0.0) lm.linearize.WithBins(*x, &lm.lin, &bins);  // the same lin, binned
+  Information(lm.lin, m, bins, &report);
   return report;
 }
 
@@ -567,7 +648,7 @@ SolveReport SolveReduced(const std::vector<SolveProblem>& parts,
     report.message = "no primitives with points (nothing to solve)";
     return report;
   }
-  const Context ctx{config.huber_m, time_offset_lo, time_offset_hi};
+  const Context ctx{config.huber_m, time_offset_lo, time_offset_hi, DegToRad(config.score_bin_deg)};
   Estimate x;
   x.q = state->q_motor_lidar.normalized();
   x.R = x.q.toRotationMatrix();

@@ -2,12 +2,17 @@
 // Copyright (c) 2026 the limo-calib authors
 #include "limo/pipeline/uncertainty.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <array>
 #include <cmath>
-#include <cstdio>
+#include <cstdint>
 #include <limits>
+#include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "limo/core/units.hpp"
 #include "pipeline/residuals.hpp"
@@ -31,6 +36,112 @@ Eigen::VectorXd Reported(const SolveState& s0, const Eigen::VectorXd& d, double 
   return out;
 }
 
+// Fewer clusters than this per parameter make the sandwich's meat too noisy to use: the
+// independent covariance is reported instead (and the motor-angle bins are left out when they
+// are fewer).
+constexpr std::size_t kMinClustersPerParameter = 10;
+
+// Sums the columns of `m` by key (an ordered map: the sums do not depend on the columns' order).
+template <class Key, class KeyOf>
+Eigen::MatrixXd GroupSums(const Eigen::MatrixXd& m, KeyOf key_of) {
+  std::map<Key, Eigen::Index> index;
+  std::vector<Eigen::Index> of(static_cast<std::size_t>(m.cols()));
+  for (Eigen::Index c = 0; c < m.cols(); ++c)
+    of[static_cast<std::size_t>(c)] =
+        index.emplace(key_of(c), static_cast<Eigen::Index>(index.size())).first->second;
+  Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(m.rows(), static_cast<Eigen::Index>(index.size()));
+  for (Eigen::Index c = 0; c < m.cols(); ++c) sums.col(of[static_cast<std::size_t>(c)]) += m.col(c);
+  return sums;
+}
+
+// sum_g s_g s_g^T over the columns, times the small-sample factor G / (G - 1).
+Eigen::MatrixXd Meat(const Eigen::MatrixXd& sums) {
+  const double g = static_cast<double>(sums.cols());
+  return sums * sums.transpose() * (g > 1.0 ? g / (g - 1.0) : 1.0);
+}
+
+// The cluster jackknife: (G - 1) / G sum_c d_c d_c^T with d_c = (H - H_c)^-1 s_c, the change of
+// the estimate when cluster c is left out (to first order). Unlike H^-1 M H^-1 it grows with a
+// cluster's leverage: a parameter that few primitives constrain gets the larger 1-sigma it has.
+// A cluster holding nearly all of some direction's information counts as holding 90 % of it.
+Eigen::MatrixXd Jackknife(const Eigen::MatrixXd& H,
+                          const Eigen::MatrixXd& scores,
+                          const Eigen::MatrixXd& infos) {
+  const Eigen::Index n = H.rows();
+  Eigen::MatrixXd V = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index c = 0; c < scores.cols(); ++c) {
+    const Eigen::Map<const Eigen::MatrixXd> H_c(infos.col(c).data(), n, n);
+    Eigen::LLT<Eigen::MatrixXd> llt(H - H_c);
+    if (llt.info() != Eigen::Success) llt.compute(H - 0.9 * H_c);
+    const Eigen::VectorXd d = llt.solve(scores.col(c));
+    V.noalias() += d * d.transpose();
+  }
+  const double g = static_cast<double>(scores.cols());
+  return V * (g > 1.0 ? (g - 1.0) / g : 1.0);
+}
+
+// The cluster-robust covariance of the tangent parameters. Clusters of primitives: by part and
+// cube of cluster_size_m (each primitive alone at 0), their jackknife (or, without the
+// primitives' information, the sandwich H^-1 M H^-1). With the scores' motor-angle bins,
+// two-way (Cameron, Gelbach and Miller 2011): plus H^-1 (M_bins - M_(cluster, bin)) H^-1, the
+// negative eigenvalues of the sum clipped to 0. False when there are too few clusters.
+bool RobustCovariance(const SolveReport& r,
+                      const Eigen::MatrixXd& H,
+                      const Eigen::MatrixXd& H_inv,
+                      const ObservabilityConfig& c,
+                      Eigen::MatrixXd* cov,
+                      std::size_t* clusters,
+                      std::size_t* bins) {
+  const Eigen::Index n = H.rows();
+  const Eigen::Index primitives = r.scores.cols();
+  const std::size_t min_groups = kMinClustersPerParameter * static_cast<std::size_t>(n);
+  if (r.scores.rows() != n || static_cast<std::size_t>(primitives) < min_groups) return false;
+  using Key = std::array<std::int64_t, 4>;
+  std::vector<Key> key(static_cast<std::size_t>(primitives));
+  const bool spatial = c.cluster_size_m > 0.0 &&
+                       r.score_centroids.size() == static_cast<std::size_t>(primitives) &&
+                       r.score_parts.size() == static_cast<std::size_t>(primitives);
+  for (Eigen::Index p = 0; p < primitives; ++p) {
+    const auto i = static_cast<std::size_t>(p);
+    if (spatial) {
+      const Eigen::Vector3d cell = (r.score_centroids[i] / c.cluster_size_m).array().floor();
+      key[i] = {static_cast<std::int64_t>(r.score_parts[i]),
+                static_cast<std::int64_t>(cell.x()),
+                static_cast<std::int64_t>(cell.y()),
+                static_cast<std::int64_t>(cell.z())};
+    } else {
+      key[i] = {static_cast<std::int64_t>(p), 0, 0, 0};
+    }
+  }
+  const auto key_of = [&](Eigen::Index p) { return key[static_cast<std::size_t>(p)]; };
+  const Eigen::MatrixXd sums = GroupSums<Key>(r.scores, key_of);
+  *clusters = static_cast<std::size_t>(sums.cols());
+  if (*clusters < min_groups) return false;
+  const bool leverage =
+      r.score_information.rows() == n * n && r.score_information.cols() == primitives;
+  *cov = leverage ? Jackknife(H, sums, GroupSums<Key>(r.score_information, key_of))
+                  : Eigen::MatrixXd(H_inv * Meat(sums) * H_inv);
+  *bins = 0;
+  const auto entries = static_cast<std::size_t>(r.bin_scores.cols());
+  if (r.bin_scores.rows() != n || entries == 0 || r.bin_index.size() != entries ||
+      r.bin_primitive.size() != entries)
+    return true;
+  const Eigen::MatrixXd by_bin = GroupSums<std::int64_t>(
+      r.bin_scores, [&](Eigen::Index e) { return r.bin_index[static_cast<std::size_t>(e)]; });
+  if (static_cast<std::size_t>(by_bin.cols()) < min_groups) return true;  // clusters only
+  using CellKey = std::pair<Key, std::int64_t>;
+  const Eigen::MatrixXd by_cell = GroupSums<CellKey>(r.bin_scores, [&](Eigen::Index e) {
+    const auto i = static_cast<std::size_t>(e);
+    return CellKey{key[r.bin_primitive[i]], r.bin_index[i]};
+  });
+  const Eigen::MatrixXd two_way = *cov + H_inv * (Meat(by_bin) - Meat(by_cell)) * H_inv;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (two_way + two_way.transpose()));
+  *cov = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).asDiagonal() *
+         eig.eigenvectors().transpose();
+  *bins = static_cast<std::size_t>(by_bin.cols());
+  return true;
+}
+
 }  // namespace
 
 Uncertainty EstimateUncertainty(const SolveReport& report,
@@ -51,11 +162,21 @@ Uncertainty EstimateUncertainty(const SolveReport& report,
   const Eigen::VectorXd ev = eig.eigenvalues();
   u.information_eigenvalues.assign(ev.data(), ev.data() + n);
   u.condition_number = ev(0) > 0.0 ? ev(n - 1) / ev(0) : std::numeric_limits<double>::infinity();
-  // Tangent covariance, mapped by a central-difference Jacobian of the reported parameters.
+  // Tangent covariance, mapped by a central-difference Jacobian of the reported parameters:
+  // independent sigma^2 H^-1, or the sandwich H^-1 M H^-1 over clusters of primitives.
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(H);
   const bool invertible = lu.isInvertible() && ev(0) > 1e-12;
-  Eigen::MatrixXd cov_t = invertible ? Eigen::MatrixXd(report.sigma2 * lu.inverse())
-                                     : Eigen::MatrixXd::Constant(n, n, 0.0);
+  const Eigen::MatrixXd H_inv =
+      invertible ? Eigen::MatrixXd(lu.inverse()) : Eigen::MatrixXd::Zero(n, n);
+  const Eigen::MatrixXd cov_independent = report.sigma2 * H_inv;
+  Eigen::MatrixXd cov_robust;
+  const bool robust = invertible && config.covariance == CovarianceModel::kClusterRobust &&
+                      RobustCovariance(report, H, H_inv, config, &cov_robust, &u.clusters, &u.bins);
+  if (!robust) u.clusters = u.bins = 0;
+  u.covariance_model =
+      ToString(robust ? CovarianceModel::kClusterRobust : CovarianceModel::kIndependent);
+  const double scale2 = config.sigma_scale * config.sigma_scale;
+  const Eigen::MatrixXd cov_t = scale2 * (robust ? cov_robust : cov_independent);
   Eigen::MatrixXd G(n, n);
   for (int j = 0; j < n; ++j) {
     Eigen::VectorXd step = Eigen::VectorXd::Zero(n);
@@ -64,6 +185,7 @@ Uncertainty EstimateUncertainty(const SolveReport& report,
         (Reported(state, step, yaw_rad, with_dt) - Reported(state, -step, yaw_rad, with_dt)) / 2e-6;
   }
   u.covariance = G * cov_t * G.transpose();
+  const Eigen::MatrixXd cov_ind = G * cov_independent * G.transpose();
   const double weak[5] = {config.weak_rotation_deg,
                           config.weak_rotation_deg,
                           config.weak_translation_m,
@@ -89,8 +211,10 @@ Uncertainty EstimateUncertainty(const SolveReport& report,
   for (int i = 0; i < n; ++i) {
     double sd = std::sqrt(std::max(0.0, u.covariance(i, i)));
     if (i < 2) sd *= kRadToDeg;
-    if (!invertible) sd = std::numeric_limits<double>::infinity();
+    double sd_ind = std::sqrt(std::max(0.0, cov_ind(i, i))) * (i < 2 ? kRadToDeg : 1.0);
+    if (!invertible) sd = sd_ind = std::numeric_limits<double>::infinity();
     u.stddev.push_back(sd);
+    u.stddev_independent.push_back(sd_ind);
     u.sensitivity.push_back(sensitivity(i));
     // Two views: the 1-sigma against the thresholds, and the geometry (a parameter the residuals
     // barely see is unconstrained even if noise makes its 1-sigma look small).

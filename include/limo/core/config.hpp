@@ -154,6 +154,10 @@ struct SolverConfig {
   /// Which solver minimises the point-to-plane levels. Both minimise the same cost; kReduced
   /// eliminates the primitives' normals analytically and is faster.
   RefineSolver refine_solver = RefineSolver::kReduced;
+  /// [deg] kReduced: the solve also returns every primitive's score per bin of the motor angle
+  /// of this width (SolveReport::bin_scores), which the cluster-robust covariance clusters by
+  /// (errors shared by the points of one time: encoder, vibration); 0: none
+  double score_bin_deg = 5.0;
 };
 
 /// @brief One level of the coarse-to-fine schedule.
@@ -164,6 +168,11 @@ struct LevelConfig {
   ResidualModel residual = ResidualModel::kPointPair;  ///< the cost minimised at this level
   NeighborhoodMode neighborhood = NeighborhoodMode::kAdaptiveKnn;  ///< primitives' support
   bool homogenize = true;  ///< normal homogenization at this level (and HomogenizeConfig::enabled)
+  /// The level's own test: it has converged (and ends) when its last pass moved every
+  /// parameter by at most this many of its 1-sigma (from this level's solve), or found the
+  /// primitives of the pass before. A coarse level re-draws its sub-sample and pairs every pass,
+  /// which moves its answer by about its 1-sigma: it only has to reach the next level's basin.
+  double sigma_tolerance = 0.5;
 };
 
 /// @brief Stage 9: outer loop (re-assemble, re-extract, re-solve).
@@ -171,14 +180,16 @@ struct OuterLoopConfig {
   /// Levels run in order; empty means one level at KernelConfig::voxel_size_m.
   std::vector<LevelConfig> levels = {
       // coarse: the paper's kernels, kNN, homogenization and pair residual on 1/8 of |P|
-      {2.0, 0.125, 4, ResidualModel::kPointPair, NeighborhoodMode::kAdaptiveKnn, true},
+      {2.0, 0.125, 12, ResidualModel::kPointPair, NeighborhoodMode::kAdaptiveKnn, true, 3.0},
       // refinement on every planar primitive: whole voxels, point-to-plane (docs/method.md)
-      {0.5, 1.0, 3, ResidualModel::kPointToPlane, NeighborhoodMode::kVoxel, false}};
-  double relative_cost_tolerance = 1e-6;  ///< paper: stop when |dc|/c falls below this
-  double rotation_tolerance_deg = 1e-4;   ///< [deg] stop when a pass moves roll/pitch less
-  double translation_tolerance_m = 1e-5;  ///< [m] stop when a pass moves x/y less
-  double sigma_tolerance = 0.5;  ///< stop when a pass moves every parameter by less than this
-                                 ///< many of its own standard deviations (re-extraction noise)
+      {0.5, 1.0, 8, ResidualModel::kPointToPlane, NeighborhoodMode::kVoxel, false}};
+  /// [deg] a roll/pitch change below this counts as none (a 1-sigma below it is not resolved)
+  double rotation_tolerance_deg = 1e-4;
+  double translation_tolerance_m = 1e-5;  ///< [m] the same for x/y
+  /// The paper's test: a level also converges when its solve changed the cost by less than
+  /// this relative amount; 0 = off (the default method: the sigma test alone; the paper's
+  /// baselines, MakeVanillaConfig / MakePaperConfig: 1e-6)
+  double relative_cost_tolerance = 0.0;
 };
 
 /// @brief Several starts of the first (coarse) level, for a wide basin of convergence.
@@ -195,10 +206,33 @@ struct StartsConfig {
   double spread_m = 0.05;   ///< [m] x/y displacement of the extra starts
   double agree_deg = 0.1;   ///< [deg] two ends agree when roll and pitch differ by less than this
   double agree_m = 0.01;    ///< [m] ... and x and y by less than this (the first level is coarse)
+  /// A start that did not agree at the first level runs the finer levels too, and agrees when
+  /// it ends within this many of the result's 1-sigma of it in every parameter
+  double confirm_sigmas = 3.0;
 };
 
-/// @brief Thresholds of the per-parameter observability verdict (see docs/method.md).
+/// @brief How the covariance of the calibrated parameters is computed (docs/trust.md).
+enum class CovarianceModel {
+  /// sigma^2 H^-1: every residual independent (too small: one primitive's residuals share its
+  /// error, from its surface's roughness and shape to the points' common motor angles)
+  kIndependent,
+  /// The cluster-robust sandwich H^-1 (sum_c s_c s_c^T) H^-1 over clusters of primitives, s_c
+  /// the sum of the scores of cluster c's primitives (SolveReport::scores)
+  kClusterRobust,
+};
+
+/// @brief Thresholds of the per-parameter observability verdict (see docs/method.md) and how
+/// the 1-sigma is computed (docs/trust.md).
 struct ObservabilityConfig {
+  CovarianceModel covariance = CovarianceModel::kClusterRobust;
+  /// [m] kClusterRobust: primitives whose base-frame centroids fall in one cube of this edge are
+  /// one cluster (their errors may be correlated, e.g. one wall's shape); 0: one per primitive
+  double cluster_size_m = 0.0;
+  /// Factor on every 1-sigma, calibrated on the benchmark matrix (docs/trust.md, docs/matrix.md):
+  /// the errors there exceed what the last solve's residuals show (their worst by 1.55x: the
+  /// passes' re-extraction, the surfaces' shape, the motor's and mount's errors over time), so
+  /// the covariance is scaled to keep every error of the matrix within 3 sigma
+  double sigma_scale = 1.6;
   double weak_rotation_deg = 0.01;     ///< [deg] 1-sigma of roll/pitch above this: "weak"
   double weak_translation_m = 0.0005;  ///< [m] 1-sigma of x/y above this: "weak"
   double weak_time_offset_s = 0.001;   ///< [s] 1-sigma of the time offset above this: "weak"
@@ -250,6 +284,7 @@ const char* ToString(PairStrategy v);
 const char* ToString(ResidualModel v);
 const char* ToString(TimeOffsetMode v);
 const char* ToString(RefineSolver v);
+const char* ToString(CovarianceModel v);
 const char* ToString(CropFrame v);
 /// @brief Parses the names above; throws limo::Error(kInvalidConfig) on an unknown name.
 void FromString(const std::string& s, NeighborhoodMode* v);
@@ -258,6 +293,7 @@ void FromString(const std::string& s, PairStrategy* v);
 void FromString(const std::string& s, ResidualModel* v);
 void FromString(const std::string& s, TimeOffsetMode* v);
 void FromString(const std::string& s, RefineSolver* v);
+void FromString(const std::string& s, CovarianceModel* v);
 void FromString(const std::string& s, CropFrame* v);
 
 }  // namespace limo

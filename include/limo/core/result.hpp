@@ -41,6 +41,12 @@ struct PassReport {
   double time_offset_s = 0.0;  ///< after the pass
   double seconds = 0.0;
   std::vector<double> iteration_costs;  ///< solver cost at the start and after each iteration
+  /// The largest change of a parameter in this pass in its 1-sigma (of this pass's solve):
+  /// max_i |step_i| / sigma_i; the level converged when it is <= its LevelConfig::sigma_tolerance
+  double step_sigmas = 0.0;
+  /// Its primitives were those of the pass before (the same points in every one): the solve,
+  /// which would end where the last one did, was not run again; the level has converged
+  bool unchanged = false;
 };
 
 /// @brief Counts of unit normals over (theta, phi) bins (paper Figs. 3 and 8): theta =
@@ -69,8 +75,15 @@ struct Uncertainty {
   /// kRoll, kPitch, kX, kY[, kTimeOffset]: the estimated parameters, in the solver's order; every
   /// vector below is indexed like this one.
   std::vector<Parameter> parameters;
-  /// 1-sigma in the units of ToString(parameter): deg (roll_deg, pitch_deg), m, s
+  /// 1-sigma in the units of ToString(parameter): deg (roll_deg, pitch_deg), m, s; by
+  /// ObservabilityConfig::covariance (the cluster-robust sandwich by default, docs/trust.md)
   std::vector<double> stddev;
+  /// The 1-sigma if every residual were independent (sigma^2 H^-1), for comparison: smaller
+  /// than `stddev` by how much one primitive's residuals share their error
+  std::vector<double> stddev_independent;
+  std::string covariance_model;  ///< ToString(CovarianceModel) of `stddev`
+  std::size_t clusters = 0;      ///< kClusterRobust: the clusters the sandwich summed over
+  std::size_t bins = 0;  ///< kClusterRobust: the motor-angle bins it also clustered by (0: none)
   Eigen::MatrixXd covariance;                   ///< in radians, metres, seconds
   std::vector<double> information_eigenvalues;  ///< of the normalised information matrix
   double condition_number = 0.0;                ///< of the normalised information matrix
@@ -87,9 +100,11 @@ struct Uncertainty {
 
 /// @brief What the several starts of the first level did (StartsConfig).
 struct StartsReport {
-  int total = 1;                 ///< starts run (the initial guess included)
-  int agreed = 1;                ///< starts whose end agrees with the chosen one (itself included)
-  int chosen = 0;                ///< the start that went on to the next levels (0 = initial guess)
+  int total = 1;   ///< starts run (the initial guess included)
+  int agreed = 1;  ///< starts whose end agrees with the chosen one (itself included)
+  int chosen = 0;  ///< the start that went on to the next levels (0 = initial guess)
+  /// Of `agreed`: starts that agreed only at the final level (StartsConfig::confirm_sigmas)
+  int confirmed = 0;
   std::vector<Extrinsic> begin;  ///< per start: where it began
   std::vector<Extrinsic> end;    ///< per start: the first level's end
   std::vector<double> cost;      ///< per start: cost per residual at the end (NaN: failed)
@@ -132,9 +147,12 @@ struct RecordingReport {
 
 /// @brief Result of Calibrate().
 struct CalibrationResult {
-  Rig rig;                 ///< calibrated rig (yaw, z and the motor model kept)
-  Rig initial;             ///< the rig the run started from
-  bool converged = false;  ///< the outer loop met its tolerances
+  Rig rig;      ///< calibrated rig (yaw, z and the motor model kept)
+  Rig initial;  ///< the rig the run started from
+  /// The last pass of the last level moved no parameter by more than its
+  /// LevelConfig::sigma_tolerance of its 1-sigma (PassReport::step_sigmas), or found the primitives
+  /// of the pass before
+  bool converged = false;
   bool time_offset_estimated = false;
   std::string time_offset_note;  ///< why dt was or was not estimated
   std::size_t input_points = 0;  ///< points in the scan

@@ -70,6 +70,25 @@ struct SolveReport {
   std::vector<double> part_sigma2;
   std::vector<std::size_t> part_residuals;
   std::vector<double> part_weight;  ///< SolveProblem::weight of each part
+  /// Per primitive of the solve (one column each, part after part): its score, the gradient of
+  /// its robust cost J_p^T r_p over the calibration tangent with its own normal profiled out
+  /// (g_c - H_cn H_nn^-1 g_n; for pairs, whose normals are fixed, g_c), at the solution. The
+  /// cluster-robust covariance sums them (EstimateUncertainty): residuals of one primitive share
+  /// its error, so they are not independent.
+  Eigen::MatrixXd scores;
+  std::vector<Eigen::Vector3d> score_centroids;  ///< [m] base-frame centroid of each primitive
+  std::vector<std::uint32_t> score_parts;        ///< the part of each primitive
+  /// Per primitive: its share of `information` (normal eliminated), column-major k x k in a
+  /// column of k * k rows: the leverage of its cluster in the jackknife covariance
+  Eigen::MatrixXd score_information;
+  /// The scores split by motor-angle bin (SolverConfig::score_bin_deg; empty at 0 and from the
+  /// Ceres path): one column per (primitive, bin) with points, the bin floor(theta / width) and
+  /// the primitive (a column of `scores`); a primitive's bins sum to its score. Errors of the
+  /// motor angle or of the mount at one time (encoder, vibration) are shared by every primitive
+  /// seen then: the covariance clusters by bin too.
+  Eigen::MatrixXd bin_scores;
+  std::vector<std::int64_t> bin_index;
+  std::vector<std::uint32_t> bin_primitive;
 };
 
 /// @brief Minimises sum_i w_i rho(r_i^2) over roll/pitch (motor frame), x, y and optionally the

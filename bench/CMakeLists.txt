@@ -33,9 +33,11 @@ target_link_libraries(limo_results PRIVATE limo::limo limo::sim limo::report CLI
 set_target_properties(limo_results PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 limo_set_warnings(limo_results)
 
-# docs/basin.md: success rate over a grid of initial errors (scripts/bench_basin.sh).
-add_executable(limo_basin basin.cpp)
+# docs/basin.md: success rate over a grid of initial errors (scripts/bench_basin.sh). It shares
+# the matrix's named conditions (conditions.hpp, header-only) with limo_matrix.
+add_executable(limo_basin basin.cpp conditions.hpp)
 target_link_libraries(limo_basin PRIVATE limo::limo limo::sim CLI11::CLI11)
+target_compile_definitions(limo_basin PRIVATE LIMO_DATA_DIR="${LIMO_DATA_DIR}")
 set_target_properties(limo_basin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 limo_set_warnings(limo_basin)
 
@@ -71,7 +73,7 @@ else()
 endif()
 
 # docs/matrix.md: the adverse-condition matrix of issue 15 (scripts/bench_matrix.sh).
-add_executable(limo_matrix matrix.cpp)
+add_executable(limo_matrix matrix.cpp conditions.hpp)
 target_link_libraries(limo_matrix PRIVATE limo::limo limo::sim CLI11::CLI11)
 target_compile_definitions(limo_matrix PRIVATE LIMO_DATA_DIR="${LIMO_DATA_DIR}")
 set_target_properties(limo_matrix PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

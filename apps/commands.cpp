@@ -343,8 +343,14 @@ void AddSimulate(CLI::App* app, SimulateOptions* o) {
       ->capture_default_str();
   c->add_option("--points", o->config.num_points, "returns to simulate")->capture_default_str();
   c->add_option("--seed", o->config.seed, "scene, truth and noise seed")->capture_default_str();
-  c->add_option("--speed-rpm", o->speed_rpm, "motor speed [rev/min] (default 24: 1 turn/2.5 s)");
-  c->add_option("--ripple", o->config.speed_ripple, "relative speed ripple amplitude")
+  CLI::Option* rpm = c->add_option(
+      "--speed-rpm", o->speed_rpm, "motor speed [rev/min] (default 24: 1 turn/2.5 s)");
+  c->add_option("--speed", o->config.motor_speed_rad_s, "mean motor speed [rad/s]")
+      ->capture_default_str()
+      ->excludes(rpm);
+  c->add_option("--ripple", o->config.speed_ripple, "relative speed ripple amplitude, in [0, 1)")
+      ->capture_default_str();
+  c->add_option("--ripple-hz", o->config.speed_ripple_hz, "speed ripple frequency [Hz]")
       ->capture_default_str();
   c->add_option("--range-noise", o->config.range_noise_m, "1-sigma range noise [m]")
       ->capture_default_str();
@@ -364,6 +370,22 @@ void AddSimulate(CLI::App* app, SimulateOptions* o) {
       ->capture_default_str();
   c->add_option("--encoder-counts", o->config.encoder_counts_per_rev, "counts per turn (0: none)")
       ->capture_default_str();
+  c->add_option("--encoder-jitter",
+                o->config.encoder_jitter_s,
+                "encoder sample-time jitter, uniform +- [s] (< 1/4 of the period)")
+      ->capture_default_str();
+  c->add_flag_function(
+      "--encoder-accumulates",
+      [o](std::int64_t) { o->config.encoder_wraps = false; },
+      "the raw encoder angle accumulates over turns (default: wraps at one turn)");
+  c->add_option(
+       "--encoder-sign", o->config.motor.sign, "sign of the recorded encoder angle: 1 | -1")
+      ->check(CLI::IsMember({1, -1}))
+      ->capture_default_str();
+  c->add_option_function<double>(
+      "--encoder-offset",
+      [o](double deg) { o->config.motor.offset_rad = deg * kPi / 180.0; },
+      "offset of the recorded encoder angle [deg] (default 0)");
   c->add_option("--time-offset", o->config.encoder_time_offset_s, "true encoder time offset [s]")
       ->capture_default_str();
   c->add_option("--units", o->units, "encoder units written: rad | deg | counts")
@@ -374,6 +396,98 @@ void AddSimulate(CLI::App* app, SimulateOptions* o) {
   c->add_option(
        "--max-translation-offset", o->config.max_translation_offset_m, "truth x/y offset bound [m]")
       ->capture_default_str();
+  c->add_option("--min-angle-offset",
+                o->config.min_angle_offset_deg,
+                "least truth |roll|, |pitch| offset [deg] (> 0: random sign times a magnitude in "
+                "[min, max])")
+      ->capture_default_str();
+  c->add_option(
+       "--min-translation-offset",
+       o->config.min_translation_offset_m,
+       "least truth |x|, |y| offset [m] (> 0: random sign times a magnitude in [min, max])")
+      ->capture_default_str();
+  // The nominal rig the truth offsets are drawn around (written as initial.yaml).
+  const std::pair<const char*, double*> kNominalAngles[] = {
+      {"--nominal-roll", &o->config.nominal.roll_rad},
+      {"--nominal-pitch", &o->config.nominal.pitch_rad},
+      {"--nominal-yaw", &o->config.nominal.yaw_rad}};
+  for (const auto& [name, rad] : kNominalAngles) {
+    c->add_option_function<double>(
+        name,
+        [rad = rad](double deg) { *rad = deg * kPi / 180.0; },
+        std::string("nominal ") + (name + 10) + " of the mount [deg] (default " +
+            std::to_string(static_cast<int>(std::lround(*rad * 180.0 / kPi))) + ")");
+  }
+  c->add_option("--nominal-x", o->config.nominal.translation.x(), "nominal x of the mount [m]")
+      ->capture_default_str();
+  c->add_option("--nominal-y", o->config.nominal.translation.y(), "nominal y of the mount [m]")
+      ->capture_default_str();
+  c->add_option("--nominal-z", o->config.nominal.translation.z(), "nominal z of the mount [m]")
+      ->capture_default_str();
+  c->add_option("--vibration-angle",
+                o->config.vibration_deg,
+                "1-sigma mount vibration in roll/pitch, 20-80 Hz [deg]")
+      ->capture_default_str();
+  c->add_option(
+       "--vibration-translation", o->config.vibration_m, "1-sigma mount vibration in x/y/z [m]")
+      ->capture_default_str();
+  // Sensor.
+  c->add_option("--point-rate", o->config.point_rate_hz, "LiDAR firing rate [Hz]")
+      ->capture_default_str();
+  c->add_option("--replay-azimuth-step",
+                o->config.replay_azimuth_step_deg,
+                "azimuth turn of each replay of the beam table [deg]")
+      ->capture_default_str();
+  c->add_option(
+      "--beam-table", o->config.beam_table_path, "Livox beam table CSV (default: the Mid-360's)");
+  c->add_option("--min-range", o->config.min_range_m, "sensor blind zone [m]")
+      ->capture_default_str();
+  c->add_option("--max-range", o->config.max_range_m, "no return beyond this range [m]")
+      ->capture_default_str();
+  c->add_option("--start-time", o->config.start_time_s, "absolute time of the first firing [s]")
+      ->capture_default_str();
+  // Scene.
+  c->add_option("--room-length-min", o->config.room_length_min_m, "room scene: least length [m]")
+      ->capture_default_str();
+  c->add_option("--room-length-max", o->config.room_length_max_m, "room scene: greatest length [m]")
+      ->capture_default_str();
+  c->add_option("--room-width-min", o->config.room_width_min_m, "room scene: least width [m]")
+      ->capture_default_str();
+  c->add_option("--room-width-max", o->config.room_width_max_m, "room scene: greatest width [m]")
+      ->capture_default_str();
+  c->add_option("--room-height-min", o->config.room_height_min_m, "room scene: least height [m]")
+      ->capture_default_str();
+  c->add_option("--room-height-max", o->config.room_height_max_m, "room scene: greatest height [m]")
+      ->capture_default_str();
+  c->add_option("--room-sensor-offset",
+                o->config.room_sensor_offset_fraction,
+                "room scene: how far off the centre the sensor may stand, as a fraction of (half "
+                "size - 2.5 m) per axis, in [0, 1]")
+      ->capture_default_str();
+  c->add_option("--roughness",
+                o->config.surface_roughness_m,
+                "1-sigma roughness of every surface, along its normal [m] (0: ideal surfaces)")
+      ->capture_default_str();
+  c->add_option("--roughness-length",
+                o->config.surface_roughness_length_m,
+                "correlation length of the surface roughness [m]")
+      ->capture_default_str();
+  c->add_option("--real-min-range",
+                o->config.real_min_range_m,
+                "scene real: scan points closer than this are dropped [m]")
+      ->capture_default_str();
+  c->add_option("--real-voxel",
+                o->config.real_voxel_m,
+                "scene real: one surfel per occupied voxel of this size [m]")
+      ->capture_default_str();
+  c->add_option("--real-surfel-radius",
+                o->config.real_surfel_radius_factor,
+                "scene real: surfel disc radius / --real-voxel")
+      ->capture_default_str();
+  c->add_flag_function(
+      "--real-no-floor",
+      [o](std::int64_t) { o->config.real_fill_floor = false; },
+      "scene real: do not add a floor disc under the sensor");
   c->add_option("--bag",
                 o->bag,
                 "also write the recording as a bag: .bag ROS 1, .mcap / .db3 one rosbag2 storage "

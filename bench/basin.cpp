@@ -306,8 +306,8 @@ std::string GroupName(double deg, double m) {
 
 /// @brief One table cell: the runs of one group of one scene.
 std::string CellText(const std::vector<GridRun>& runs, bool have_reference) {
-  if (!have_reference) return "reference threw | - | - | -";
-  int ok = 0, threw = 0;
+  if (!have_reference) return "reference threw | - | - | - | -";
+  int ok = 0, threw = 0, converged = 0;
   double worst_deg = 0.0, worst_mm = 0.0;
   std::vector<double> secs, agreed;
   int starts = 0;
@@ -320,11 +320,12 @@ std::string CellText(const std::vector<GridRun>& runs, bool have_reference) {
     worst_mm = std::max({worst_mm, std::abs(g.dev[2]), std::abs(g.dev[3])});
     agreed.push_back(g.agreed);
     starts = std::max(starts, g.starts);
+    converged += g.converged;
   }
-  char buf[160];
+  char buf[200];
   std::snprintf(buf,
                 sizeof(buf),
-                "%d/%zu%s | %.4f deg, %.3f mm | %.2f s | %.0f/%d",
+                "%d/%zu%s | %.4f deg, %.3f mm | %.2f s | %.0f/%d | %d/%zu",
                 ok,
                 runs.size(),
                 threw ? (" (" + std::to_string(threw) + " threw)").c_str() : "",
@@ -332,7 +333,9 @@ std::string CellText(const std::vector<GridRun>& runs, bool have_reference) {
                 worst_mm,
                 Median(secs),
                 Median(agreed),
-                starts);
+                starts,
+                converged,
+                runs.size());
   return buf;
 }
 
@@ -389,9 +392,10 @@ int RunGrid(const GridOptions& o, const limo::CalibrationConfig& config) {
                 cond.room_only ? " (room scene only)" : "");
     std::printf("| scene | seed | reference: error vs truth | ");
     for (const std::string& g : groups)
-      std::printf("%s: success | worst deviation | median time | starts agreed | ", g.c_str());
+      std::printf("%s: success | worst deviation | median time | starts agreed | converged | ",
+                  g.c_str());
     std::printf("\n|---|---|---|");
-    for (std::size_t i = 0; i < groups.size(); ++i) std::printf("---|---|---|---|");
+    for (std::size_t i = 0; i < groups.size(); ++i) std::printf("---|---|---|---|---|");
     std::printf("\n");
     std::fflush(stdout);
     int cond_ok = 0, cond_n = 0;

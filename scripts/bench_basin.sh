@@ -1,12 +1,22 @@
 #!/usr/bin/env bash
-# Basin benchmark: the success rate of the calibration over a grid of initial errors, with the
-# default several starts (starts.count = 3) and with one start, on the simulated room, trees and
-# pipes sites; written to docs/basin.md. About 25 minutes on 2 cores.
+# Basin benchmark, written to docs/basin.md (and every run of the first section to
+# docs/basin_grid.csv):
+#  1. issue 15's basin (item 3): on all five scenes (room, pipes, trees, real, corridor) under the
+#     conditions issue15 and easy (bench/conditions.hpp), a reference run from the truth, then the
+#     16 sign corners of (+-10 deg, +-10 deg, +-10 cm, +-10 cm) and of (+-5 deg, +-5 deg, +-5 cm,
+#     +-5 cm) in roll, pitch, x and y at once; success: within 0.01 deg / 0.5 mm of the reference
+#     run (`limo_basin --grid`). 330 calibrations of 500k points: about 15 minutes on 2 cores.
+#  2. the older tables: errors of several sizes in roll/pitch and x/y in DIRECTIONS directions,
+#     success against the truth, with the default three starts and with one start, on the room,
+#     trees and pipes sites: about 25 minutes on 2 cores.
+#  3. the extra starts' cost (fresh `limo calibrate` processes): about 1 minute.
+# About 40 minutes in all on 2 cores doing nothing else; run it with `nice -n 10` on a shared
+# machine. ONLY_COST=1: only print section 3. LOG=file: append the runs' progress to it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DIRECTIONS="${DIRECTIONS:-6}"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DLIMO_BUILD_BENCHMARKS=ON >/dev/null
-cmake --build build -j"$(nproc)" --target limo_basin
+cmake --build build -j"$(nproc)" --target limo_basin limo_cli
 one=$(mktemp --suffix=.yaml)
 trap 'rm -f "$one"' EXIT
 printf 'starts:\n  count: 1\n' > "$one"
@@ -42,24 +52,49 @@ if [ "${ONLY_COST:-0}" = 1 ]; then cost_of_starts; exit 0; fi
 {
   echo "# Basin of convergence"
   echo
-  echo "Produced by \`./scripts/bench_basin.sh\` (\`build/bin/limo_basin --directions $DIRECTIONS\`) on"
-  echo "$(date -u +%Y-%m-%d), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores."
+  echo "Produced by \`./scripts/bench_basin.sh\` on $(date -u +%Y-%m-%d),"
+  echo "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores, with the engine"
+  echo "of commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown). Run times come from a"
+  echo "machine shared with other work and are indicative only; docs/speed.md has the timed benchmark."
   echo
-  echo "Each site: the simulator's 500,000-point scene (seed 201, one motor turn, 2 cm range noise,"
-  echo "outliers, mount vibration). Every run starts from the truth displaced by a rotation error of"
-  echo "the given size in roll/pitch and a translation error of the given size in x/y, each in"
-  echo "$DIRECTIONS evenly spaced directions (the two turned against each other). A run succeeds"
-  echo "when it ends within 0.05 deg (roll, pitch) and 3 mm (x, y) of the truth and its verdict is"
-  echo "not degenerate (a converged run is within about 0.003 deg and 0.6 mm, docs/benchmark.md)."
-  echo "Each cell: successes, median run time of Calibrate() and the median number of the"
-  echo "first level's starts that agreed (\`calibration.starts\` in the result). Run times come from"
-  echo "a machine doing nothing else; docs/speed.md has the timed benchmark."
+  echo "## Issue 15's basin: 10 deg / 10 cm in all four parameters at once"
   echo
-  echo "## Default: three starts (the initial guess and two displaced by 5 deg and 5 cm)"
-  build/bin/limo_basin --directions "$DIRECTIONS" 2>/dev/null
+  echo "\`build/bin/limo_basin --grid --conditions issue15 easy --csv docs/basin_grid.csv\`. Each"
+  echo "condition (bench/conditions.hpp, also used by docs/matrix.md) is applied to the simulator's"
+  echo "500,000-point scene of each kind (seed 201; the real scene is built from"
+  echo "data/real/pjlab_factory_room_pandar64_1.pcd). The calibration (default method, three starts)"
+  echo "first runs from the truth: the *reference run*, whose error against the truth is given."
+  echo "Then it runs from the truth displaced in roll, pitch, x and y at once, by every sign"
+  echo "combination of (+-a deg, +-a deg, +-b, +-b) for (a, b) = (10 deg, 10 cm) and (5 deg, 5 cm):"
+  echo "16 corners each. A run succeeds when it throws nothing, its verdict is not degenerate and its"
+  echo "roll and pitch are within 0.01 deg and its x and y within 0.5 mm of the reference run's"
+  echo "result. Per magnitude: successes of 16, the largest |deviation| from the reference run over"
+  echo "the runs that did not throw (roll/pitch in deg, x/y in mm), the median Calibrate() time, the"
+  echo "median number of the first level's three starts that agreed, and how many runs reported"
+  echo "\`converged\`. The corridor cannot constrain every parameter: its verdict is expected to be"
+  echo "degenerate, which counts as a failure here by definition. Every run is a row of"
+  echo "[basin_grid.csv](basin_grid.csv)."
+  build/bin/limo_basin --grid --conditions issue15 easy --csv docs/basin_grid.csv 2>>"${LOG:-/dev/null}"
   echo
-  echo "## One start (\`starts: {count: 1}\`)"
-  build/bin/limo_basin --directions "$DIRECTIONS" --config "$one" 2>/dev/null
+  echo "## Errors of several sizes, against the truth"
+  echo
+  echo "\`build/bin/limo_basin --directions $DIRECTIONS\`, with the simulator's default conditions only"
+  echo "(the \`easy\` condition above): the 500,000-point scene of each site (seed 201, one motor turn,"
+  echo "2 cm range noise, outliers, mount vibration). Every run starts from the truth displaced by a"
+  echo "rotation error of the given size in roll/pitch and a translation error of the given size in"
+  echo "x/y, each in $DIRECTIONS evenly spaced directions (the two turned against each other). A run"
+  echo "succeeds when it ends within 0.05 deg (roll, pitch) and 3 mm (x, y) of the truth and its verdict"
+  echo "is not degenerate: a looser test than the section above, against the truth rather than the"
+  echo "reference run. Each cell: successes, median run time of Calibrate() and the median number of"
+  echo "the first level's starts that agreed (\`calibration.starts\` in the result). These tables say"
+  echo "nothing about recordings under other conditions (issue 15): the section above does, for the"
+  echo "conditions it names."
+  echo
+  echo "### Default: three starts (the initial guess and two displaced by 5 deg and 5 cm)"
+  build/bin/limo_basin --directions "$DIRECTIONS" 2>>"${LOG:-/dev/null}" | sed 's/^### /#### /'
+  echo
+  echo "### One start (\`starts: {count: 1}\`)"
+  build/bin/limo_basin --directions "$DIRECTIONS" --config "$one" 2>>"${LOG:-/dev/null}" | sed 's/^### /#### /'
   echo
   echo "## What the extra starts cost"
   echo

@@ -428,8 +428,9 @@ void AddSimulate(CLI::App* app, SimulateOptions* o) {
                 o->config.vibration_deg,
                 "1-sigma mount vibration in roll/pitch, 20-80 Hz [deg]")
       ->capture_default_str();
-  c->add_option(
-       "--vibration-translation", o->config.vibration_m, "1-sigma mount vibration in x/y/z [m]")
+  c->add_option("--vibration-translation",
+                o->config.vibration_m,
+                "1-sigma mount vibration in translation [m]")
       ->capture_default_str();
   // Sensor.
   c->add_option("--point-rate", o->config.point_rate_hz, "LiDAR firing rate [Hz]")

@@ -160,7 +160,7 @@ void RunTables(const std::vector<std::string>& scenes,
 
 /// @brief One calibration of the grid mode.
 struct GridRun {
-  std::string group;               ///< the column: "10 deg / 100 mm", "random", "reference"
+  std::string group;               ///< the column: "10 deg / 10 cm", "random", "reference"
   double start[4] = {0, 0, 0, 0};  ///< start - truth: roll, pitch [deg], x, y [mm]
   bool threw = false;
   std::string error;
@@ -178,10 +178,10 @@ struct GridTolerance {
   double translation_m = 0.0005;
 };
 
-GridRun Calibrate(const limo::Simulation& sim,
-                  const limo::CalibrationConfig& config,
-                  const std::string& group,
-                  const double offset[4]) {  // roll, pitch [deg], x, y [m]
+GridRun CalibrateFrom(const limo::Simulation& sim,
+                      const limo::CalibrationConfig& config,
+                      const std::string& group,
+                      const double offset[4]) {  // roll, pitch [deg], x, y [m]
   GridRun g;
   g.group = group;
   limo::Rig start = sim.truth;
@@ -417,7 +417,7 @@ int RunGrid(const GridOptions& o, const limo::CalibrationConfig& config) {
           continue;
         }
         const double zero[4] = {0, 0, 0, 0};
-        GridRun ref = Calibrate(sim, config, "reference", zero);
+        GridRun ref = CalibrateFrom(sim, config, "reference", zero);
         const bool have_ref = !ref.threw;
         if (have_ref) Judge(ref, o.tol, &ref);
         ref.success = false;  // the reference is not a grid run
@@ -441,7 +441,7 @@ int RunGrid(const GridOptions& o, const limo::CalibrationConfig& config) {
             }
           }
           for (const std::array<double, 4>& off : offsets) {
-            GridRun g = Calibrate(sim, config, groups[k], off.data());
+            GridRun g = CalibrateFrom(sim, config, groups[k], off.data());
             if (have_ref) Judge(ref, o.tol, &g);
             Progress(cond.name, scene, seed, g);
             WriteCsvRow(csv, cond.name, scene, seed, sc.num_points, g);

@@ -384,7 +384,8 @@ int RunGrid(const GridOptions& o, const limo::CalibrationConfig& config) {
     if (o.magnitudes_deg[k] > o.magnitudes_deg[largest]) largest = k;
   const double box_deg = o.magnitudes_deg[largest], box_m = o.magnitudes_m[largest];
   const std::vector<std::string> well_posed = {"room", "pipes", "trees", "real"};
-  int all_ok = 0, all_n = 0, wp_ok = 0, wp_n = 0;
+  int all_ok = 0, all_n = 0, wp_ok = 0, wp_n = 0, all_conv = 0;
+  double all_deg = 0.0, all_mm = 0.0;  // the worst deviation of the headline runs
   for (const limo::bench::Condition& cond : conditions) {
     std::printf("\n### %s\n\n%s%s.\n\n",
                 cond.name.c_str(),
@@ -398,7 +399,8 @@ int RunGrid(const GridOptions& o, const limo::CalibrationConfig& config) {
     for (std::size_t i = 0; i < groups.size(); ++i) std::printf("---|---|---|---|---|");
     std::printf("\n");
     std::fflush(stdout);
-    int cond_ok = 0, cond_n = 0;
+    int cond_ok = 0, cond_n = 0, cond_conv = 0;
+    double cond_deg = 0.0, cond_mm = 0.0;
     for (const std::string& scene : o.scenes) {
       if (cond.room_only && scene != "room") continue;
       for (int s = 0; s < o.seeds; ++s) {
@@ -452,6 +454,11 @@ int RunGrid(const GridOptions& o, const limo::CalibrationConfig& config) {
               cond_ok += g.success, ++cond_n;
               all_ok += g.success, ++all_n;
               wp_ok += wp && g.success, wp_n += wp;
+              cond_conv += g.converged, all_conv += g.converged;
+              if (!g.threw) {
+                cond_deg = std::max({cond_deg, std::abs(g.dev[0]), std::abs(g.dev[1])});
+                cond_mm = std::max({cond_mm, std::abs(g.dev[2]), std::abs(g.dev[3])});
+              }
             }
           }
         }
@@ -480,25 +487,36 @@ int RunGrid(const GridOptions& o, const limo::CalibrationConfig& config) {
         std::fflush(stdout);
       }
     }
-    std::printf("\n**%s:** %d of %d runs from the %s corners succeeded (%.0f %%).\n",
-                cond.name.c_str(),
-                cond_ok,
-                cond_n,
-                groups[largest].c_str(),
-                cond_n ? 100.0 * cond_ok / cond_n : 0.0);
+    std::printf(
+        "\n**%s:** %d of %d runs from the %s corners succeeded (%.0f %%); the worst deviation from "
+        "the reference run %.4f deg, %.3f mm; %d of them reported converged.\n",
+        cond.name.c_str(),
+        cond_ok,
+        cond_n,
+        groups[largest].c_str(),
+        cond_n ? 100.0 * cond_ok / cond_n : 0.0,
+        cond_deg,
+        cond_mm,
+        cond_conv);
+    all_deg = std::max(all_deg, cond_deg), all_mm = std::max(all_mm, cond_mm);
     std::fflush(stdout);
   }
   std::printf(
       "\n**Overall:** %d of %d runs from the %s corners succeeded (%.0f %%), over every "
       "condition, scene and seed above; on the well-posed scenes (room, pipes, trees, real) %d of "
-      "%d (%.0f %%).\n",
+      "%d (%.0f %%). The worst deviation from the reference run %.4f deg, %.3f mm; %d of %d "
+      "reported converged.\n",
       all_ok,
       all_n,
       groups[largest].c_str(),
       all_n ? 100.0 * all_ok / all_n : 0.0,
       wp_ok,
       wp_n,
-      wp_n ? 100.0 * wp_ok / wp_n : 0.0);
+      wp_n ? 100.0 * wp_ok / wp_n : 0.0,
+      all_deg,
+      all_mm,
+      all_conv,
+      all_n);
   return 0;
 }
 

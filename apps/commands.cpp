@@ -129,20 +129,27 @@ void PrintResult(const CalibrationResult& r, const Rig* truth_rig) {
               r.dropped_no_encoder,
               r.dropped_speed,
               r.dropped_crop);
-  std::printf("  final-level cost %.6g -> %.6g, %d passes, %d solver iterations, %s, %.3f s\n",
-              r.initial_cost,
-              r.final_cost,
-              r.outer_iterations,
-              r.solver_iterations,
-              r.converged ? "converged" : "stopped at the pass limit",
-              r.runtime_s);
+  const double moved = r.passes.empty() ? 0.0 : r.passes.back().step_sigmas;
+  std::printf(
+      "  final-level cost %.6g -> %.6g, %d passes, %d solver iterations, %s (last pass moved "
+      "%.2f sigma), %.3f s\n",
+      r.initial_cost,
+      r.final_cost,
+      r.outer_iterations,
+      r.solver_iterations,
+      r.converged ? "converged" : "NOT converged: stopped at the pass limit",
+      moved,
+      r.runtime_s);
   if (r.starts.total > 1)
     std::printf(
         "  starts: %d of %d agreed (first level from the initial guess and %d displaced "
-        "ones), start %d went on\n",
+        "ones%s), start %d went on\n",
         r.starts.agreed,
         r.starts.total,
         r.starts.total - 1,
+        r.starts.confirmed > 0
+            ? Format("; %d of them only after the finer levels", r.starts.confirmed).c_str()
+            : "",
         r.starts.chosen + 1);
   std::printf("  verdict: %s\n", ToString(r.verdict));
   for (const auto& h : r.hints) std::printf("  hint: %s\n", h.c_str());

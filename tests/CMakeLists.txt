@@ -89,6 +89,10 @@ limo_add_test(test_trust LINK limo::pipeline limo::sim
 # Issue 15's basin corners on the issue15 condition of bench/conditions.hpp (header-only).
 limo_add_test(test_basin LINK limo::pipeline limo::sim SLOW BasinCorners.*)
 target_include_directories(test_basin PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+# Issue 15: the converged flag, the starts' agreement and the 1-sigma's coverage on fixed seeds.
+limo_add_test(test_convergence LINK limo::pipeline limo::sim
+              SLOW Converged.* Starts.* Sigma.CoversTheErrorOnFixedSeeds)
+target_include_directories(test_convergence PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 limo_add_test(test_robustness LINK limo::limo limo::sim SLOW DisturbedSite.*)
 limo_add_test(test_bad_input LINK limo::limo limo::sim)
 # Joint calibration of several recordings (library and, with the CLI, repeated inputs).

@@ -158,24 +158,25 @@ TEST(Starts, AllAgreeFromAGoodGuessAndChangeNothing) {
   for (const std::string& w : b.warnings) EXPECT_EQ(w.find("starts"), std::string::npos) << w;
 }
 
-// A guess far outside the displaced starts' reach: they do not agree, and the result says so
-// (and still converges: the chosen start is refined).
-TEST(Starts, AFarGuessIsReportedAsDisagreement) {
+// A guess far outside the displaced starts' reach: they end the coarse level apart, run the
+// finer levels too and reach the one answer there (StartsConfig::confirm_sigmas), so nothing is
+// reported as a disagreement; the result converges to the truth.
+TEST(Starts, AFarGuessAgreesOnceTheFinerLevelsRan) {
   const Simulation s = Sim(SceneKind::kRoom);
   Rig start = s.truth;
   start.extrinsic.roll_rad += 20.0 * kDeg;
   start.extrinsic.translation.x() += 0.15;
   const CalibrationResult r = Calibrate(s.scan, s.encoder, start, CalibrationConfig{});
   EXPECT_EQ(r.starts.total, 3);
-  EXPECT_LT(r.starts.agreed, 3);
-  bool warned = false;
-  for (const std::string& w : r.warnings) warned |= w.find("starts of the first level") != w.npos;
-  EXPECT_TRUE(warned);
+  EXPECT_EQ(r.starts.agreed, 3);
+  EXPECT_GE(r.starts.confirmed, 1);
+  for (const std::string& w : r.warnings) EXPECT_EQ(w.find("starts agreed"), w.npos) << w;
   EXPECT_NEAR(r.rig.extrinsic.roll_rad, s.truth.extrinsic.roll_rad, 0.01 * kDeg);
   EXPECT_NEAR(r.rig.extrinsic.translation.x(), s.truth.extrinsic.translation.x(), 1e-3);
-  // Fed back in, the result is a good guess: every start agrees.
+  // Fed back in, the result is a good guess: every start agrees at the first level.
   const CalibrationResult again = Calibrate(s.scan, s.encoder, r.rig, CalibrationConfig{});
   EXPECT_EQ(again.starts.agreed, 3);
+  EXPECT_EQ(again.starts.confirmed, 0);
 }
 
 TEST(Determinism, SameInputSameSeedSameResultBitForBit) {

@@ -11,6 +11,8 @@
 #   SEEDS=1 scripts/bench_matrix.sh                       one seed per cell
 #   FROM_CSV=docs/matrix.csv scripts/bench_matrix.sh      re-tabulate a CSV, no runs
 #   RESUME=1 scripts/bench_matrix.sh                      keep docs/matrix.csv, run what it lacks
+# Every run of it also regenerates src/report/benchmark_calibration.inc, the table of the report's
+# calibration plot (scripts/calibration_table.py).
 # Everything after the line "<!-- notes -->" in docs/matrix.md (the reading of the numbers,
 # written by hand) is kept.
 set -euo pipefail
@@ -67,3 +69,4 @@ runs=$(($(wc -l <"$csv") - 1))
 } >"$out.tmp"
 mv "$out.tmp" "$out"
 cat "$out"
+python3 scripts/calibration_table.py "$csv" src/report/benchmark_calibration.inc # the report's calibration plot

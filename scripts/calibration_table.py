@@ -80,6 +80,7 @@ def render(csv_path, runs, conditions, scenes, points, date):
         "// |error| (deg for roll/pitch, mm for x/y), condition, scene}. Included by",
         "// src/report/calibration_plot.cpp.",
         "// clang-format off",
+        "constexpr std::size_t kBenchmarkRuns = %d;" % runs,
         "constexpr std::array<const char*, %d> kBenchmarkConditions = {{" % len(conditions),
     ]
     out += ["    %s," % c_string(c) for c in conditions]

@@ -7,6 +7,7 @@
 // |error| (deg for roll/pitch, mm for x/y), condition, scene}. Included by
 // src/report/calibration_plot.cpp.
 // clang-format off
+constexpr std::size_t kBenchmarkRuns = 231;
 constexpr std::array<const char*, 17> kBenchmarkConditions = {{
     "easy",
     "ripple15",

@@ -14,6 +14,7 @@
 #include "limo/core/error.hpp"
 #include "limo/core/units.hpp"
 #include "limo/io/files.hpp"
+#include "report/calibration_plot.hpp"
 #include "report/png.hpp"
 #include "report/svg.hpp"
 
@@ -1255,6 +1256,7 @@ std::string RenderReport(const ReportInput& input) {
   };
   std::vector<Part> parts;
   parts.push_back({"result", "Result", RenderResult(input)});
+  parts.push_back({"trust", "Trust", detail::RenderTrust(input)});
   parts.push_back({"clouds", "Clouds", RenderClouds(input)});
   parts.push_back({"recordings", "Recordings", RenderRecordings(input)});
   parts.push_back({"plane-error", "Plane-fitting error", RenderPlaneError(input)});

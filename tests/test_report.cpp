@@ -4,7 +4,8 @@
 // Tests of the HTML report: the PNG encoder (decoded again with zlib), the plot helpers, the
 // report of a real small calibration (every plot present, well-formed, escaped, no external
 // resources, no non-finite numbers, parts left out without their data, deterministic, bounded
-// size), WriteReport, and the report opened in headless Chromium (every plot in the DOM, no
+// size), the trust section (the benchmark's |error| against sigma and this run on it),
+// WriteReport, and the report opened in headless Chromium (every plot in the DOM, no
 // console message; a negative control proves the console check can fail).
 
 #include <gtest/gtest.h>
@@ -30,6 +31,7 @@
 #include "limo/pipeline/motor.hpp"
 #include "limo/report/report.hpp"
 #include "limo/sim/simulate.hpp"
+#include "report/calibration_plot.hpp"
 #include "report/png.hpp"
 #include "report/svg.hpp"
 
@@ -40,7 +42,10 @@ namespace fs = std::filesystem;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadToDeg = 180.0 / kPi;
 
-const std::vector<std::string> kAllPlots = {"cloud-top-before",
+const std::vector<std::string> kAllPlots = {"trust",
+                                            "trust-rotation",
+                                            "trust-translation",
+                                            "cloud-top-before",
                                             "cloud-top-after",
                                             "cloud-side-before",
                                             "cloud-side-after",
@@ -860,6 +865,149 @@ TEST(Report, HandlesDegenerateData) {
   html = RenderReport(in);
   EXPECT_FALSE(HasPlot(html, "sweep-error"));
   EXPECT_NE(html.find("inconsistent"), std::string::npos);
+}
+
+/// The element of the document that starts at `open` (e.g. "<section id=\"trust\">") up to the
+/// first `close` after it ("" if there is none).
+std::string Element(const std::string& html, const std::string& open, const std::string& close) {
+  const std::size_t p = html.find(open);
+  if (p == std::string::npos) return "";
+  const std::size_t e = html.find(close, p);
+  return e == std::string::npos ? "" : html.substr(p, e + close.size() - p);
+}
+
+TEST(Report, TrustSectionPlotsTheBenchmarkAndItsCoverage) {
+  const Fixture& f = Shared();
+  const std::vector<detail::BenchmarkPoint> points = detail::BenchmarkPoints();
+  ASSERT_FALSE(points.empty()) << "src/report/benchmark_calibration.inc has no entries";
+  ASSERT_FALSE(detail::BenchmarkConditions().empty());
+  for (const auto& b : points) {
+    ASSERT_GE(b.parameter, 0);
+    ASSERT_LE(b.parameter, 3);
+    ASSERT_GT(b.sigma, 0.0);
+    ASSERT_GE(b.error, 0.0);
+    ASSERT_GE(b.condition, 0);
+    ASSERT_LT(static_cast<std::size_t>(b.condition), detail::BenchmarkConditions().size());
+    ASSERT_LT(static_cast<std::size_t>(b.scene), detail::BenchmarkScenes().size());
+  }
+  const std::string html = RenderReport(f.input);
+  // After the result section, in the navigation, with both panels inside one figure.
+  const std::size_t result = html.find("<section id=\"result\">");
+  const std::size_t trust = html.find("<section id=\"trust\">");
+  ASSERT_NE(trust, std::string::npos);
+  EXPECT_LT(result, trust);
+  EXPECT_LT(trust, html.find("<section id=\"clouds\">"));
+  EXPECT_NE(html.find("<a href=\"#trust\">"), std::string::npos);
+  const std::string section = Element(html, "<section id=\"trust\">", "</section>");
+  EXPECT_NE(section.find("<h2>Trust: the 1-sigma against the benchmark</h2>"), std::string::npos);
+  for (const char* id : {"trust", "trust-rotation", "trust-translation"})
+    EXPECT_TRUE(HasPlot(section, id)) << id;
+  EXPECT_EQ(TagBalance(section), "");
+  // Every embedded point is drawn once: one circle each, plus two per ringed marker of this run.
+  const std::size_t own = Count(section, "class=\"this-run\"");
+  EXPECT_EQ(Count(section, "<circle"), points.size() + 2 * own);
+  // The caption's numbers are the table's, computed here independently.
+  const std::string caption = Element(section, "<figcaption>", "</figcaption>");
+  EXPECT_NE(caption.find("over all " + std::to_string(points.size()) + " (run, parameter) pairs"),
+            std::string::npos)
+      << caption;
+  std::vector<double> z;
+  std::size_t beyond3 = 0;
+  for (const auto& b : points) {
+    z.push_back(b.error / b.sigma);
+    beyond3 += z.back() > 3.0 ? 1 : 0;
+  }
+  std::sort(z.begin(), z.end());
+  const double pos = 0.95 * static_cast<double>(z.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(pos), hi = std::min(lo + 1, z.size() - 1);
+  const double p95 = z[lo] + (pos - static_cast<double>(lo)) * (z[hi] - z[lo]);
+  const detail::Coverage c = detail::CoverageOf(points, 0, 3);
+  EXPECT_EQ(c.count, points.size());
+  EXPECT_DOUBLE_EQ(c.p95, p95);
+  EXPECT_DOUBLE_EQ(c.max, z.back());
+  EXPECT_EQ(c.beyond3, beyond3);
+  EXPECT_NE(
+      caption.find("95th percentile " + detail::Fixed(p95, 2) + ", max " +
+                   detail::Fixed(z.back(), 2) + ", " + std::to_string(beyond3) + " beyond 3 sigma"),
+      std::string::npos)
+      << caption;
+  EXPECT_EQ(detail::CoverageOf(points, 0, 1).count + detail::CoverageOf(points, 2, 3).count,
+            points.size());
+  EXPECT_NE(caption.find("cluster-robust sandwich"), std::string::npos);
+  EXPECT_NE(caption.find("sigma_scale"), std::string::npos);
+  EXPECT_NE(caption.find("docs/trust.md"), std::string::npos);
+  // The lines |error| = 1, 2, 3 sigma in each panel.
+  for (const char* k : {">1\u03c3</text>", ">2\u03c3</text>", ">3\u03c3</text>"})
+    EXPECT_EQ(Count(section, k), 2u) << k;
+  // No result: no section; a bare result: the section with the benchmark alone.
+  ReportInput in = f.input;
+  in.result = nullptr;
+  EXPECT_EQ(RenderReport(in).find("id=\"trust\""), std::string::npos);
+  CalibrationResult bare;
+  in.result = &bare;
+  const std::string b = Element(RenderReport(in), "<section id=\"trust\">", "</section>");
+  EXPECT_TRUE(HasPlot(b, "trust-rotation"));
+  EXPECT_EQ(Count(b, "class=\"this-run\""), 0u);
+  EXPECT_EQ(Count(b, "<circle"), points.size());
+  EXPECT_EQ(NonFiniteWord(b), "");
+}
+
+TEST(Report, TrustSectionShowsThisRunsOwnErrorsWithATruth) {
+  const Fixture& f = Shared();
+  CalibrationResult r = f.result;
+  r.uncertainty.parameters = {Parameter::kRoll, Parameter::kPitch, Parameter::kX, Parameter::kY};
+  r.uncertainty.stddev = {0.002, 0.001, 0.0003, 0.0004};  // deg, deg, m, m
+  r.uncertainty.stddev_independent = {0.001, 0.0005, 0.0001, 0.0002};
+  r.uncertainty.verdict.assign(4, ParameterVerdict::kOk);
+  r.uncertainty.covariance_model = "cluster_robust";
+  r.uncertainty.clusters = 321;
+  r.uncertainty.bins = 36;
+  ReportInput in = f.input;
+  in.result = &r;
+  ASSERT_TRUE(in.truth.has_value());
+  in.calibrated = *in.truth;
+  in.calibrated.extrinsic.roll_rad += 0.004 / kRadToDeg;  // 2 sigma
+  in.calibrated.extrinsic.translation.y() -= 0.0012;      // 3 sigma
+  std::string section = Element(RenderReport(in), "<section id=\"trust\">", "</section>");
+  const std::string rot = Element(section, "data-plot=\"trust-rotation\"", "</svg>");
+  const std::string tra = Element(section, "data-plot=\"trust-translation\"", "</svg>");
+  // One ringed marker per parameter, in its panel, and its sigma as a vertical line.
+  EXPECT_EQ(Count(rot, "class=\"this-run\""), 2u);
+  EXPECT_EQ(Count(tra, "class=\"this-run\""), 2u);
+  for (const char* p : {"roll", "pitch"})
+    EXPECT_NE(rot.find("data-parameter=\"" + std::string(p) + "\""), std::string::npos) << p;
+  for (const char* p : {"x", "y"})
+    EXPECT_NE(tra.find("data-parameter=\"" + std::string(p) + "\""), std::string::npos) << p;
+  EXPECT_NE(rot.find("this run: roll 1-sigma and |error|"), std::string::npos);
+  EXPECT_NE(tra.find("this run: y 1-sigma and |error|"), std::string::npos);
+  EXPECT_EQ(Count(section, "<circle"), detail::BenchmarkPoints().size() + 8u);
+  // This run's table: sigma, the independent one, their ratio, |error| and |error| / sigma.
+  const std::string roll = ResultRow(section, "roll [deg]"), y = ResultRow(section, "y [mm]");
+  EXPECT_NE(roll.find("<td class=\"num\">0.0020</td><td class=\"num\">0.0010</td>"
+                      "<td class=\"num\">2.00</td><td class=\"num\">0.0040</td>"
+                      "<td class=\"num\">2.00</td>"),
+            std::string::npos)
+      << roll;
+  EXPECT_NE(y.find("<td class=\"num\">1.20</td><td class=\"num\">3.00</td>"), std::string::npos)
+      << y;
+  EXPECT_NE(section.find("This run: cluster_robust over 321 clusters and 36 motor-angle bins."),
+            std::string::npos);
+  EXPECT_EQ(TagBalance(section), "");
+  EXPECT_EQ(NonFiniteWord(section), "");
+  // An unconstrained parameter and a non-finite sigma are not drawn; without a truth, no markers.
+  r.uncertainty.verdict[2] = ParameterVerdict::kUnconstrained;
+  r.uncertainty.stddev[1] = std::nan("");
+  section = Element(RenderReport(in), "<section id=\"trust\">", "</section>");
+  EXPECT_EQ(Count(section, "class=\"this-run\""), 2u);
+  EXPECT_EQ(section.find("data-parameter=\"x\""), std::string::npos);
+  EXPECT_EQ(section.find("data-parameter=\"pitch\""), std::string::npos);
+  EXPECT_NE(section.find("not drawn"), std::string::npos);
+  EXPECT_EQ(NonFiniteWord(section), "");
+  in.truth.reset();
+  section = Element(RenderReport(in), "<section id=\"trust\">", "</section>");
+  EXPECT_EQ(Count(section, "class=\"this-run\""), 0u);
+  EXPECT_NE(section.find("this run: roll 1-sigma"), std::string::npos);
+  EXPECT_EQ(section.find("|error|</th>"), std::string::npos);
 }
 
 TEST(Report, IsDeterministicAndSmall) {

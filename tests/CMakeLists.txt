@@ -203,6 +203,11 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME layers_include_only_the_layers_below
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_layers.py
                    ${PROJECT_SOURCE_DIR})
+  # The report's calibration plot table (src/report/benchmark_calibration.inc) is what
+  # scripts/calibration_table.py makes of docs/matrix.csv (scripts/bench_matrix.sh regenerates it).
+  add_test(NAME benchmark_calibration_table_is_current
+           COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/calibration_table.py --check
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()
 
 # The installed CMake package: `cmake --install` into a fresh prefix, a separate project

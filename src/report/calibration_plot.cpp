@@ -108,7 +108,7 @@ std::string Panel(const std::vector<BenchmarkPoint>& points,
                   const char* id,
                   const char* title,
                   const char* unit) {
-  Plot p(id, 520, 420);
+  Plot p(id, 520, 460);
   p.title = title;
   double slo = std::numeric_limits<double>::infinity(), shi = 0.0, ehi = 0.0;
   for (const BenchmarkPoint& b : points) {
@@ -130,9 +130,9 @@ std::string Panel(const std::vector<BenchmarkPoint>& points,
   p.x.hi = shi;
   NiceRange(&p.x.lo, &p.x.hi, true);
   // |error| from two decades below the smallest sigma (smaller ones sit on the bottom edge) to
-  // above the 3-sigma line.
+  // a decade above the 3-sigma line.
   p.y.lo = p.x.lo / 100.0;
-  p.y.hi = std::max(ehi, 3.0 * shi);
+  p.y.hi = 10.0 * std::max(ehi, 3.0 * shi);  // a decade of room above for the legend
   NiceRange(&p.y.lo, &p.y.hi, true);
   p.y.lo = p.x.lo / 100.0;
   p.x.label = std::string("reported 1-sigma [") + unit + "]";
@@ -150,12 +150,13 @@ std::string Panel(const std::vector<BenchmarkPoint>& points,
   p.Markers(xs[0], ys[0], kInside, 2.2);
   p.Markers(xs[1], ys[1], kBeyond2, 2.6);
   p.Markers(xs[2], ys[2], kBeyond3, 2.8);
-  // The lines |error| = k sigma, each labelled near its top right end.
+  // The lines |error| = k sigma, each labelled near its right end (staggered, as
+  // they are close; 1 and 2 below their line, 3 above).
   for (const int k : {1, 2, 3}) {
     const Rgb c = k == 3 ? kLine3 : kLine1;
     p.Line({p.x.lo, p.x.hi}, {k * p.x.lo, k * p.x.hi}, c, k == 1 ? 1.4 : 1.1, k > 1);
-    const double xt = std::min(p.x.hi, p.y.hi / k) / 1.6;
-    p.Text(xt, k * xt * 1.25, std::to_string(k) + "\u03c3", c, "end", 11);
+    const double xt = std::min(p.x.hi, p.y.hi / k) / (1.3 * std::pow(2.2, k - 1));
+    p.Text(xt, k * xt * (k == 3 ? 1.4 : 0.72), std::to_string(k) + "\u03c3", c, "end", 11);
   }
   // This run.
   std::vector<LegendEntry> legend = {{"benchmark, within 2\u03c3", kInside, false, true},
@@ -164,7 +165,7 @@ std::string Panel(const std::vector<BenchmarkPoint>& points,
   for (int i = first; i <= first + 1; ++i) {
     const RunParam& r = run[static_cast<std::size_t>(i)];
     if (!r.shown) continue;
-    const Rgb c = SeriesColor(static_cast<std::size_t>(i - first));
+    const Rgb c = SeriesColor(i == first ? 0 : 2);  // blue, green: not the benchmark's colours
     p.VLine(r.sigma, c, false);
     std::string label = std::string("this run: ") + kNames[i] + " 1-sigma";
     if (std::isfinite(r.error)) {

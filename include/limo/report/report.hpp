@@ -3,7 +3,8 @@
 #pragma once
 
 /// @file
-/// @brief A self-contained HTML report of a calibration: the result and its uncertainty, the
+/// @brief A self-contained HTML report of a calibration: the result and its uncertainty (with the
+/// calibration plot of the 1-sigma against the benchmark matrix), the
 /// verdict, before/after views of the assembled cloud, the plane-fitting error, the cost per
 /// iteration, the normal distribution before/after homogenization, residual histograms and,
 /// when they were run, the sweep and stability experiments. No network is needed to view it:

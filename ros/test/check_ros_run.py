@@ -175,10 +175,12 @@ def main():
               tf.transform.translation.x == 0.0 for tf in base_motor),
           "/tf base -> motor: %d transforms, rotations about z" % len(base_motor))
     last = {kv.key: kv.value for kv in statuses[-1].status[0].values} if statuses else {}
-    check(last.get("verdict") == "ok" and last.get("runs") == str(args.runs) and
+    published_verdict = yaml.safe_load(results[-1][1])["calibration"]["verdict"]
+    check(last.get("verdict") == published_verdict and last.get("runs") == str(args.runs) and
           abs(float(last.get("roll_deg", "nan")) - last_rig["roll_deg"]) < 1e-5 and
           "sigma_roll_deg" in last,
-          "/limo/status reports the result, its 1-sigma and verdict (%s)" % last.get("verdict"))
+          "/limo/status reports the result, its 1-sigma and verdict (%s, the result's %s)" %
+          (last.get("verdict"), published_verdict))
 
     # ---- limo_assemble_node against `limo assemble --out-bag` with each rig in turn
     live = clouds(d + "/nodes.bag")

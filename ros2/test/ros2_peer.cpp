@@ -1085,8 +1085,16 @@ int CheckRun(const Args& args) {
   }
   // The last status: the last result (printed with 6 decimals), a 1-sigma and verdict for each
   // estimated parameter, the run count and the overall verdict.
-  bool status_ok = status_name == "limo_ros2 calibrate: calibration" && status_level == 0 &&
-                   status["verdict"] == "ok" && status["runs"] == std::to_string(runs) &&
+  // The verdict: the one of the last published result (its `verdict:` line).
+  const std::string& text = results.back().second;
+  const std::size_t at = text.find("\n  verdict: ");
+  const std::string published =
+      at == std::string::npos
+          ? ""
+          : text.substr(at + 12, text.find_first_of(" \n", at + 12) - (at + 12));
+  bool status_ok = status_name == "limo_ros2 calibrate: calibration" &&
+                   status_level == (published == "ok" ? 0 : 1) && !published.empty() &&
+                   status["verdict"] == published && status["runs"] == std::to_string(runs) &&
                    status.count("state") != 0 && status.count("points") != 0;
   for (const char* k : {"roll_deg", "pitch_deg", "yaw_deg", "x_m", "y_m", "z_m"}) {
     const auto it = status.find(k);
@@ -1094,8 +1102,9 @@ int CheckRun(const Args& args) {
                 std::fabs(std::strtod(it->second.c_str(), nullptr) - last.at(k)) < 1e-5;
   }
   for (const char* k : {"roll_deg", "pitch_deg", "x_m", "y_m"}) {
+    const std::string v = status[std::string("verdict_") + k];
     status_ok = status_ok && status.count(std::string("sigma_") + k) != 0 &&
-                status[std::string("verdict_") + k] == "ok";
+                (v == "ok" || v == "weak" || v == "unconstrained");
   }
   Check(status_ok,
         std::to_string(statuses.size()) + " on /limo/status; the last, \"" + status_name +

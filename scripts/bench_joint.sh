@@ -97,6 +97,7 @@ w("noise (the time offset then estimated, as `auto` decides). 500k points per re
 w("noise; the initial guess is the nominal mount, 0.5-3 deg and 5-30 mm from the truth.")
 w("`scripts/bench_joint.sh` regenerates this page (%s; %s)." % (version, machine))
 w("")
+zs = []  # |error| / sigma of every estimated parameter of every run
 for cond, title in (("clean", "Clean"), ("ripple", "15 % speed ripple, 0.05 deg beam noise")):
     w("### %s" % title)
     w("")
@@ -124,6 +125,8 @@ for cond, title in (("clean", "Clean"), ("ripple", "15 % speed ripple, 0.05 deg 
                 (rot if i < 2 else tra).append(e[i] * (1 if i < 2 else 1e3))
                 s = c["uncertainty"]["stddev"][p]
                 (srot if i < 2 else stra).append(s * (1 if i < 2 else 1e3))
+                if s > 0:
+                    zs.append(abs(e[i]) / s)
         f = lambda v, d: ("%.*f" % (d, max(v))) if v else "-"
         w("| %s | %s | %s | %s | %s | %s | %s |" % (
             combo.replace("+", " + "), ", ".join(verdicts), ", ".join(sorted(held)) or "-",
@@ -132,15 +135,18 @@ for cond, title in (("clean", "Clean"), ("ripple", "15 % speed ripple, 0.05 deg 
 w("### Reading the tables")
 w("")
 w("- A floor alone cannot give x and y (`degenerate`, held at the initial guess); it constrains")
-w("  roll and pitch better than any other recording here. With a corridor, the result is `ok`")
-w("  with the floor's roll and pitch and the corridor's x and y: the largest roll/pitch error")
-w("  falls from the corridor's own to about the floor's.")
+w("  roll and pitch better than any other recording here. With a corridor, every parameter is")
+w("  estimated, with the floor's roll and pitch and the corridor's x and y: the largest roll/pitch")
+w("  error falls from the corridor's own to about the floor's (the verdicts above say whether the")
+w("  corridor's x and y reach the 0.5 mm bar).")
 w("- The floor adds nothing to a translation (its x and y are held): the quarter turn's weak")
 w("  translation stays as weak with it, and the verdict says so (`weak`), but never gets the")
-w("  floor's noise. With the corridor, or all three, every rig is `ok`.")
-w("- The reported 1-sigma treats residuals as independent; on these scenes the translation")
-w("  errors reach about twice it (the quarter turn). Calibrating the 1-sigma against the error over")
-w("  a benchmark matrix is the next step (docs/trust.md).")
+w("  floor's noise.")
+zs.sort()
+w("- The reported 1-sigma is cluster-robust and calibrated on the benchmark matrix (docs/trust.md):")
+w("  over the %d estimated parameters of these runs the largest |error| / sigma is %.2f, %d beyond 3" % (
+    len(zs), zs[-1] if zs else float("nan"), sum(z > 3 for z in zs)))
+w("  sigma.")
 w("")
 # What each recording contributes, all three together, first rig, clean.
 first = sorted(runs[("clean", "floor+corridor+quarter")])[0]

@@ -73,6 +73,7 @@ Eigen::MatrixXd Jackknife(const Eigen::MatrixXd& H,
     const Eigen::Map<const Eigen::MatrixXd> H_c(infos.col(c).data(), n, n);
     Eigen::LLT<Eigen::MatrixXd> llt(H - H_c);
     if (llt.info() != Eigen::Success) llt.compute(H - 0.9 * H_c);
+    if (llt.info() != Eigen::Success) llt.compute(H);  // no leverage: the sandwich's term
     const Eigen::VectorXd d = llt.solve(scores.col(c));
     V.noalias() += d * d.transpose();
   }

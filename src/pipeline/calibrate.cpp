@@ -311,12 +311,20 @@ LevelRun RunStarts(const LevelConfig& level,
 }
 
 // The finer levels from the first level's end (coarse to fine); their passes are appended.
+// `stop`, when set, may end the last level early (ConfirmStarts).
 void RunLevels(const std::vector<LevelConfig>& levels,
                const LevelContext& lc,
                Workspace* ws,
-               LevelRun* run) {
+               LevelRun* run,
+               const detail::StopRule& stop = {}) {
   for (std::size_t li = 1; li < levels.size(); ++li) {
-    LevelRun next = detail::RunLevel(li, levels[li], run->state, lc, ws);
+    LevelRun next = detail::RunLevel(li,
+                                     levels[li],
+                                     run->state,
+                                     lc,
+                                     ws,
+                                     nullptr,
+                                     li + 1 == levels.size() ? stop : detail::StopRule{});
     run->passes.insert(run->passes.end(), next.passes.begin(), next.passes.end());
     run->state = next.state;
     run->last_solve = next.last_solve;
@@ -360,6 +368,17 @@ void ConfirmStarts(const std::vector<LevelConfig>& levels,
   const Uncertainty u = EstimateUncertainty(
       chosen.last_solve, chosen.state, lc.yaw0, lc.estimate_dt, config.observability);
   const Extrinsic target = ExtrinsicOf(chosen.state);
+  // Within confirm_sigmas of the chosen end in every parameter, or the agreement tolerances.
+  const auto agrees = [&](const Extrinsic& end) {
+    const double d[4] = {RadToDeg(std::abs(end.roll_rad - target.roll_rad)),
+                         RadToDeg(std::abs(end.pitch_rad - target.pitch_rad)),
+                         std::abs(end.translation.x() - target.translation.x()),
+                         std::abs(end.translation.y() - target.translation.y())};
+    bool within = u.stddev.size() >= 4;
+    for (std::size_t i = 0; within && i < 4; ++i)
+      within = d[i] <= config.starts.confirm_sigmas * u.stddev[i] || std::isinf(u.stddev[i]);
+    return within || detail::Agree(end, target, config.starts);
+  };
   const JointTuning tuning = ws->Tuning();
   const double offset = ws->recordings.front().prepared->time_offset_s;
   for (std::size_t k = 0; k < others.size(); ++k) {
@@ -370,24 +389,17 @@ void ConfirmStarts(const std::vector<LevelConfig>& levels,
     if (ws->recordings.front().prepared->time_offset_s != run.prepared_offset_s)
       ws->UpdateMotorAngles(run.prepared_offset_s);
     try {
-      RunLevels(levels, lc, ws, &run);
+      // A start that agrees at a pass of the final level has agreed: it stops there.
+      RunLevels(levels, lc, ws, &run, agrees);
     } catch (const Error& e) {
       if (ws->log) ws->log(Format("  failed: %s", e.what()));
       continue;
     }
-    const Extrinsic end = ExtrinsicOf(run.state);
-    const double d[4] = {RadToDeg(std::abs(end.roll_rad - target.roll_rad)),
-                         RadToDeg(std::abs(end.pitch_rad - target.pitch_rad)),
-                         std::abs(end.translation.x() - target.translation.x()),
-                         std::abs(end.translation.y() - target.translation.y())};
-    bool agrees = u.stddev.size() >= 4;
-    for (std::size_t i = 0; agrees && i < 4; ++i)
-      agrees = d[i] <= config.starts.confirm_sigmas * u.stddev[i] || std::isinf(u.stddev[i]);
-    agrees = agrees || detail::Agree(end, target, config.starts);
+    const bool agreed = agrees(ExtrinsicOf(run.state));
     if (ws->log)
       ws->log(Format("  %s the chosen start at the final level",
-                     agrees ? "agrees with" : "disagrees with"));
-    if (agrees) {
+                     agreed ? "agrees with" : "disagrees with"));
+    if (agreed) {
       ++result->starts.agreed;
       ++result->starts.confirmed;
     }

@@ -231,7 +231,10 @@ std::vector<std::unique_ptr<Prepared>> Prepare(const std::vector<Input>& inputs,
     result->dropped_speed += st.speed;
     result->dropped_crop += st.cropped;
     speeds.push_back(prepared.back()->speed);
-    ws->recordings.push_back({&prepared.back()->motor, &prepared.back()->scan, {}});
+    detail::RecordingWork rw;
+    rw.motor = &prepared.back()->motor;
+    rw.prepared = rw.full = &prepared.back()->scan;
+    ws->recordings.push_back(std::move(rw));
   }
   *estimate_dt = DecideTimeOffset(speeds, inputs, config.solver, &result->time_offset_note);
   result->time_offset_estimated = *estimate_dt;
@@ -258,6 +261,9 @@ LevelRun RunStarts(const LevelConfig& level,
                    std::vector<LevelRun>* others) {
   const CalibrationConfig& config = *lc.config;
   const std::vector<SolveState> begins = detail::StartStates(initial, config.starts);
+  // The first level sees only its sample of the points: every start works on a copy of it.
+  if (level.sample_fraction < 1.0)
+    ws->UseSample(level.sample_fraction, detail::Mix(config.seed, 0));
   std::vector<LevelRun> first(begins.size());
   std::vector<bool> ok(begins.size(), false);
   Error first_error(ErrorCode::kNotConverged, "");
@@ -297,16 +303,14 @@ LevelRun RunStarts(const LevelConfig& level,
       others->push_back(first[si]);
   LevelRun run = std::move(first[chosen]);
   ws->SetTuning(run.tuning);  // the recordings' weights and holds as the chosen start left them
-  if (begins.size() > 1) {
-    if (ws->log)
-      ws->log(Format("starts: %d of %d agreed; start %d goes on",
-                     result->starts.agreed,
-                     result->starts.total,
-                     result->starts.chosen + 1));
-    // Motor angles as the chosen start left them, so that it continues exactly as if alone.
-    if (ws->recordings.front().prepared->time_offset_s != run.prepared_offset_s)
-      ws->UpdateMotorAngles(run.prepared_offset_s);
-  }
+  if (ws->log && begins.size() > 1)
+    ws->log(Format("starts: %d of %d agreed; start %d goes on",
+                   result->starts.agreed,
+                   result->starts.total,
+                   result->starts.chosen + 1));
+  // Every point again, with the motor angles as the chosen start left them, so that it
+  // continues exactly as if alone.
+  ws->UseFull(run.prepared_offset_s);
   return run;
 }
 
@@ -328,6 +332,7 @@ void RunLevels(const std::vector<LevelConfig>& levels,
     run->passes.insert(run->passes.end(), next.passes.begin(), next.passes.end());
     run->state = next.state;
     run->last_solve = next.last_solve;
+    run->last_uncertainty = next.last_uncertainty;
     run->last_counts = next.last_counts;
     run->converged = next.converged;
   }
@@ -365,8 +370,7 @@ void ConfirmStarts(const std::vector<LevelConfig>& levels,
                    CalibrationResult* result) {
   if (others.empty() || levels.size() < 2) return;
   const CalibrationConfig& config = *lc.config;
-  const Uncertainty u = EstimateUncertainty(
-      chosen.last_solve, chosen.state, lc.yaw0, lc.estimate_dt, config.observability);
+  const Uncertainty& u = chosen.last_uncertainty;
   const Extrinsic target = ExtrinsicOf(chosen.state);
   // Within confirm_sigmas of the chosen end in every parameter, or the agreement tolerances.
   const auto agrees = [&](const Extrinsic& end) {
@@ -429,6 +433,17 @@ void AddRecordingReports(const LevelRun& run, const LevelContext& lc, Calibratio
     rep.translation_held = H.rows() >= 4 && H(2, 2) == 0.0 && H(3, 3) == 0.0;
     // Alone: the recording's own information and residual variance at the joint solution (with
     // its translation held, that of the other parameters: x and y decoupled by a unit diagonal).
+    if (result->recordings.size() == 1) {  // alone it is the result itself
+      rep.parameters = result->uncertainty.parameters;
+      for (Eigen::Index i = 0; i < H.rows(); ++i) {
+        rep.information_share.push_back(1.0);
+        rep.sensitivity.push_back(
+            H(i, i) / w / std::max<double>(1.0, static_cast<double>(joint.part_residuals[r])));
+      }
+      rep.stddev_alone = result->uncertainty.stddev;
+      rep.verdict_alone = result->uncertainty.verdict;
+      continue;
+    }
     SolveReport alone;
     alone.information = H;
     if (rep.translation_held) alone.information(2, 2) = alone.information(3, 3) = 1.0;
@@ -477,8 +492,7 @@ void MakeResult(LevelRun run, const LevelContext& lc, CalibrationResult* result)
   result->planes = last.planes;
   result->selected = last.selected;
   result->residuals = last.residuals;
-  result->uncertainty = EstimateUncertainty(
-      run.last_solve, run.state, lc.yaw0, lc.estimate_dt, lc.config->observability);
+  result->uncertainty = run.last_uncertainty;  // of the last solve, at the final state
   AddRecordingReports(run, lc, result);
 }
 

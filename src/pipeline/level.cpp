@@ -89,8 +89,11 @@ void ExtractPrimitives(const PassContext& ctx,
   AssembleBase(scan, state.q_motor_lidar.toRotationMatrix(), state.t_motor_lidar, &p_base);
   lap("assemble");
   // IV-A: kernels are the centroids of the occupied voxels (of this level's |P|).
+  // (A sub-sampled workspace already holds only the level's sample: UseSample.)
   const std::vector<std::uint32_t> subset =
-      SampleSubset(p_base.size(), ctx.level->sample_fraction, Mix(seed, 1));
+      rw->prepared == rw->full
+          ? SampleSubset(p_base.size(), ctx.level->sample_fraction, Mix(seed, 1))
+          : std::vector<std::uint32_t>{};
   const std::size_t points = subset.empty() ? p_base.size() : subset.size();
   const VoxelGrid grid(p_base, subset, ctx.level->voxel_size_m);
   const std::vector<Kernel> kernels = SelectKernels(grid, p_base, cfg.kernels);
@@ -342,6 +345,42 @@ void Workspace::ResetTuning() {
   }
 }
 
+void Workspace::UseSample(double fraction, std::uint64_t level_seed) {
+  const Clock clock;
+  for (std::size_t r = 0; r < recordings.size(); ++r) {
+    RecordingWork& rw = recordings[r];
+    const PreparedScan& full = *rw.full;
+    const std::vector<std::uint32_t> subset =
+        SampleSubset(full.size(), fraction, Mix(RecordingSeed(level_seed, r), 1));
+    if (subset.empty()) continue;  // every point
+    PreparedScan& s = rw.sample;
+    s = PreparedScan{};
+    for (const std::uint32_t i : subset) {
+      s.p_lidar.push_back(full.p_lidar[i]);
+      s.time.push_back(full.time[i]);
+      s.theta.push_back(full.theta[i]);
+      s.omega.push_back(full.omega[i]);
+      s.cos_theta.push_back(full.cos_theta[i]);
+      s.sin_theta.push_back(full.sin_theta[i]);
+      s.source.push_back(full.source[i]);
+    }
+    s.time_offset_s = full.time_offset_s;
+    s.mean_omega = full.mean_omega;  // the reference of every omega_excess, as the full scan's
+    rw.prepared = &s;
+    rw.p_base.clear();
+  }
+  timings.Add("preprocess", clock.Seconds());
+}
+
+void Workspace::UseFull(double dt) {
+  for (RecordingWork& rw : recordings) {
+    if (rw.prepared != rw.full) rw.p_base.clear();
+    rw.prepared = rw.full;
+    rw.sample = PreparedScan{};
+  }
+  if (!recordings.empty() && recordings.front().full->time_offset_s != dt) UpdateMotorAngles(dt);
+}
+
 void Workspace::UpdateMotorAngles(double dt) {
   const Clock clock;
   for (RecordingWork& rw : recordings) limo::UpdateMotorAngles(*rw.motor, dt, rw.prepared);
@@ -426,6 +465,7 @@ LevelRun RunLevel(std::size_t li,
                  rep.seconds));
     run.passes.push_back(rep);
     run.last_solve = solve;
+    run.last_uncertainty = pass_uncertainty;
     run.last_counts = std::move(counts);
     UpdateWeights(solve, ws);
     UpdateHolds(solve, config.observability, ws);

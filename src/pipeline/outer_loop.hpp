@@ -76,7 +76,9 @@ inline Extrinsic ExtrinsicOf(const SolveState& s) {
 /// tens of MB per pass costs more than the maths).
 struct RecordingWork {
   const MotorTrajectory* motor = nullptr;
-  PreparedScan* prepared = nullptr;
+  PreparedScan* prepared = nullptr;  ///< the points the passes use: *full, or &sample
+  PreparedScan* full = nullptr;      ///< every prepared point of the recording
+  PreparedScan sample;               ///< a coarse level's sub-sample of them (UseSample)
   std::vector<Eigen::Vector3d> p_base;
   /// Weight of its residuals in the joint solve: the pooled noise variance over its own, from
   /// the last pass (1 for a single recording, and at the start of every start).
@@ -100,6 +102,12 @@ struct Workspace {
   LogCallback log;
   /// The motor angles of every recording looked up again at time offset `dt`.
   void UpdateMotorAngles(double dt);
+  /// The passes use each recording's sub-sample of `fraction` of its points, the one a level of
+  /// seed `level_seed` draws (LevelConfig::sample_fraction), copied once: a coarse level's
+  /// assembly and motor-angle look-ups then touch only those points. UseFull: every point
+  /// again, with its motor angles looked up at time offset `dt` (when they were not).
+  void UseSample(double fraction, std::uint64_t level_seed);
+  void UseFull(double dt);
   /// Every recording's weight and translation hold; Reset: as before any pass.
   JointTuning Tuning() const;
   void SetTuning(const JointTuning& t);
@@ -122,6 +130,7 @@ struct RecordingCounts {
 struct LevelRun {
   std::vector<PassReport> passes;
   SolveReport last_solve;
+  Uncertainty last_uncertainty;              ///< of last_solve at `state`
   std::vector<RecordingCounts> last_counts;  ///< per recording, of the last pass
   JointTuning tuning;                        ///< for the next pass
   SolveState state;

@@ -63,7 +63,14 @@ Eigen::Vector3d TransformPoint(const PointObservation& o,
   double c = o.cos_theta, s = o.sin_theta;
   const double shift = o.omega_excess * ddt;  // time offset moved the angle: rotate by shift
   if (shift != 0.0) {
-    const double cd = std::cos(shift), sd = std::sin(shift);
+    // A small shift (the usual case: a time offset step of milliseconds) by its Taylor series,
+    // exact in double below 1e-3 rad (the first term left out is below 1e-24).
+    const double s2 = shift * shift;
+    const bool small = std::abs(shift) < 1e-3;
+    const double cd =
+        small ? 1.0 - s2 * (0.5 - s2 * (1.0 / 24.0 - s2 * (1.0 / 720.0))) : std::cos(shift);
+    const double sd =
+        small ? shift * (1.0 - s2 * (1.0 / 6.0 - s2 * (1.0 / 120.0))) : std::sin(shift);
     const double c0 = c;
     c = c0 * cd - s * sd;
     s = s * cd + c0 * sd;

@@ -82,6 +82,12 @@ struct Members {
   std::vector<char> hold;                // per primitive: its part holds the translation
   Eigen::Vector3d t_hold = Eigen::Vector3d::Zero();  // the translation such parts see
   std::vector<std::size_t> part_end{};  // part k owns primitives [part_end[k-1], part_end[k])
+  // Motor-angle bins of the scores (SolverConfig::score_bin_deg > 0): primitive i's bins are the
+  // entries [bin_offsets[i], bin_offsets[i + 1]) (in the order its members first enter them), each
+  // of bin bin_of[e]; member k adds to its primitive's entry bin_offsets[i] + bin_slot[k].
+  std::vector<std::uint32_t> bin_slot;
+  std::vector<std::size_t> bin_offsets{0};
+  std::vector<std::int64_t> bin_of;
   std::size_t max_points = 0;
   std::size_t size() const { return weights.size(); }
 };
@@ -110,9 +116,13 @@ struct Block {
 
 // All blocks plus their fixed-order sums.
 template <int K>
+struct BinSum;
+
+template <int K>
 struct Linearization {
-  explicit Linearization(std::size_t n) : blocks(n) {}
+  Linearization(std::size_t n, std::size_t bin_entries) : blocks(n), bins(bin_entries) {}
   std::vector<Block<K>> blocks;
+  std::vector<BinSum<K>> bins;  // per Members bin entry: its points' share of the score
   MatK<K> H_cc;
   VecK<K> g_c;
   double cost = 0.0;
@@ -129,19 +139,17 @@ struct Scratch {
 struct Context {
   double huber_m = 0.0;
   double dt_lo = 0.0, dt_hi = 0.0;
-  double bin_rad = 0.0;  // motor-angle bins of the scores (SolverConfig::score_bin_deg)
 };
 
-// One primitive's score over its points in one motor-angle bin: (the bin, J_c^T r, J_n^T r).
+// One primitive's score over its points in one motor-angle bin: J_c^T r, J_n^T r.
 template <int K>
 struct BinSum {
-  std::int64_t bin = 0;
   VecK<K> g_c = VecK<K>::Zero();
   Eigen::Vector2d g_n = Eigen::Vector2d::Zero();
 };
 
 // The primitives with at least one member, part after part, each in the order of its selected.
-Members GatherMembers(const std::vector<SolveProblem>& parts) {
+Members GatherMembers(const std::vector<SolveProblem>& parts, double bin_rad) {
   Members m;
   std::vector<std::uint32_t> first;  // per primitive: its first member in its neighbourhoods
   std::vector<std::size_t> part_of;  // per primitive: its part
@@ -173,6 +181,21 @@ Members GatherMembers(const std::vector<SolveProblem>& parts) {
         m.obs[k] = Observe(*sp.scan, sp.neighborhoods->index[first[i] + (k - m.offsets[i])]);
     }
   });
+  if (bin_rad > 0.0) {
+    m.bin_slot.resize(m.obs.size());
+    std::vector<std::int64_t> bins;  // of the primitive at hand
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      bins.clear();
+      for (std::size_t k = m.offsets[i]; k < m.offsets[i + 1]; ++k) {
+        const auto bin = static_cast<std::int64_t>(std::floor(m.obs[k].theta / bin_rad));
+        auto it = std::find(bins.begin(), bins.end(), bin);
+        if (it == bins.end()) it = bins.insert(bins.end(), bin);
+        m.bin_slot[k] = static_cast<std::uint32_t>(it - bins.begin());
+      }
+      m.bin_of.insert(m.bin_of.end(), bins.begin(), bins.end());
+      m.bin_offsets.push_back(m.bin_of.size());
+    }
+  }
   return m;
 }
 
@@ -209,7 +232,10 @@ void LinearizePrimitive(const PointObservation* obs,
                         const Context& ctx,
                         Scratch<K>* s,
                         Block<K>* out,
-                        std::vector<BinSum<K>>* bins = nullptr) {
+                        const std::uint32_t* bin_slot,
+                        BinSum<K>* bins,
+                        std::size_t bin_count) {
+  std::fill(bins, bins + bin_count, BinSum<K>{});
   // Pass 1: base-frame points and calibration rows, and their means (the centroid moves).
   const double ddt = x.dt - dt_ref;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
@@ -252,13 +278,10 @@ void LinearizePrimitive(const PointObservation* obs,
     g_n += r * jn;
     g_c += r * jc;
     sum_sq += r * r;
-    if (bins) {  // this point's share of its motor-angle bin's score
-      const auto bin = static_cast<std::int64_t>(std::floor(obs[j].theta / ctx.bin_rad));
-      auto it = std::find_if(
-          bins->begin(), bins->end(), [bin](const BinSum<K>& b) { return b.bin == bin; });
-      if (it == bins->end()) it = bins->insert(bins->end(), BinSum<K>{bin});
-      it->g_c += r * jc;
-      it->g_n += r * jn;
+    if (bin_slot) {  // this point's share of its motor-angle bin's score
+      BinSum<K>& b = bins[bin_slot[j]];
+      b.g_c += r * jc;
+      b.g_n += r * jn;
     }
   }
   *out = Block<K>{H_nn, H_nc, H_cc, g_n, g_c, u, v, c, 0.5 * sum_sq};
@@ -275,22 +298,15 @@ class Linearizer {
         arena_(threads > 0 ? threads : tbb::task_arena::automatic),
         scratch_([n = m.max_points] { return Scratch<K>(n); }) {}
 
+  // Every primitive's blocks (and, with Members' bins, its score per motor-angle bin).
   void operator()(const Estimate& x, Linearization<K>* lin) {
-    Run(x, lin, nullptr);
-    Sum(lin);
-  }
-
-  // As operator(), and every primitive's score per motor-angle bin (ctx.bin_rad > 0).
-  void WithBins(const Estimate& x,
-                Linearization<K>* lin,
-                std::vector<std::vector<BinSum<K>>>* bins) {
-    bins->assign(m_.size(), {});
-    Run(x, lin, bins);
+    Run(x, lin);
     Sum(lin);
   }
 
  private:
-  void Run(const Estimate& x, Linearization<K>* lin, std::vector<std::vector<BinSum<K>>>* bins) {
+  void Run(const Estimate& x, Linearization<K>* lin) {
+    const bool binned = !m_.bin_slot.empty();
     arena_.execute([&] {
       tbb::parallel_for(
           tbb::blocked_range<std::size_t>(0, m_.size(), kGrain),
@@ -308,7 +324,9 @@ class Linearizer {
                                     ctx_,
                                     &s,
                                     &lin->blocks[p],
-                                    bins ? &(*bins)[p] : nullptr);
+                                    binned ? m_.bin_slot.data() + begin : nullptr,
+                                    lin->bins.data() + m_.bin_offsets[binned ? p : 0],
+                                    binned ? m_.bin_offsets[p + 1] - m_.bin_offsets[p] : 0);
             }
           },
           tbb::simple_partitioner());
@@ -458,10 +476,7 @@ double Norm(const Estimate& x) {
 // Ceres Jacobian) and sigma^2 = 2 F / (rows - cols), cols = k + 2 primitives.
 // Per part the same over its own primitives (the parts' information matrices sum to H).
 template <int K>
-void Information(const Linearization<K>& lin,
-                 const Members& m,
-                 const std::vector<std::vector<BinSum<K>>>& bins,
-                 SolveReport* report) {
+void Information(const Linearization<K>& lin, const Members& m, SolveReport* report) {
   const auto reduced = [&](const Block<K>& b) -> MatK<K> {
     return b.H_nn.determinant() > 1e-300 ? MatK<K>(b.H_nc.transpose() * b.H_nn.inverse() * b.H_nc)
                                          : MatK<K>::Zero();
@@ -509,22 +524,19 @@ void Information(const Linearization<K>& lin,
     report->score_parts.push_back(part);
   }
   // The same per motor-angle bin of each primitive (its bins' scores sum to its score).
-  if (bins.size() != lin.blocks.size()) return;
-  std::size_t entries = 0;
-  for (const auto& v : bins) entries += v.size();
+  if (m.bin_slot.empty()) return;
+  const std::size_t entries = m.bin_of.size();
   report->bin_scores.resize(K, static_cast<Eigen::Index>(entries));
-  report->bin_index.reserve(entries);
+  report->bin_index = m.bin_of;
   report->bin_primitive.reserve(entries);
-  for (std::size_t p = 0; p < bins.size(); ++p) {
+  for (std::size_t p = 0; p < lin.blocks.size(); ++p) {
     const Block<K>& b = lin.blocks[p];
     const bool profile = b.H_nn.determinant() > 1e-300;
     const Eigen::Matrix<double, K, 2> W =
         profile ? Eigen::Matrix<double, K, 2>(b.H_nc.transpose() * b.H_nn.inverse())
                 : Eigen::Matrix<double, K, 2>::Zero();
-    for (const BinSum<K>& e : bins[p]) {
-      report->bin_scores.col(static_cast<Eigen::Index>(report->bin_index.size())) =
-          e.g_c - W * e.g_n;
-      report->bin_index.push_back(e.bin);
+    for (std::size_t e = m.bin_offsets[p]; e < m.bin_offsets[p + 1]; ++e) {
+      report->bin_scores.col(static_cast<Eigen::Index>(e)) = lin.bins[e].g_c - W * lin.bins[e].g_n;
       report->bin_primitive.push_back(static_cast<std::uint32_t>(p));
     }
   }
@@ -541,8 +553,8 @@ struct Lm {
       : ctx(c),
         function_tolerance(sc.function_tolerance),
         linearize(m, c, sc.threads),
-        lin(m.size()),
-        trial(m.size()),
+        lin(m.size(), m.bin_of.size()),
+        trial(m.size(), m.bin_of.size()),
         step(m.size()),
         candidate(x) {}
   const Context ctx;
@@ -613,9 +625,7 @@ SolveReport Minimize(const Members& m,
   report.usable = true;
   report.message =
       Message(why ? why : "maximum number of iterations reached", iterations, lm.lin.cost);
-  std::vector<std::vector<BinSum<K>>> bins;
-  if (ctx.bin_rad > 0.0) lm.linearize.WithBins(*x, &lm.lin, &bins);  // the same lin, binned
-  Information(lm.lin, m, bins, &report);
+  Information(lm.lin, m, &report);  // lin is at *x
   return report;
 }
 
@@ -641,14 +651,14 @@ SolveReport SolveReduced(const std::vector<SolveProblem>& parts,
                          double time_offset_lo,
                          double time_offset_hi,
                          SolveState* state) {
-  Members members = GatherMembers(parts);
+  Members members = GatherMembers(parts, DegToRad(config.score_bin_deg));
   members.t_hold = state->t_motor_lidar;
   if (members.size() == 0) {
     SolveReport report;
     report.message = "no primitives with points (nothing to solve)";
     return report;
   }
-  const Context ctx{config.huber_m, time_offset_lo, time_offset_hi, DegToRad(config.score_bin_deg)};
+  const Context ctx{config.huber_m, time_offset_lo, time_offset_hi};
   Estimate x;
   x.q = state->q_motor_lidar.normalized();
   x.R = x.q.toRotationMatrix();

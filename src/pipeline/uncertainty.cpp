@@ -5,11 +5,11 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -41,16 +41,23 @@ Eigen::VectorXd Reported(const SolveState& s0, const Eigen::VectorXd& d, double 
 // are fewer).
 constexpr std::size_t kMinClustersPerParameter = 10;
 
-// Sums the columns of `m` by key (an ordered map: the sums do not depend on the columns' order).
+// Sums the columns of `m` by key, the groups in key order (the sums do not depend on the
+// columns' order). Sorted (key, column) pairs rather than a map: no allocation per group.
 template <class Key, class KeyOf>
 Eigen::MatrixXd GroupSums(const Eigen::MatrixXd& m, KeyOf key_of) {
-  std::map<Key, Eigen::Index> index;
-  std::vector<Eigen::Index> of(static_cast<std::size_t>(m.cols()));
-  for (Eigen::Index c = 0; c < m.cols(); ++c)
-    of[static_cast<std::size_t>(c)] =
-        index.emplace(key_of(c), static_cast<Eigen::Index>(index.size())).first->second;
-  Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(m.rows(), static_cast<Eigen::Index>(index.size()));
-  for (Eigen::Index c = 0; c < m.cols(); ++c) sums.col(of[static_cast<std::size_t>(c)]) += m.col(c);
+  const auto n = static_cast<std::size_t>(m.cols());
+  std::vector<std::pair<Key, Eigen::Index>> keyed(n);
+  for (std::size_t c = 0; c < n; ++c)
+    keyed[c] = {key_of(static_cast<Eigen::Index>(c)), static_cast<Eigen::Index>(c)};
+  if (!std::is_sorted(keyed.begin(), keyed.end())) std::sort(keyed.begin(), keyed.end());
+  std::vector<Eigen::Index> of(n);
+  Eigen::Index groups = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i == 0 || keyed[i].first != keyed[i - 1].first) ++groups;
+    of[static_cast<std::size_t>(keyed[i].second)] = groups - 1;
+  }
+  Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(m.rows(), groups);
+  for (std::size_t c = 0; c < n; ++c) sums.col(of[c]) += m.col(static_cast<Eigen::Index>(c));
   return sums;
 }
 
@@ -64,21 +71,30 @@ Eigen::MatrixXd Meat(const Eigen::MatrixXd& sums) {
 // the estimate when cluster c is left out (to first order). Unlike H^-1 M H^-1 it grows with a
 // cluster's leverage: a parameter that few primitives constrain gets the larger 1-sigma it has.
 // A cluster holding nearly all of some direction's information counts as holding 90 % of it.
-Eigen::MatrixXd Jackknife(const Eigen::MatrixXd& H,
+template <int N>
+Eigen::MatrixXd Jackknife(const Eigen::MatrixXd& H_dyn,
                           const Eigen::MatrixXd& scores,
                           const Eigen::MatrixXd& infos) {
-  const Eigen::Index n = H.rows();
-  Eigen::MatrixXd V = Eigen::MatrixXd::Zero(n, n);
+  using Mat = Eigen::Matrix<double, N, N>;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  const Mat H = H_dyn;
+  Mat V = Mat::Zero();
   for (Eigen::Index c = 0; c < scores.cols(); ++c) {
-    const Eigen::Map<const Eigen::MatrixXd> H_c(infos.col(c).data(), n, n);
-    Eigen::LLT<Eigen::MatrixXd> llt(H - H_c);
+    const Eigen::Map<const Mat> H_c(infos.col(c).data());
+    Eigen::LLT<Mat> llt(H - H_c);
     if (llt.info() != Eigen::Success) llt.compute(H - 0.9 * H_c);
     if (llt.info() != Eigen::Success) llt.compute(H);  // no leverage: the sandwich's term
-    const Eigen::VectorXd d = llt.solve(scores.col(c));
+    const Vec d = llt.solve(Vec(scores.col(c)));
     V.noalias() += d * d.transpose();
   }
   const double g = static_cast<double>(scores.cols());
-  return V * (g > 1.0 ? (g - 1.0) / g : 1.0);
+  return Eigen::MatrixXd(V * (g > 1.0 ? (g - 1.0) / g : 1.0));
+}
+
+Eigen::MatrixXd Jackknife(const Eigen::MatrixXd& H,
+                          const Eigen::MatrixXd& scores,
+                          const Eigen::MatrixXd& infos) {
+  return H.rows() == 5 ? Jackknife<5>(H, scores, infos) : Jackknife<4>(H, scores, infos);
 }
 
 // The cluster-robust covariance of the tangent parameters. Clusters of primitives: by part and

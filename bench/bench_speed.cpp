@@ -13,12 +13,27 @@
 //    simulated and written once per point count, outside the timing.
 //  - BM_LoadPcd/<format>/<points>: ReadPointCloud alone, pcd-binary and pcd-binary-compressed.
 //  - BM_CalibrateInMemory/<scene>/500000: Calibrate alone on the room, trees and pipes scenes.
+//  - BM_CalibrateFromFiles/<condition>/<scene>/500000: as BM_CalibrateFromFiles under issue 15's
+//    conditions (bench/conditions.hpp: "issue15" on room, trees and pipes, "issue15hall" on
+//    room; seed 1, pcd-binary files written once), where the time offset is estimated under the
+//    motor's speed ripple (issue 15 item 4).
+//  - BM_Floor/<condition>/<scene>/500000: the floor issue 15 measures against, on the same
+//    files: ReadRig + ReadPointCloud + ReadEncoderCsv, the MotorTrajectory, then every point's
+//    motor angle theta(t + dt) looked up and every point mapped once into the base frame with the
+//    initial rig (AssembleScan: p_B = Rz(theta) (R p_L + t), a single-threaded loop), the cloud
+//    kept. Counters: points, load_s (the three reads), motor_s (the trajectory), assemble_s.
+//
+// `limo_bench_speed --write_case=<condition>/<scene>/<points> --out=<dir>` writes that case's
+// files (scan.pcd, encoder.csv, initial.yaml, truth.yaml), exactly as the benchmark does, and
+// exits: scripts/bench_speed.sh times fresh `limo calibrate` and `limo assemble` processes on them.
 //
 // Counters: points; per-stage seconds from CalibrationResult::timings ("<stage>_s", averaged
 // over the iterations); file loading seconds ("load_s"); errors of the (last) run against the
 // simulation truth (roll_err_deg, pitch_err_deg, x_err_mm, y_err_mm; absolute values), so a
 // speed-up that breaks the accuracy shows; outer passes, solver iterations, minor page faults
-// and the CPU time other processes took ("other_cpu_s", contention on a shared machine) per run.
+// and the CPU time other processes took ("other_cpu_s", contention on a shared machine) per run;
+// whether the time offset was estimated ("dt_estimated", CalibrationResult::time_offset_estimated)
+// and its error ("dt_err_us", |dt - true dt|).
 
 #include <benchmark/benchmark.h>
 #include <malloc.h>
@@ -29,7 +44,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -39,12 +56,15 @@
 #include <vector>
 
 #include "bench_temp_dir.hpp"
+#include "conditions.hpp"
 #include "limo/core/config.hpp"
 #include "limo/core/error.hpp"
 #include "limo/io/encoder_csv.hpp"
 #include "limo/io/point_cloud.hpp"
 #include "limo/io/rig_yaml.hpp"
+#include "limo/pipeline/assemble.hpp"
 #include "limo/pipeline/calibrate.hpp"
+#include "limo/pipeline/motor.hpp"
 #include "limo/sim/simulate.hpp"
 
 namespace {
@@ -106,6 +126,58 @@ const SimFiles& GetFiles(std::size_t points) {
   f.truth = sim.truth;
   f.initial_rig = sim.initial;
   return cache.emplace(points, std::move(f)).first->second;
+}
+
+// One case of issue 15's conditions: a named condition of bench/conditions.hpp on a scene.
+struct ConditionCase {
+  const char* condition;
+  const char* scene;
+};
+const ConditionCase kConditionCases[] = {
+    {"issue15", "room"}, {"issue15", "trees"}, {"issue15", "pipes"}, {"issue15hall", "room"}};
+constexpr std::int64_t kConditionPoints = 500000;
+
+// The simulation of `condition` on `scene` with N points, seed 1 (as limo_matrix builds it).
+limo::Simulation SimulateCondition(const std::string& condition,
+                                   const std::string& scene,
+                                   std::size_t points) {
+  std::vector<limo::bench::Condition> selected;
+  if (!limo::bench::SelectConditions({condition}, &selected))
+    throw limo::Error(limo::ErrorCode::kInvalidConfig, "unknown condition " + condition);
+  limo::SimulationConfig sc = limo::bench::ConditionConfig(selected.front(), scene, 1, "");
+  sc.num_points = points;
+  return limo::Simulate(sc);
+}
+
+// Writes the files of a simulation into `dir`: scan.pcd (pcd-binary), encoder.csv, initial.yaml
+// and truth.yaml.
+SimFiles WriteSimFiles(const limo::Simulation& sim, const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  SimFiles f;
+  const std::string scan = dir + "/scan.pcd";
+  limo::WritePointCloud(scan, sim.scan, limo::CloudFormat::kPcdBinary);
+  f.points[static_cast<int>(limo::CloudFormat::kPcdBinary)] = scan;
+  f.encoder = dir + "/encoder.csv";
+  f.initial = dir + "/initial.yaml";
+  limo::WriteEncoderCsv(f.encoder, sim.encoder);
+  limo::WriteRig(f.initial, sim.initial);
+  limo::WriteRig(dir + "/truth.yaml", sim.truth);
+  f.truth = sim.truth;
+  f.initial_rig = sim.initial;
+  return f;
+}
+
+// The files of a condition case, simulated and written once per process (pcd-binary only).
+const SimFiles& GetConditionFiles(const std::string& condition,
+                                  const std::string& scene,
+                                  std::size_t points) {
+  static std::map<std::string, SimFiles> cache;
+  const std::string key = condition + "_" + scene + "_" + std::to_string(points);
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second;
+  SimFiles f =
+      WriteSimFiles(SimulateCondition(condition, scene, points), Temp().path() + "/" + key);
+  return cache.emplace(key, std::move(f)).first->second;
 }
 
 // The truth expressed in the result's gauge (yaw and z of the initial rig), as `limo calibrate
@@ -181,6 +253,9 @@ class StageCounters {
     state.counters["x_err_mm"] = std::abs(a.translation.x() - t.translation.x()) * 1e3;
     state.counters["y_err_mm"] = std::abs(a.translation.y() - t.translation.y()) * 1e3;
     state.counters["converged"] = last_.converged ? 1.0 : 0.0;
+    state.counters["dt_estimated"] = last_.time_offset_estimated ? 1.0 : 0.0;
+    state.counters["dt_err_us"] =
+        std::abs(last_.rig.motor.time_offset_s - truth.motor.time_offset_s) * 1e6;
     state.counters["passes"] = static_cast<double>(last_.passes.size());
     state.counters["solver_iterations"] = last_.solver_iterations;
     // Minor page faults per run: large blocks the heap does not keep (above glibc's largest
@@ -205,7 +280,29 @@ class StageCounters {
   limo::CalibrationResult last_;
 };
 
-// ReadRig + ReadPointCloud + ReadEncoderCsv + Calibrate(default config): `limo calibrate`.
+// ReadRig + ReadPointCloud + ReadEncoderCsv + Calibrate(default config) on `files`.
+void CalibrateFromFiles(benchmark::State& state, const SimFiles& files) {
+  const std::string& scan_path = files.points.at(static_cast<int>(limo::CloudFormat::kPcdBinary));
+  const limo::CalibrationConfig config;  // the default config of `limo calibrate`
+  StageCounters counters;
+  for (auto _ : state) {
+    try {
+      const auto t0 = std::chrono::steady_clock::now();
+      const limo::Rig rig = limo::ReadRig(files.initial);
+      const limo::Scan scan = limo::ReadPointCloud(scan_path);
+      const limo::EncoderSamples encoder = limo::ReadEncoderCsv(files.encoder);
+      counters.AddLoad(
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      counters.Add(limo::Calibrate(scan, encoder, rig, config));
+    } catch (const std::exception& e) {
+      state.SkipWithError(e.what());
+      break;
+    }
+  }
+  counters.Report(state, files.truth, files.initial_rig, true);
+}
+
+// `limo calibrate` on the standard room scene with N points.
 void BM_CalibrateFromFiles(benchmark::State& state) {
   const auto points = static_cast<std::size_t>(state.range(0));
   const SimFiles* files = nullptr;
@@ -215,24 +312,71 @@ void BM_CalibrateFromFiles(benchmark::State& state) {
     state.SkipWithError(e.what());
     return;
   }
+  CalibrateFromFiles(state, *files);
+}
+
+// `limo calibrate` on a case of issue 15's conditions.
+void BM_CalibrateFromFilesCondition(benchmark::State& state, ConditionCase c) {
+  const SimFiles* files = nullptr;
+  try {
+    files = &GetConditionFiles(c.condition, c.scene, static_cast<std::size_t>(state.range(0)));
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  CalibrateFromFiles(state, *files);
+}
+
+// The floor of issue 15 on a case's files: read, look up every point's motor angle, map every
+// point once into the base frame with the initial rig (single-threaded), keep the cloud.
+void BM_Floor(benchmark::State& state, ConditionCase c) {
+  const SimFiles* files = nullptr;
+  try {
+    files = &GetConditionFiles(c.condition, c.scene, static_cast<std::size_t>(state.range(0)));
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
   const std::string& scan_path = files->points.at(static_cast<int>(limo::CloudFormat::kPcdBinary));
-  const limo::CalibrationConfig config;  // the default config of `limo calibrate`
-  StageCounters counters;
+  const double max_gap_s = limo::CalibrationConfig().preprocess.max_encoder_gap_s;
+  double load_s = 0.0, motor_s = 0.0, assemble_s = 0.0;
+  std::size_t runs = 0, mapped = 0, dropped = 0;
+  using Clock = std::chrono::steady_clock;
+  const auto seconds = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  };
   for (auto _ : state) {
     try {
-      const auto t0 = std::chrono::steady_clock::now();
+      const auto t0 = Clock::now();
       const limo::Rig rig = limo::ReadRig(files->initial);
       const limo::Scan scan = limo::ReadPointCloud(scan_path);
       const limo::EncoderSamples encoder = limo::ReadEncoderCsv(files->encoder);
-      counters.AddLoad(
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      counters.Add(limo::Calibrate(scan, encoder, rig, config));
+      const auto t1 = Clock::now();
+      const limo::MotorTrajectory motor(encoder, rig.motor);
+      const auto t2 = Clock::now();
+      // theta(t + dt) per point (sorted times: O(1) amortised), p_B = Rz(theta) (R p_L + t).
+      const limo::Scan base = limo::AssembleScan(scan, motor, rig, max_gap_s, &dropped);
+      benchmark::DoNotOptimize(base.points.data());
+      benchmark::ClobberMemory();
+      const auto t3 = Clock::now();
+      load_s += seconds(t0, t1);
+      motor_s += seconds(t1, t2);
+      assemble_s += seconds(t2, t3);
+      mapped = base.size();
+      ++runs;
     } catch (const std::exception& e) {
       state.SkipWithError(e.what());
       break;
     }
   }
-  counters.Report(state, files->truth, files->initial_rig, true);
+  if (runs == 0) return;
+  const double n = static_cast<double>(runs);
+  state.counters["points"] = static_cast<double>(mapped + dropped);
+  state.counters["mapped"] = static_cast<double>(mapped);
+  state.counters["load_s"] = load_s / n;
+  state.counters["motor_s"] = motor_s / n;
+  state.counters["assemble_s"] = assemble_s / n;
+  state.counters["threads"] = 1;  // the look-up and map loop (AssembleScan) is serial
 }
 
 // ReadPointCloud alone.
@@ -308,6 +452,39 @@ void RegisterAll() {
               BM_CalibrateInMemory,
               scene))
         ->Arg(500000);
+  for (const ConditionCase& c : kConditionCases) {
+    const std::string name = std::string(c.condition) + "/" + c.scene;
+    Timed(benchmark::RegisterBenchmark(
+              ("BM_CalibrateFromFiles/" + name).c_str(), BM_CalibrateFromFilesCondition, c))
+        ->Arg(kConditionPoints);
+    Timed(benchmark::RegisterBenchmark(("BM_Floor/" + name).c_str(), BM_Floor, c))
+        ->Arg(kConditionPoints);
+  }
+}
+
+// --write_case=<condition>/<scene>/<points> --out=<dir>: writes the case's files and returns
+// true (the program then exits); false when neither flag is given. Throws on bad values.
+bool WriteCaseFromArgs(int* argc, char** argv) {
+  std::string spec, out;
+  int kept = 1;
+  for (int i = 1; i < *argc; ++i) {
+    if (std::strncmp(argv[i], "--write_case=", 13) == 0) {
+      spec = argv[i] + 13;
+    } else if (std::strncmp(argv[i], "--out=", 6) == 0) {
+      out = argv[i] + 6;
+    } else {
+      argv[kept++] = argv[i];
+    }
+  }
+  *argc = kept;
+  if (spec.empty() && out.empty()) return false;
+  const std::size_t a = spec.find('/'), b = spec.rfind('/');
+  if (spec.empty() || out.empty() || a == std::string::npos || a == b)
+    throw limo::Error(limo::ErrorCode::kInvalidConfig,
+                      "use --write_case=<condition>/<scene>/<points> --out=<dir>");
+  const std::size_t points = std::stoul(spec.substr(b + 1));
+  WriteSimFiles(SimulateCondition(spec.substr(0, a), spec.substr(a + 1, b - a - 1), points), out);
+  return true;
 }
 
 }  // namespace
@@ -318,6 +495,12 @@ int main(int argc, char** argv) {
   // Keep freed memory in the heap instead.
   mallopt(M_MMAP_THRESHOLD, 32 << 20);  // the largest value glibc accepts
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  try {
+    if (WriteCaseFromArgs(&argc, argv)) return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "limo_bench_speed: %s\n", e.what());
+    return 2;
+  }
   benchmark::AddCustomContext("nproc", std::to_string(sysconf(_SC_NPROCESSORS_ONLN)));
   benchmark::AddCustomContext("limo_build_type", LIMO_BUILD_TYPE);
   RegisterAll();

@@ -22,7 +22,11 @@ import sys
 
 BUDGET_MS = 500.0  # requirement: 500k points in at most 0.5 s wall, file loading included
 BUDGET_POINTS = 500000
-NON_STAGE = {"load_s", "calibrate_s", "other_cpu_s"}
+# Issue 15 item 4: under its conditions (ripple, time offset estimated), 500k points from files to
+# result in at most 6x the floor (read, look up, map once), about 0.4 s on the 2-core machine.
+FLOOR_RATIO_BAR = 6.0
+ISSUE15_WALL_BAR_MS = 400.0
+NON_STAGE = {"load_s", "calibrate_s", "other_cpu_s", "dt_err_us"}
 # Pipeline order of the stages (src/calibrate.cpp); stages not listed follow, alphabetically.
 PIPELINE = ["preprocess", "assemble", "kernels", "neighbors", "plane_fit", "homogenize",
             "correspondences", "solve", "uncertainty"]
@@ -162,22 +166,32 @@ def table(header, rows):
     return out
 
 
-def calibrate_rows(runs, family, key_of):
-    """Rows of a Calibrate benchmark family: wall median, stddev, stages, load, errors."""
+def median_of(values):
+    v = sorted(values)
+    if not v:
+        return float("nan")
+    return v[len(v) // 2] if len(v) % 2 else (v[len(v) // 2 - 1] + v[len(v) // 2]) / 2
+
+
+def calibrate_rows(runs, family, key_of, keep=lambda rest: True, first="points", extra=()):
+    """Rows of a Calibrate benchmark family: wall median, stddev, stages, load, errors.
+
+    keep(rest) selects the runs of the family by the name parts between family and points;
+    extra are (counter, title, format) columns added after the errors."""
     selected = []
     for name, slot in runs.items():
         fam, rest, points = parse_name(name)
-        if fam == family:
+        if fam == family and keep(rest):
             selected.append((key_of(rest, points), points, slot))
     entries = [median_entry(s) for _, _, s in selected if median_entry(s)]
     stages = stage_names(entries)
     has_load = any("load_s" in e for e in entries)
-    header = ["scene" if family == "BM_CalibrateInMemory" else "points", "median wall [ms]",
-              "stddev [ms]"]
+    header = [first, "median wall [ms]", "stddev [ms]"]
     if has_load:
         header.append("load [ms]")
     header += [s[:-2] + " [ms]" for s in stages]
-    header += ["calibrate [ms]"] + [title for _, title, _ in EXTRAS + ERRORS] + ["conv."]
+    columns = EXTRAS + ERRORS + list(extra)
+    header += ["calibrate [ms]"] + [title for _, title, _ in columns] + ["conv."]
     rows, medians = [], []
     for key, points, slot in selected:
         e = median_entry(slot)
@@ -191,8 +205,9 @@ def calibrate_rows(runs, family, key_of):
             row.append(fmt_ms(e["load_s"]) if "load_s" in e else "-")
         row += [fmt_ms(e[s]) if s in e else "-" for s in stages]
         row.append(fmt_ms(e.get("calibrate_s", float("nan"))))
-        row += [("-" if k not in e else fmt_ms(e[k]) if f == "ms" else f.format(e[k]))
-                for k, _, f in EXTRAS + ERRORS]
+        row += [("-" if k not in e else fmt_ms(e[k]) if f == "ms" else
+                 ("yes" if e[k] >= 0.5 else "no") if f == "yes" else f.format(e[k]))
+                for k, _, f in columns]
         row.append("yes" if e.get("converged", 0) >= 0.5 else "NO")
         rows.append(row)
         medians.append((key, points, to_ms(e), e, stages))
@@ -221,6 +236,119 @@ def dominant(e, stages):
     return ", ".join(f"{n} {v / total * 100:.0f} %" for v, n in ranked[:3])
 
 
+def floor_entries(runs):
+    """{case: median entry (or error text)} of BM_Floor/<condition>/<scene>/<points>."""
+    out = {}
+    for name, slot in runs.items():
+        fam, rest, points = parse_name(name)
+        if fam == "BM_Floor":
+            e = median_entry(slot)
+            out["/".join(rest) + f" ({fmt_pts(points)})" if points else "/".join(rest)] = \
+                e if e else slot.get("error", "error")
+    return out
+
+
+def issue15_section(runs, args):
+    """The section on issue 15's conditions: from files vs the floor, the bar's verdict."""
+    def key_of(rest, p):
+        return "/".join(rest) + (f" ({fmt_pts(p)})" if p else "")
+    extra = [("dt_err_us", "dt err [us]", "{:.1f}"), ("dt_estimated", "dt estimated", "yes")]
+    header, rows, medians = calibrate_rows(runs, "BM_CalibrateFromFiles", key_of,
+                                           keep=lambda rest: bool(rest), first="case",
+                                           extra=extra)
+    floors = floor_entries(runs)
+    cli = [float(x) for x in (args.issue15_cli_runs or "").split()]
+    flo = [float(x) for x in (args.issue15_floor_runs or "").split()]
+    if not rows and not floors and not cli:
+        return []
+    md = ["## Under issue 15's conditions (ripple, time offset estimated)", ""]
+    md.append("Issue 15 item 4: with the time offset estimated under motor speed ripple, 500k "
+              f"points from files to result in at most {FLOOR_RATIO_BAR:.0f}x the floor (read, "
+              f"look up, map once), about {ISSUE15_WALL_BAR_MS / 1e3:.1f} s on this machine. "
+              "Cases from bench/conditions.hpp, seed 1, files (pcd-binary) written once before "
+              "the timing: `issue15` (12 % speed ripple at 0.7 Hz on 3 rad/s, 14-bit 200 Hz "
+              "encoder, 0.05 deg beam noise, 0.02 deg / 0.3 mm vibration, the 30 x 20 x 8 m hall "
+              "for the room, truth 0.5-3 deg / 5-30 mm off) on room, trees and pipes, and "
+              "`issue15hall` (the same with the truth 2.5-3 deg / 20-30 mm off) on the room. "
+              "**From files** is BM_CalibrateFromFiles (ReadRig + ReadPointCloud + ReadEncoderCsv "
+              "+ Calibrate, default config: all cores, `time_offset: auto`). **Floor** is "
+              "BM_Floor on the same files: the same three reads, the MotorTrajectory, every "
+              "point's motor angle theta(t + dt) interpolated and every point mapped once into "
+              "the base frame with the initial rig (`AssembleScan`: p_B = Rz(theta) (R p_L + t), "
+              "a single-threaded loop), the cloud kept in memory. Ratio = from files / floor "
+              "(medians). dt err is |estimated - true time offset|.")
+    md.append("")
+    srows, verdicts = [], []
+    for key, points, ms, e, _ in medians:
+        f = floors.get(key)
+        if isinstance(f, dict):
+            fms = to_ms(f)
+            ratio = ms / fms if fms > 0 else float("nan")
+            fparts = "/".join(fmt_ms(f.get(k, float("nan")))
+                              for k in ("load_s", "motor_s", "assemble_s"))
+            fcol, rcol = f"{fms:.1f}", f"{ratio:.1f}"
+        else:
+            fms, ratio = float("nan"), float("nan")
+            fparts, fcol, rcol = "-", f"error: {f}" if f else "-", "-"
+        srows.append([key, f"{ms:.1f}", fcol, fparts, rcol,
+                      f"{e.get('roll_err_deg', float('nan')):.4f}",
+                      f"{e.get('pitch_err_deg', float('nan')):.4f}",
+                      f"{e.get('x_err_mm', float('nan')):.2f}",
+                      f"{e.get('y_err_mm', float('nan')):.2f}",
+                      f"{e.get('dt_err_us', float('nan')):.1f}",
+                      "yes" if e.get("dt_estimated", 0) >= 0.5 else "NO",
+                      "yes" if e.get("converged", 0) >= 0.5 else "NO"])
+        if points == BUDGET_POINTS:
+            ok = ratio <= FLOOR_RATIO_BAR and ms <= ISSUE15_WALL_BAR_MS
+            verdicts.append((key, ms, ratio, ok))
+    srows += [r[:2] + [""] * 10 for r in rows if r[1].startswith("error")]
+    md += table(["case", "from files [ms]", "floor [ms]", "floor read / motor / map [ms]",
+                 "ratio", "roll err [deg]", "pitch err [deg]", "x err [mm]", "y err [mm]",
+                 "dt err [us]", "dt estimated", "conv."], srows)
+    md.append("")
+    if verdicts:
+        passed = sum(1 for v in verdicts if v[3])
+        md.append(f"**Bar (ratio <= {FLOOR_RATIO_BAR:.0f} and wall <= "
+                  f"{ISSUE15_WALL_BAR_MS:.0f} ms at 500k points), in process: "
+                  f"{'PASS' if passed == len(verdicts) else 'FAIL'}** ({passed} of "
+                  f"{len(verdicts)} cases) - " +
+                  "; ".join(f"{k}: {ms:.0f} ms, {r:.1f}x, {'PASS' if ok else 'FAIL'}"
+                            for k, ms, r, ok in verdicts) + ".")
+        md.append("")
+    md.append("Stage breakdown of the runs from files (medians; columns as in the first table):")
+    md.append("")
+    md += table(header, rows)
+    md.append("")
+    md.append(contention_note(medians))
+    md.append("")
+    for key, _, ms, e, stages in medians:
+        md.append(f"- {key}: {ms:.0f} ms; dominant stages: {dominant(e, stages)}")
+    md.append("")
+    if cli or flo:
+        md.append("### The same as fresh processes (issue15 on the room)")
+        md.append("")
+        mc, mf = median_of(cli), median_of(flo)
+        md.append(f"`{args.issue15_cli_command}` and, as the fresh-process floor, "
+                  f"`{args.issue15_floor_command}` (read, look up, map once and write the cloud "
+                  "to a temporary file) on the issue15 room case's files (500k points, seed 1, "
+                  "the same files as above), each run a new process (start-up and exit "
+                  "included).")
+        md.append("")
+        md.append(f"- `limo calibrate`, {len(cli)} runs: "
+                  f"{', '.join(f'{x * 1e3:.0f}' for x in cli)} ms; median {mc * 1e3:.0f} ms")
+        md.append(f"- `limo assemble` (floor), {len(flo)} runs: "
+                  f"{', '.join(f'{x * 1e3:.0f}' for x in flo)} ms; median {mf * 1e3:.0f} ms")
+        if cli and flo and mf > 0:
+            ratio = mc / mf
+            ok = ratio <= FLOOR_RATIO_BAR and mc * 1e3 <= ISSUE15_WALL_BAR_MS
+            md.append("")
+            md.append(f"**Fresh processes: {mc * 1e3:.0f} ms / {mf * 1e3:.0f} ms = {ratio:.1f}x "
+                      f"the floor; bar (ratio <= {FLOOR_RATIO_BAR:.0f} and wall <= "
+                      f"{ISSUE15_WALL_BAR_MS:.0f} ms): {'PASS' if ok else 'FAIL'}.**")
+        md.append("")
+    return md
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("json", nargs="?", default="docs/speed.json")
@@ -233,6 +361,16 @@ def main():
     ap.add_argument("--cli-runs", default=None,
                     help="wall seconds of fresh `limo calibrate` processes, space separated")
     ap.add_argument("--cli-command", default="limo calibrate", help="the timed CLI command")
+    ap.add_argument("--issue15-cli-runs", default=None,
+                    help="wall seconds of fresh `limo calibrate` processes on the issue15 room "
+                         "case, space separated")
+    ap.add_argument("--issue15-floor-runs", default=None,
+                    help="wall seconds of fresh `limo assemble` processes (the floor) on the same "
+                         "files, space separated")
+    ap.add_argument("--issue15-cli-command", default="limo calibrate",
+                    help="the timed calibrate command of the issue15 case")
+    ap.add_argument("--issue15-floor-command", default="limo assemble",
+                    help="the timed floor command of the issue15 case")
     ap.add_argument("--print-source", action="store_true",
                     help="print the source state of the checkout and exit")
     args = ap.parse_args()
@@ -299,7 +437,8 @@ def main():
 
     # 1. From files.
     header, rows, medians = calibrate_rows(runs, "BM_CalibrateFromFiles",
-                                           lambda rest, p: fmt_pts(p) if p else "/".join(rest))
+                                           lambda rest, p: fmt_pts(p) if p else "/".join(rest),
+                                           keep=lambda rest: not rest)
     md.append("## `limo calibrate` from files (BM_CalibrateFromFiles)")
     md.append("")
     md.append("ReadRig + ReadPointCloud (pcd-binary) + ReadEncoderCsv + Calibrate(default config), "
@@ -320,8 +459,7 @@ def main():
     # 1b. Fresh processes.
     cli = [float(x) for x in (args.cli_runs or "").split()]
     if cli:
-        med = sorted(cli)[len(cli) // 2] if len(cli) % 2 else \
-            sum(sorted(cli)[len(cli) // 2 - 1:len(cli) // 2 + 1]) / 2
+        med = median_of(cli)
         verdict = "PASS" if med * 1e3 <= BUDGET_MS else "FAIL"
         md.append("### The same as fresh `limo calibrate` processes")
         md.append("")
@@ -356,6 +494,9 @@ def main():
         md.append(f"Overall exponent from {fmt_pts(p0)} to {fmt_pts(pn)}: t ~ n^{expo:.2f} "
                   "(1.00 = linear).")
         md.append("")
+
+    # 1c. Issue 15's conditions.
+    md += issue15_section(runs, args)
 
     # 2. Loading.
     loads = {}
@@ -395,7 +536,8 @@ def main():
 
     # 3. In memory, per scene.
     header, rows, medians = calibrate_rows(runs, "BM_CalibrateInMemory",
-                                           lambda rest, p: "/".join(rest) + f" ({fmt_pts(p)})")
+                                           lambda rest, p: "/".join(rest) + f" ({fmt_pts(p)})",
+                                           first="scene")
     if rows:
         md.append("## Calibrate() in memory per scene (BM_CalibrateInMemory)")
         md.append("")

@@ -275,8 +275,9 @@ def issue15_section(runs, args):
               "BM_Floor on the same files: the same three reads, the MotorTrajectory, every "
               "point's motor angle theta(t + dt) interpolated and every point mapped once into "
               "the base frame with the initial rig (`AssembleScan`: p_B = Rz(theta) (R p_L + t), "
-              "a single-threaded loop), the cloud kept in memory. Ratio = from files / floor "
-              "(medians). dt err is |estimated - true time offset|.")
+              "a serial loop; the readers are serial too, so the floor runs on 1 thread), the "
+              "cloud kept in memory. Ratio = from files / floor (medians). dt err is |estimated "
+              "- true time offset|.")
     md.append("")
     srows, verdicts = [], []
     for key, points, ms, e, _ in medians:
@@ -284,8 +285,8 @@ def issue15_section(runs, args):
         if isinstance(f, dict):
             fms = to_ms(f)
             ratio = ms / fms if fms > 0 else float("nan")
-            fparts = "/".join(fmt_ms(f.get(k, float("nan")))
-                              for k in ("load_s", "motor_s", "assemble_s"))
+            fparts = " / ".join(f"{f.get(k, float('nan')) * 1e3:.2f}"
+                                for k in ("load_s", "motor_s", "assemble_s"))
             fcol, rcol = f"{fms:.1f}", f"{ratio:.1f}"
         else:
             fms, ratio = float("nan"), float("nan")
@@ -302,7 +303,8 @@ def issue15_section(runs, args):
             ok = ratio <= FLOOR_RATIO_BAR and ms <= ISSUE15_WALL_BAR_MS
             verdicts.append((key, ms, ratio, ok))
     srows += [r[:2] + [""] * 10 for r in rows if r[1].startswith("error")]
-    md += table(["case", "from files [ms]", "floor [ms]", "floor read / motor / map [ms]",
+    md += table(["case", "from files [ms]", "floor, 1 thread [ms]",
+                 "floor read / motor / map [ms]",
                  "ratio", "roll err [deg]", "pitch err [deg]", "x err [mm]", "y err [mm]",
                  "dt err [us]", "dt estimated", "conv."], srows)
     md.append("")
@@ -314,6 +316,15 @@ def issue15_section(runs, args):
                   f"{len(verdicts)} cases) - " +
                   "; ".join(f"{k}: {ms:.0f} ms, {r:.1f}x, {'PASS' if ok else 'FAIL'}"
                             for k, ms, r, ok in verdicts) + ".")
+        md.append("")
+        fl = sorted(to_ms(f) for f in floors.values() if isinstance(f, dict))
+        floor_span = (f"{fl[0]:.0f}-{fl[-1]:.0f} ms" if fl and round(fl[0]) != round(fl[-1])
+                      else f"{fl[0]:.0f} ms" if fl else "not run")
+        md.append(f"Reading the bar: the issue's own figures (about {ISSUE15_WALL_BAR_MS / 1e3:.1f} s "
+                  f"at {FLOOR_RATIO_BAR:.0f}x the floor; 1.0-1.5 s at 10-11x) put its floor at "
+                  "65-150 ms, what a fresh `limo assemble` process takes (below), not the warm "
+                  f"in-process loop above ({floor_span}): the in-process ratio is the stricter "
+                  "reading, the fresh-process ratio the issue's.")
         md.append("")
     md.append("Stage breakdown of the runs from files (medians; columns as in the first table):")
     md.append("")

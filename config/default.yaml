@@ -85,6 +85,9 @@ solver:                             # stage 8: the Ceres problem
   # which solver minimises the point-to-plane levels; both minimise the same cost:
   # reduced (normals eliminated analytically, faster) | ceres (DENSE_SCHUR)
   refine_solver: reduced
+  # which solver minimises the point-pair levels; both minimise the same cost:
+  # analytic (its <= 5x5 system summed in parallel, deterministic, faster) | ceres
+  pair_solver: analytic
   score_bin_deg: 5.0                # [deg] reduced: scores also per motor-angle bin of this
                                     # width (the covariance's time clusters); 0 = none
 

@@ -70,6 +70,7 @@ CalibrationConfig EveryFieldChanged() {
   c.solver.min_speed_variation = 0.5;
   c.solver.max_time_offset_step_s = 0.002;
   c.solver.refine_solver = RefineSolver::kCeres;
+  c.solver.pair_solver = PairSolver::kCeres;
   c.solver.score_bin_deg = 7.5;
   c.outer.levels = {
       {4.0, 0.0625, 2, ResidualModel::kPointToPlane, NeighborhoodMode::kRadius, false, 1.5},

@@ -27,8 +27,9 @@ CalibrationConfig MakeVanillaConfig(CalibrationConfig c) {
   c.homogenize.enabled = false;
   c.correspondences.pairing = PairStrategy::kStar;
   c.outer.levels = {{1.0, 1.0, 8, ResidualModel::kPointPair, NeighborhoodMode::kRadius, false}};
-  c.outer.relative_cost_tolerance = 1e-6;  // the paper's test
-  c.starts.count = 1;                      // one start, as published
+  c.outer.relative_cost_tolerance = 1e-6;     // the paper's test
+  c.starts.count = 1;                         // one start, as published
+  c.solver.pair_solver = PairSolver::kCeres;  // the published solve: Ceres on the pair blocks
   return c;
 }
 
@@ -245,6 +246,8 @@ const std::pair<const char*, TimeOffsetMode> kTimeOffsetNames[] = {
     {"off", TimeOffsetMode::kOff}, {"on", TimeOffsetMode::kOn}, {"auto", TimeOffsetMode::kAuto}};
 const std::pair<const char*, RefineSolver> kRefineSolverNames[] = {
     {"ceres", RefineSolver::kCeres}, {"reduced", RefineSolver::kReduced}};
+const std::pair<const char*, PairSolver> kPairSolverNames[] = {{"analytic", PairSolver::kAnalytic},
+                                                               {"ceres", PairSolver::kCeres}};
 const std::pair<const char*, CovarianceModel> kCovarianceNames[] = {
     {"independent", CovarianceModel::kIndependent},
     {"cluster_robust", CovarianceModel::kClusterRobust}};
@@ -259,6 +262,7 @@ const char* ToString(PairStrategy v) { return NameOf(kPairNames, v); }
 const char* ToString(ResidualModel v) { return NameOf(kResidualNames, v); }
 const char* ToString(TimeOffsetMode v) { return NameOf(kTimeOffsetNames, v); }
 const char* ToString(RefineSolver v) { return NameOf(kRefineSolverNames, v); }
+const char* ToString(PairSolver v) { return NameOf(kPairSolverNames, v); }
 const char* ToString(CovarianceModel v) { return NameOf(kCovarianceNames, v); }
 const char* ToString(CropFrame v) { return NameOf(kCropFrameNames, v); }
 void FromString(const std::string& s, NeighborhoodMode* v) {
@@ -276,6 +280,9 @@ void FromString(const std::string& s, TimeOffsetMode* v) {
 }
 void FromString(const std::string& s, RefineSolver* v) {
   ParseName(s, "refine solver", kRefineSolverNames, v);
+}
+void FromString(const std::string& s, PairSolver* v) {
+  ParseName(s, "pair solver", kPairSolverNames, v);
 }
 void FromString(const std::string& s, CovarianceModel* v) {
   ParseName(s, "covariance model", kCovarianceNames, v);

@@ -128,6 +128,7 @@ IfIs<S, SolverConfig> Fields(V& v, S& c) {
   v("min_speed_variation", c.min_speed_variation);
   v("max_time_offset_step_s", c.max_time_offset_step_s);
   v.Choice("refine_solver", c.refine_solver);
+  v.Choice("pair_solver", c.pair_solver);
   v("score_bin_deg", c.score_bin_deg);
 }
 

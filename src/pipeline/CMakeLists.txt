@@ -13,6 +13,7 @@ limo_add_layer(pipeline
     residuals.cpp        # eqs. 9-10 and the point-to-plane refinement, analytic Jacobians
     solve.cpp            # eqs. 11-12: Levenberg-Marquardt (Ceres)
     solve_reduced.cpp    # the refinement's reduced solver
+    solve_pairs.cpp      # the point-pair levels' analytic solver
     uncertainty.cpp      # covariance and observability per parameter
     level.cpp            # stage 9: one outer pass, and the passes of one level
     starts.cpp           # the first level's several starts and their agreement

@@ -245,6 +245,8 @@ SolveReport Solve(const std::vector<SolveProblem>& parts,
                   SolveState* state) {
   if (residual == ResidualModel::kPointToPlane && config.refine_solver == RefineSolver::kReduced)
     return SolveReduced(parts, config, estimate_time_offset, time_offset_lo, time_offset_hi, state);
+  if (residual == ResidualModel::kPointPair && config.pair_solver == PairSolver::kAnalytic)
+    return SolvePairs(parts, config, estimate_time_offset, time_offset_lo, time_offset_hi, state);
   SolveReport report;
   double q[4], t[3], dt[1];
   Eigen::Map<Eigen::Quaterniond> q_map(q);

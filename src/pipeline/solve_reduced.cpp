@@ -46,6 +46,7 @@
 #include "limo/core/format.hpp"
 #include "limo/core/units.hpp"
 #include "limo/pipeline/solve.hpp"
+#include "pipeline/lm.hpp"
 #include "pipeline/residuals.hpp"
 
 namespace limo {
@@ -56,21 +57,17 @@ using detail::Observe;
 using detail::PointJacobian;
 using detail::PointObservation;
 
-// Levenberg-Marquardt constants, as Ceres' defaults for the trust-region LM strategy.
-constexpr double kInitialLambda = 1e-4;        // 1 / initial_trust_region_radius
-constexpr double kMinLambda = 1e-16;           // 1 / max_trust_region_radius
-constexpr double kMaxLambda = 1e32;            // 1 / min_trust_region_radius
-constexpr double kMinDiagonal = 1e-6;          // min_lm_diagonal
-constexpr double kMaxDiagonal = 1e32;          // max_lm_diagonal
-constexpr double kMinRelativeDecrease = 1e-3;  // min_relative_decrease (gain ratio to accept)
-constexpr double kStepTolerance = 1e-10;       // |h| <= tol (|x| + tol): converged
-constexpr double kRoundingDecrease = 1e-15;    // predicted decrease <= this x F: converged
-constexpr std::size_t kGrain = 8;              // primitives per parallel task (fixed blocks)
+constexpr std::size_t kGrain = 8;  // primitives per parallel task (fixed blocks)
 
-template <int K>
-using VecK = Eigen::Matrix<double, K, 1>;
-template <int K>
-using MatK = Eigen::Matrix<double, K, K>;
+// The shared LM pieces (lm.hpp).
+using detail::lm::CalibrationRow;
+using detail::lm::Damped;
+using detail::lm::kInitialLambda;
+using detail::lm::MatK;
+using detail::lm::PlusCalibration;
+using detail::lm::Run;
+using detail::lm::SolveBounded;
+using detail::lm::VecK;
 
 // The x-independent data: the members of every primitive, one contiguous run each.
 struct Members {
@@ -182,19 +179,6 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> TangentBasis(const Eigen::Vector3d& 
   n.cwiseAbs().minCoeff(&axis);
   const Eigen::Vector3d u = n.cross(Eigen::Vector3d::Unit(axis)).normalized();
   return {u, n.cross(u)};
-}
-
-// n^T dB/dx_c: the PointJacobian columns (phi_x, phi_y, t_x, t_y[, dt]); phi_z and t_z are the
-// gauges outside the tangent space.
-template <int K>
-VecK<K> CalibrationRow(const Eigen::Vector3d& n, const PointJacobian& J) {
-  VecK<K> a;
-  a(0) = n.dot(J.col(0));
-  a(1) = n.dot(J.col(1));
-  a(2) = n.dot(J.col(3));
-  a(3) = n.dot(J.col(4));
-  if constexpr (K == 5) a(4) = n.dot(J.col(6));
-  return a;
 }
 
 // The robust rows of one primitive (see the file comment), reduced to its blocks.
@@ -332,14 +316,6 @@ class Linearizer {
   tbb::enumerable_thread_specific<Scratch<K>> scratch_;
 };
 
-// H + lambda diag(H), the diagonal clamped to [kMinDiagonal, kMaxDiagonal] (Ceres' LM damping).
-template <class M>
-M Damped(const M& H, double lambda) {
-  M A = H;
-  A.diagonal() += lambda * H.diagonal().cwiseMax(kMinDiagonal).cwiseMin(kMaxDiagonal);
-  return A;
-}
-
 // One LM step in tangent coordinates, with the buffers it is computed in.
 template <int K>
 struct Step {
@@ -368,29 +344,6 @@ bool ReduceNormals(
     rhs->noalias() += W * b.g_n;
   }
   return true;
-}
-
-// Solves S h_c = rhs. A time offset step leaving [lo, hi] is held at the bound and the other
-// four parameters re-solved with it fixed (S is the model with the normals already minimised
-// out, so this is the constrained minimiser of the damped model along the bound).
-template <int K>
-bool SolveCalibration(
-    const MatK<K>& S, const VecK<K>& rhs, const Estimate& x, const Context& ctx, VecK<K>* h) {
-  const Eigen::LDLT<MatK<K>> ldlt(S);
-  if (ldlt.info() != Eigen::Success) return false;
-  *h = ldlt.solve(rhs);
-  if constexpr (K == 5) {
-    const double wanted = x.dt + (*h)(4);
-    const double held = std::clamp(wanted, ctx.dt_lo, ctx.dt_hi);
-    if (held != wanted) {
-      const double h_dt = held - x.dt;
-      const Eigen::LDLT<Eigen::Matrix4d> ldlt4(S.template topLeftCorner<4, 4>());
-      h->template head<4>() =
-          ldlt4.solve(rhs.template head<4>() - S.template topRightCorner<4, 1>() * h_dt);
-      (*h)(4) = h_dt;
-    }
-  }
-  return h->allFinite();
 }
 
 // h_n,p = -A_p^-1 (g_n,p + H_nc,p h_c), and the model decrease -(g^T h + 1/2 h^T H h).
@@ -422,7 +375,7 @@ bool ComputeStep(const Linearization<K>& lin,
   MatK<K> S;
   VecK<K> rhs;
   if (!ReduceNormals(lin, lambda, step, &S, &rhs)) return false;
-  if (!SolveCalibration<K>(S, rhs, x, ctx, &step->h_c)) return false;
+  if (!SolveBounded<K>(S, rhs, x.dt, ctx.dt_lo, ctx.dt_hi, &step->h_c)) return false;
   BackSubstitute(lin, step);
   return std::isfinite(step->model_decrease) && std::isfinite(step->norm);
 }
@@ -435,12 +388,7 @@ void ApplyStep(const Estimate& x,
                const Step<K>& step,
                const Context& ctx,
                Estimate* out) {
-  const VecK<K>& h = step.h_c;
-  out->q = (detail::ExpQuaternion(Eigen::Vector3d(h(0), h(1), 0.0)) * x.q).normalized();
-  out->R = out->q.normalized().toRotationMatrix();
-  out->t = x.t + Eigen::Vector3d(h(2), h(3), 0.0);
-  out->dt = x.dt;
-  if constexpr (K == 5) out->dt = std::clamp(x.dt + h(4), ctx.dt_lo, ctx.dt_hi);
+  PlusCalibration<K>(x, step.h_c, ctx.dt_lo, ctx.dt_hi, out);
   for (std::size_t p = 0; p < x.normals.size(); ++p) {
     const Block<K>& b = lin.blocks[p];
     out->normals[p] = (x.normals[p] + step.h_n[p](0) * b.u + step.h_n[p](1) * b.v).normalized();
@@ -530,10 +478,6 @@ void Information(const Linearization<K>& lin,
   }
 }
 
-std::string Message(const char* why, int iterations, double cost) {
-  return Format("reduced LM: %s after %d iterations, cost %.6g", why, iterations, cost);
-}
-
 // The Levenberg-Marquardt state: linearisations at x and at the candidate, the step buffers.
 template <int K>
 struct Lm {
@@ -552,38 +496,14 @@ struct Lm {
   Step<K> step;
   Estimate candidate;
   double lambda = kInitialLambda, nu = 2.0;
-};
-
-// One LM iteration (gain ratio, Nielsen's damping update, as Ceres' LM strategy). Returns the
-// reason to stop, or nullptr to go on.
-template <int K>
-const char* Iterate(Lm<K>* lm, Estimate* x) {
-  if (ComputeStep(lm->lin, lm->lambda, *x, lm->ctx, &lm->step)) {
-    const Step<K>& step = lm->step;
-    if (step.norm <= kStepTolerance * (Norm<K>(*x) + kStepTolerance)) return "step below tolerance";
-    if (step.model_decrease <= kRoundingDecrease * lm->lin.cost)
-      return "model decrease at rounding level";
-    ApplyStep(*x, lm->lin, step, lm->ctx, &lm->candidate);
-    lm->linearize(lm->candidate, &lm->trial);
-    const double decrease = lm->lin.cost - lm->trial.cost;
-    const double gain = decrease / step.model_decrease;
-    const bool finite = std::isfinite(lm->trial.cost);
-    // As Ceres' function tolerance, |dF| <= tol F ends the solve (here a decrease is kept).
-    const bool small = finite && std::abs(decrease) <= lm->function_tolerance * lm->lin.cost;
-    if (finite && (gain >= kMinRelativeDecrease || (small && decrease > 0.0))) {
-      std::swap(*x, lm->candidate);
-      std::swap(lm->lin, lm->trial);
-      const double shrink = std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * gain - 1.0, 3));
-      lm->lambda = std::max(kMinLambda, lm->lambda * shrink);
-      lm->nu = 2.0;
-      return small ? "function tolerance reached" : nullptr;
-    }
-    if (small) return "function tolerance reached";
+  // The hooks of lm::Iterate.
+  bool Solve(const Estimate& x) { return ComputeStep(lin, lambda, x, ctx, &step); }
+  double XNorm(const Estimate& x) const { return Norm<K>(x); }
+  void Propose(const Estimate& x) {
+    ApplyStep(x, lin, step, ctx, &candidate);
+    linearize(candidate, &trial);
   }
-  lm->lambda *= lm->nu;  // rejected (or singular): more damping
-  lm->nu *= 2.0;
-  return lm->lambda > kMaxLambda ? "damping exceeded its bound" : nullptr;
-}
+};
 
 // Levenberg-Marquardt on the reduced system from *x; the report as Solve's.
 template <int K>
@@ -595,24 +515,7 @@ SolveReport Minimize(const Members& m,
   report.residuals = m.obs.size();
   Lm<K> lm(m, ctx, config, *x);
   lm.linearize(*x, &lm.lin);
-  report.cost_before = lm.lin.cost;
-  if (!std::isfinite(lm.lin.cost)) {
-    report.message = "reduced LM: the cost at the start is not finite";
-    return report;
-  }
-  const char* why = nullptr;
-  int iterations = 0;
-  report.iteration_costs.push_back(lm.lin.cost);
-  while (!why && iterations < config.max_iterations) {
-    ++iterations;
-    why = Iterate(&lm, x);
-    report.iteration_costs.push_back(lm.lin.cost);
-  }
-  report.cost_after = lm.lin.cost;
-  report.iterations = iterations;
-  report.usable = true;
-  report.message =
-      Message(why ? why : "maximum number of iterations reached", iterations, lm.lin.cost);
+  if (!Run(&lm, x, config.max_iterations, "reduced LM", &report)) return report;
   std::vector<std::vector<BinSum<K>>> bins;
   if (ctx.bin_rad > 0.0) lm.linearize.WithBins(*x, &lm.lin, &bins);  // the same lin, binned
   Information(lm.lin, m, bins, &report);

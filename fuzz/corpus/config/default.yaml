@@ -76,6 +76,9 @@ solver:                             # stage 8: the Ceres problem
   # which solver minimises the point-to-plane levels; both minimise the same cost:
   # reduced (normals eliminated analytically, faster) | ceres (DENSE_SCHUR)
   refine_solver: reduced
+  # which solver minimises the point-pair levels; both minimise the same cost:
+  # analytic (its <= 5x5 system summed in parallel, deterministic, faster) | ceres
+  pair_solver: analytic
 
 outer:                              # stage 9: outer loop (re-assemble, re-extract, re-solve)
   levels:                           # run in order; [] = one level at kernels.voxel_size_m

@@ -63,6 +63,7 @@ solver:
   min_speed_variation: 0.05
   max_time_offset_step_s: 0.05      # [s]
   refine_solver: reduced            # point-to-plane levels only: reduced | ceres (same cost)
+  pair_solver: ceres                # point-pair levels: ceres (as published) | analytic
 
 outer:
   levels:                           # vanilla: a single level on 1.0 m voxels

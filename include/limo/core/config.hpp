@@ -142,6 +142,12 @@ enum class RefineSolver {
   kReduced,  ///< SolveReduced: the same cost, normals eliminated analytically (faster)
 };
 
+/// @brief Which solver minimises the point-pair levels (ResidualModel::kPointPair).
+enum class PairSolver {
+  kAnalytic,  ///< SolvePairs: the same cost, its <= 5x5 system summed in parallel (faster)
+  kCeres,     ///< Ceres DENSE_NORMAL_CHOLESKY on internal::PointPairResidual blocks
+};
+
 /// @brief Stage 8: the Ceres problem.
 struct SolverConfig {
   double huber_m = 0.05;    ///< [m] Huber scale: about 2.5 sigma of a pair residual at 2 cm noise
@@ -154,6 +160,9 @@ struct SolverConfig {
   /// Which solver minimises the point-to-plane levels. Both minimise the same cost; kReduced
   /// eliminates the primitives' normals analytically and is faster.
   RefineSolver refine_solver = RefineSolver::kReduced;
+  /// Which solver minimises the point-pair levels. Both minimise the same cost; kAnalytic sums
+  /// the pairs' Gauss-Newton system in parallel, deterministically, and is faster.
+  PairSolver pair_solver = PairSolver::kAnalytic;
   /// [deg] kReduced: the solve also returns every primitive's score per bin of the motor angle
   /// of this width (SolveReport::bin_scores), which the cluster-robust covariance clusters by
   /// (errors shared by the points of one time: encoder, vibration); 0: none
@@ -284,6 +293,7 @@ const char* ToString(PairStrategy v);
 const char* ToString(ResidualModel v);
 const char* ToString(TimeOffsetMode v);
 const char* ToString(RefineSolver v);
+const char* ToString(PairSolver v);
 const char* ToString(CovarianceModel v);
 const char* ToString(CropFrame v);
 /// @brief Parses the names above; throws limo::Error(kInvalidConfig) on an unknown name.
@@ -293,6 +303,7 @@ void FromString(const std::string& s, PairStrategy* v);
 void FromString(const std::string& s, ResidualModel* v);
 void FromString(const std::string& s, TimeOffsetMode* v);
 void FromString(const std::string& s, RefineSolver* v);
+void FromString(const std::string& s, PairSolver* v);
 void FromString(const std::string& s, CovarianceModel* v);
 void FromString(const std::string& s, CropFrame* v);
 

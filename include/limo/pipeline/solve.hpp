@@ -3,7 +3,8 @@
 #pragma once
 
 /// @file
-/// @brief Stage 8 (paper eqs. 9-12): the weighted, robust Levenberg-Marquardt solve (Ceres).
+/// @brief Stage 8 (paper eqs. 9-12): the weighted, robust Levenberg-Marquardt solve (Ceres, or
+/// the dedicated solvers SolveReduced and SolvePairs minimising the same costs).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -93,7 +94,8 @@ struct SolveReport {
 
 /// @brief Minimises sum_i w_i rho(r_i^2) over roll/pitch (motor frame), x, y and optionally the
 /// time offset, starting from and writing back *state. yaw and z are not in the tangent space.
-/// kPointToPlane with SolverConfig::refine_solver == kReduced is handed to SolveReduced.
+/// kPointToPlane with SolverConfig::refine_solver == kReduced is handed to SolveReduced, kPointPair
+/// with SolverConfig::pair_solver == kAnalytic to SolvePairs.
 /// @param time_offset_bounds [lo, hi] box for the time offset when estimated.
 SolveReport Solve(const SolveProblem& problem,
                   ResidualModel residual,
@@ -143,5 +145,39 @@ SolveReport SolveReduced(const std::vector<SolveProblem>& parts,
                          double time_offset_lo,
                          double time_offset_hi,
                          SolveState* state);
+
+/// @brief The point-pair solve (ResidualModel::kPointPair, paper eq. 4) without Ceres: minimises
+/// exactly the cost of the Ceres path, 1/2 sum_k w_p rho(r_k^2) with r_k = n_p . (b_m - b_n) over
+/// every pair k = (m, n) of primitive p, its normal n_p fixed, w_p = (planarity_weights ?
+/// planarity : 1) * weight, rho = Huber(SolverConfig::huber_m), over roll/pitch, x, y [, dt in
+/// [lo, hi]].
+///
+/// Levenberg-Marquardt (the constants and damping of SolveReduced) on the robust Gauss-Newton
+/// model Ceres builds for these residuals (rows scaled by sqrt(rho')): the k x k system (k = 4,
+/// or 5 with the time offset) is summed per primitive in parallel and added in a fixed order, so
+/// the result is bit-identical for any thread count. A time offset step leaving the box is held at
+/// the bound and the other four parameters re-solved. A part with hold_translation sees the
+/// state's translation at the start, constant. Reads problem.scan, planes, pairs and
+/// planarity_weights; SolverConfig's huber_m, max_iterations, function_tolerance and threads.
+/// The report has the Ceres pair path's meaning and content: costs in Ceres' convention,
+/// information = J^T J of the corrected rows, sigma2, per part information and variance, and per
+/// primitive (one per plane with pairs, in the order planes first appear in a part's pairs, part
+/// after part) its score, information, centroid and part; no bin_scores. usable is false, with a
+/// message, when there are no pairs or the start's cost is not finite.
+SolveReport SolvePairs(const SolveProblem& problem,
+                       const SolverConfig& config,
+                       bool estimate_time_offset,
+                       double time_offset_lo,
+                       double time_offset_hi,
+                       SolveState* state);
+
+/// @brief SolvePairs over several parts (see the joint Solve): the pairs of every part in one
+/// system, summed in part then primitive order.
+SolveReport SolvePairs(const std::vector<SolveProblem>& parts,
+                       const SolverConfig& config,
+                       bool estimate_time_offset,
+                       double time_offset_lo,
+                       double time_offset_hi,
+                       SolveState* state);
 
 }  // namespace limo

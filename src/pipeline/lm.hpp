@@ -1,0 +1,159 @@
+// SPDX-License-Identifier: Apache-2.0
+// Copyright (c) 2026 the limo-calib authors
+#pragma once
+
+// The Levenberg-Marquardt pieces shared by the solvers that replace Ceres (SolveReduced in
+// solve_reduced.cpp, SolvePairs in solve_pairs.cpp): Ceres' trust-region LM constants and
+// damping, the calibration tangent's rows, the step with the time-offset bound, the retraction
+// of the calibration and one LM iteration with its loop (gain ratio, Nielsen's damping update).
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "limo/core/format.hpp"
+#include "limo/pipeline/solve.hpp"
+#include "pipeline/residuals.hpp"
+
+namespace limo::detail::lm {
+
+// Levenberg-Marquardt constants, as Ceres' defaults for the trust-region LM strategy.
+constexpr double kInitialLambda = 1e-4;        // 1 / initial_trust_region_radius
+constexpr double kMinLambda = 1e-16;           // 1 / max_trust_region_radius
+constexpr double kMaxLambda = 1e32;            // 1 / min_trust_region_radius
+constexpr double kMinDiagonal = 1e-6;          // min_lm_diagonal
+constexpr double kMaxDiagonal = 1e32;          // max_lm_diagonal
+constexpr double kMinRelativeDecrease = 1e-3;  // min_relative_decrease (gain ratio to accept)
+constexpr double kStepTolerance = 1e-10;       // |h| <= tol (|x| + tol): converged
+constexpr double kRoundingDecrease = 1e-15;    // predicted decrease <= this x F: converged
+
+template <int K>
+using VecK = Eigen::Matrix<double, K, 1>;
+template <int K>
+using MatK = Eigen::Matrix<double, K, K>;
+
+// n^T dB/dx_c: the PointJacobian columns (phi_x, phi_y, t_x, t_y[, dt]); phi_z and t_z are the
+// gauges outside the tangent space.
+template <int K>
+VecK<K> CalibrationRow(const Eigen::Vector3d& n, const PointJacobian& J) {
+  VecK<K> a;
+  a(0) = n.dot(J.col(0));
+  a(1) = n.dot(J.col(1));
+  a(2) = n.dot(J.col(3));
+  a(3) = n.dot(J.col(4));
+  if constexpr (K == 5) a(4) = n.dot(J.col(6));
+  return a;
+}
+
+// H + lambda diag(H), the diagonal clamped to [kMinDiagonal, kMaxDiagonal] (Ceres' LM damping).
+template <class M>
+M Damped(const M& H, double lambda) {
+  M A = H;
+  A.diagonal() += lambda * H.diagonal().cwiseMax(kMinDiagonal).cwiseMin(kMaxDiagonal);
+  return A;
+}
+
+// Solves S h = rhs for the calibration step from the time offset dt. A time offset step leaving
+// [lo, hi] is held at the bound and the other four parameters re-solved with it fixed (the
+// constrained minimiser of the damped model along the bound).
+template <int K>
+bool SolveBounded(
+    const MatK<K>& S, const VecK<K>& rhs, double dt, double lo, double hi, VecK<K>* h) {
+  const Eigen::LDLT<MatK<K>> ldlt(S);
+  if (ldlt.info() != Eigen::Success) return false;
+  *h = ldlt.solve(rhs);
+  if constexpr (K == 5) {
+    const double wanted = dt + (*h)(4);
+    const double held = std::clamp(wanted, lo, hi);
+    if (held != wanted) {
+      const double h_dt = held - dt;
+      const Eigen::LDLT<Eigen::Matrix4d> ldlt4(S.template topLeftCorner<4, 4>());
+      h->template head<4>() =
+          ldlt4.solve(rhs.template head<4>() - S.template topRightCorner<4, 1>() * h_dt);
+      (*h)(4) = h_dt;
+    }
+  }
+  return h->allFinite();
+}
+
+// The calibration of x (+) h: R <- Exp([h0, h1, 0]) R (MotorRollPitchManifold::Plus), t_xy += h,
+// dt += h clamped to [lo, hi]. E has the members q, R (q as a matrix), t and dt.
+template <int K, class E>
+void PlusCalibration(const E& x, const VecK<K>& h, double lo, double hi, E* out) {
+  out->q = (ExpQuaternion(Eigen::Vector3d(h(0), h(1), 0.0)) * x.q).normalized();
+  out->R = out->q.normalized().toRotationMatrix();
+  out->t = x.t + Eigen::Vector3d(h(2), h(3), 0.0);
+  out->dt = x.dt;
+  if constexpr (K == 5) out->dt = std::clamp(x.dt + h(4), lo, hi);
+}
+
+// One LM iteration from *x. L holds the linearisations `lin` at x and `trial` at the candidate
+// (each with its `cost`), `step` (with `norm` and `model_decrease`, the decrease of the undamped
+// Gauss-Newton model), `candidate`, `lambda`, `nu` and `function_tolerance`, and provides
+//   bool Solve(const X& x)       the damped step at lin into `step` (false: singular),
+//   double XNorm(const X& x)     |x| as Ceres measures it (the step tolerance's scale),
+//   void Propose(const X& x)     candidate = x (+) step, and trial linearised at it.
+// Returns the reason to stop, or nullptr to go on.
+template <class L, class X>
+const char* Iterate(L* lm, X* x) {
+  if (lm->Solve(*x)) {
+    const auto& step = lm->step;
+    if (step.norm <= kStepTolerance * (lm->XNorm(*x) + kStepTolerance))
+      return "step below tolerance";
+    if (step.model_decrease <= kRoundingDecrease * lm->lin.cost)
+      return "model decrease at rounding level";
+    lm->Propose(*x);
+    const double decrease = lm->lin.cost - lm->trial.cost;
+    const double gain = decrease / step.model_decrease;
+    const bool finite = std::isfinite(lm->trial.cost);
+    // As Ceres' function tolerance, |dF| <= tol F ends the solve (here a decrease is kept).
+    const bool small = finite && std::abs(decrease) <= lm->function_tolerance * lm->lin.cost;
+    if (finite && (gain >= kMinRelativeDecrease || (small && decrease > 0.0))) {
+      std::swap(*x, lm->candidate);
+      std::swap(lm->lin, lm->trial);
+      const double shrink = std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * gain - 1.0, 3));
+      lm->lambda = std::max(kMinLambda, lm->lambda * shrink);
+      lm->nu = 2.0;
+      return small ? "function tolerance reached" : nullptr;
+    }
+    if (small) return "function tolerance reached";
+  }
+  lm->lambda *= lm->nu;  // rejected (or singular): more damping
+  lm->nu *= 2.0;
+  return lm->lambda > kMaxLambda ? "damping exceeded its bound" : nullptr;
+}
+
+// Iterates from *x, with lm->lin already linearised at it, until Iterate stops or
+// `max_iterations`; fills the report's cost_before, cost_after, iterations, iteration_costs,
+// usable and message (prefixed by `name`). False (report not usable) when the start's cost is
+// not finite.
+template <class L, class X>
+bool Run(L* lm, X* x, int max_iterations, const char* name, SolveReport* report) {
+  report->cost_before = lm->lin.cost;
+  if (!std::isfinite(lm->lin.cost)) {
+    report->message = Format("%s: the cost at the start is not finite", name);
+    return false;
+  }
+  const char* why = nullptr;
+  int iterations = 0;
+  report->iteration_costs.push_back(lm->lin.cost);
+  while (!why && iterations < max_iterations) {
+    ++iterations;
+    why = Iterate(lm, x);
+    report->iteration_costs.push_back(lm->lin.cost);
+  }
+  report->cost_after = lm->lin.cost;
+  report->iterations = iterations;
+  report->usable = true;
+  report->message = Format("%s: %s after %d iterations, cost %.6g",
+                           name,
+                           why ? why : "maximum number of iterations reached",
+                           iterations,
+                           lm->lin.cost);
+  return true;
+}
+
+}  // namespace limo::detail::lm

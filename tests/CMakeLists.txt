@@ -71,12 +71,13 @@ limo_add_test(test_io LINK limo::io)
 limo_add_test(test_rig_io LINK limo::io limo::pipeline yaml-cpp ${cli})
 limo_add_test(test_export LINK limo::io limo::pipeline yaml-cpp ${cli})
 # the pipeline's stages (test_residuals: analytic Jacobians against Ceres' automatic
-# differentiation; test_solve_reduced: against a Ceres solve of the same blocks, threads limited
-# with tbb::global_control)
+# differentiation; test_solve_reduced, test_solve_pairs: against a Ceres solve of the same blocks,
+# threads limited with tbb::global_control)
 limo_add_test(test_motor LINK limo::pipeline)
 limo_add_test(test_stages LINK limo::pipeline)
 limo_add_test(test_residuals LINK limo::pipeline Ceres::ceres)
 limo_add_test(test_solve_reduced LINK limo::pipeline Ceres::ceres TBB::tbb)
+limo_add_test(test_solve_pairs LINK limo::pipeline Ceres::ceres TBB::tbb)
 # the simulator, and the whole calibration on simulated scenes
 limo_add_test(test_simulate LINK limo::sim)
 limo_add_test(test_calibrate LINK limo::pipeline limo::sim

@@ -6,111 +6,32 @@
 // and bit-identical results for any thread count.
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
-#include <tbb/global_control.h>
 
-#include <algorithm>
 #include <cmath>
 #include <random>
 
-#include "limo/core/types.hpp"
 #include "limo/pipeline/solve.hpp"
 #include "pipeline/residuals.hpp"
+#include "solve_fixtures.hpp"
 
 namespace limo {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+using solve_fixtures::AngleBetween;
+using solve_fixtures::kDeg;
+using solve_fixtures::Outcome;
+using solve_fixtures::SolveOutcome;
+using solve_fixtures::Synthetic;
+using solve_fixtures::SyntheticOptions;
+using solve_fixtures::TurnInformation;
+using solve_fixtures::Yaw;
 
-// Points on planar patches around the rig, each seen at random motor angles through a known rig,
-// with noise and a few outliers, and star pairs within every patch (in a shuffled order, so the
-// planes' pairs are not contiguous), as the solver receives them.
-struct Synthetic {
-  PreparedScan scan;
-  std::vector<Plane> planes;
-  Neighborhoods members;  // unused by the pair solve
-  std::vector<std::uint32_t> selected;
-  std::vector<PointPair> pairs;
-  SolveState truth, start;
-  SolveProblem Problem() const { return {&scan, &planes, &members, &selected, &pairs, true}; }
-};
-
-struct SyntheticOptions {
-  int planes = 8;
-  int points_per_plane = 40;
-  bool varying_speed = false;  // omega varies per point: the time offset becomes observable
-  unsigned seed = 7;
-};
-
-Eigen::Matrix3d RotZ2(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).matrix(); }
-
-Eigen::Vector3d RandomUnit(std::mt19937* rng) {
-  std::normal_distribution<double> g(0.0, 1.0);
-  return Eigen::Vector3d(g(*rng), g(*rng), g(*rng)).normalized();
-}
-
-void AddPlane(const Eigen::Vector3d& n,
-              const SyntheticOptions& o,
-              std::mt19937* rng,
-              Synthetic* s) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0), angle(0.0, 2.0 * M_PI);
-  std::normal_distribution<double> noise(0.0, 0.002);
-  const Eigen::Vector3d centre = n * (3.0 + 1.5 * (u(*rng) + 1.0));
-  const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
-  const Eigen::Matrix3d R = s->truth.q_motor_lidar.toRotationMatrix();
-  const auto first = static_cast<std::uint32_t>(s->scan.size());
-  const auto plane_index = static_cast<std::uint32_t>(s->planes.size());
-  for (int j = 0; j < o.points_per_plane; ++j) {
-    Eigen::Vector3d p_base = centre + 1.5 * u(*rng) * e1 + 1.5 * u(*rng) * e2;
-    if (j % 29 == 3) p_base += 0.05 * n;  // an outlier well outside the Huber core
-    const double theta_true = angle(*rng);
-    const double omega = o.varying_speed ? 2.5 + 1.5 * u(*rng) : 2.5;
-    const Eigen::Vector3d p_motor = RotZ2(theta_true).transpose() * p_base;
-    const Eigen::Vector3d p_lidar = R.transpose() * (p_motor - s->truth.t_motor_lidar);
-    s->scan.p_lidar.push_back(p_lidar + Eigen::Vector3d(noise(*rng), noise(*rng), noise(*rng)));
-    s->scan.omega.push_back(omega);
-    s->scan.theta.push_back(theta_true);  // corrected for the time offset below
-    if (j > 0) s->pairs.push_back({first, first + static_cast<std::uint32_t>(j), plane_index});
-  }
-  Plane plane;
-  // The normal is a little off, as a local fit at the perturbed start would be, and not quite
-  // unit: the pair residual uses it as given.
-  plane.normal = 1.001 * (n + 0.001 * RandomUnit(rng)).normalized();
-  plane.centroid = centre;
-  plane.planarity = 0.6 + 0.15 * (u(*rng) + 1.0);
-  plane.valid = true;
-  plane.neighborhood = plane_index;
-  s->selected.push_back(plane_index);
-  s->planes.push_back(plane);
-}
-
-Synthetic MakeSynthetic(const SyntheticOptions& o) {
-  Synthetic s;
-  std::mt19937 rng(o.seed);
-  s.truth.q_motor_lidar = Eigen::AngleAxisd(5.0 * kDeg, Eigen::Vector3d::UnitZ()) *
-                          Eigen::AngleAxisd(-60.0 * kDeg, Eigen::Vector3d::UnitY()) *
-                          Eigen::AngleAxisd(1.0 * kDeg, Eigen::Vector3d::UnitX());
-  s.truth.t_motor_lidar = Eigen::Vector3d(0.02, -0.03, 0.05);
-  s.truth.time_offset_s = o.varying_speed ? 0.004 : 0.001;
-  s.scan.time_offset_s = 0.001;  // dt_ref: the offset the angles were looked up with
-  for (int k = 0; k < o.planes; ++k) AddPlane(RandomUnit(&rng), o, &rng, &s);
-  std::shuffle(s.pairs.begin(), s.pairs.end(), rng);
-  double sum = 0.0;
-  for (double w : s.scan.omega) sum += w;
-  s.scan.mean_omega = sum / static_cast<double>(s.scan.omega.size());
-  // theta was looked up at dt_ref: the true angle is theta + (omega - mean) (dt - dt_ref).
-  const double ddt = s.truth.time_offset_s - s.scan.time_offset_s;
-  for (std::size_t i = 0; i < s.scan.size(); ++i) {
-    s.scan.theta[i] -= (s.scan.omega[i] - s.scan.mean_omega) * ddt;
-    s.scan.cos_theta.push_back(std::cos(s.scan.theta[i]));
-    s.scan.sin_theta.push_back(std::sin(s.scan.theta[i]));
-    s.scan.time.push_back(0.0);
-    s.scan.source.push_back(static_cast<std::uint32_t>(i));
-  }
-  s.start.q_motor_lidar =
-      Eigen::AngleAxisd(0.4 * kDeg, Eigen::Vector3d(1, -1, 0).normalized()) * s.truth.q_motor_lidar;
-  s.start.t_motor_lidar = s.truth.t_motor_lidar + Eigen::Vector3d(0.01, -0.008, 0.0);
-  s.start.time_offset_s = s.scan.time_offset_s;
-  return s;
+// The shared rig with normals nearly right (fixed in the pair cost, they bias its minimum) and
+// not quite unit (the pair residual uses them as given).
+Synthetic MakePairRig(SyntheticOptions o) {
+  o.normal_error = 0.001;
+  o.normal_scale = 1.001;
+  return solve_fixtures::MakeSynthetic(o);
 }
 
 SolverConfig TightConfig(PairSolver solver) {
@@ -123,17 +44,6 @@ SolverConfig TightConfig(PairSolver solver) {
   return c;
 }
 
-double Yaw(const SolveState& s) {
-  return Extrinsic::FromRotation(s.q_motor_lidar.toRotationMatrix(), Eigen::Vector3d::Zero())
-      .yaw_rad;
-}
-
-struct Outcome {
-  SolveReport report;
-  SolveState state;  // as the solver left it
-  SolveState fixed;  // yaw brought back to the start's (as Calibrate does after every pass)
-};
-
 Outcome SolveFrom(const std::vector<SolveProblem>& parts,
                   const SolveState& start,
                   PairSolver solver,
@@ -141,34 +51,14 @@ Outcome SolveFrom(const std::vector<SolveProblem>& parts,
                   double lo = -1.0,
                   double hi = 1.0,
                   int max_iterations = 100) {
-  Outcome o;
-  o.state = start;
   SolverConfig config = TightConfig(solver);
   config.max_iterations = max_iterations;  // 0: the report at the start
-  o.report = Solve(parts, ResidualModel::kPointPair, config, dt, lo, hi, &o.state);
-  o.fixed = o.state;
-  FixYawGauge(Yaw(start), &o.fixed);
-  return o;
+  return SolveOutcome(parts, ResidualModel::kPointPair, config, start, dt, lo, hi);
 }
 
 Outcome SolveFrom(
     const Synthetic& s, PairSolver solver, bool dt, double lo = -1.0, double hi = 1.0) {
   return SolveFrom({s.Problem()}, s.start, solver, dt, lo, hi);
-}
-
-double AngleBetween(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  return Eigen::AngleAxisd(a.normalized() * b.normalized().conjugate()).angle();
-}
-
-// Left perturbations about motor x/y are not closed under composition: each solver's path leaves
-// its own tiny yaw (the gauge), which turns the tangent (phi_xy, t_xy) about z: the information
-// of one state in the tangent of the gauge-equivalent state `a` [rad] further in yaw, T^T I T.
-Eigen::MatrixXd TurnInformation(const Eigen::MatrixXd& info, double a) {
-  const Eigen::Matrix2d Rz = Eigen::Rotation2Dd(a).toRotationMatrix();
-  Eigen::MatrixXd T = Eigen::MatrixXd::Identity(info.rows(), info.cols());
-  T.block<2, 2>(0, 0) = Rz.transpose();
-  T.block<2, 2>(2, 2) = Rz.transpose();
-  return T.transpose() * info * T;
 }
 
 void ExpectMatrixNear(const Eigen::MatrixXd& expected,
@@ -253,21 +143,13 @@ void ExpectSameAsCeres(const std::vector<SolveProblem>& parts,
   ExpectSameReportAt(parts, c.state, dt, lo, hi);
 }
 
+// The pair cost's own minimum (fixed, slightly wrong normals; few planes): near the truth.
 void ExpectNearTruth(const Synthetic& s, const Outcome& o, bool dt) {
-  SolveState truth = s.truth;
-  FixYawGauge(Yaw(s.start), &truth);
-  // The pair cost's own minimum (fixed, slightly wrong normals; few planes): near the truth.
-  EXPECT_LT(AngleBetween(o.fixed.q_motor_lidar, truth.q_motor_lidar), 0.2 * kDeg);
-  EXPECT_LT((o.fixed.t_motor_lidar - truth.t_motor_lidar).norm(), 0.005);
-  if (dt) {
-    EXPECT_NEAR(o.state.time_offset_s, s.truth.time_offset_s, 5e-4);
-  } else {
-    EXPECT_EQ(o.state.time_offset_s, s.start.time_offset_s);
-  }
+  solve_fixtures::ExpectNearTruth(s, o, dt, 0.2 * kDeg, 0.005);
 }
 
 TEST(SolvePairs, SameMinimumAsCeres) {
-  const Synthetic s = MakeSynthetic({});
+  const Synthetic s = MakePairRig({});
   const Outcome c = SolveFrom(s, PairSolver::kCeres, false);
   const Outcome r = SolveFrom(s, PairSolver::kAnalytic, false);
   ExpectSameAsCeres({s.Problem()}, c, r, false);
@@ -278,7 +160,7 @@ TEST(SolvePairs, SameMinimumAsCeresWithTimeOffset) {
   SyntheticOptions o;
   o.varying_speed = true;
   o.planes = 10;
-  const Synthetic s = MakeSynthetic(o);
+  const Synthetic s = MakePairRig(o);
   const Outcome c = SolveFrom(s, PairSolver::kCeres, true);
   const Outcome r = SolveFrom(s, PairSolver::kAnalytic, true);
   ExpectSameAsCeres({s.Problem()}, c, r, true);
@@ -288,10 +170,10 @@ TEST(SolvePairs, SameMinimumAsCeresWithTimeOffset) {
 TEST(SolvePairs, SameMinimumAsCeresWithAPartHoldingTheTranslation) {
   SyntheticOptions o;
   o.varying_speed = true;
-  const Synthetic a = MakeSynthetic(o);
+  const Synthetic a = MakePairRig(o);
   o.seed = 11;
   o.planes = 6;
-  const Synthetic b = MakeSynthetic(o);
+  const Synthetic b = MakePairRig(o);
   SolveProblem held = b.Problem();
   held.hold_translation = true;
   held.weight = 0.7;
@@ -313,7 +195,7 @@ TEST(SolvePairs, TimeOffsetStopsAtItsBound) {
   SyntheticOptions o;
   o.varying_speed = true;
   o.planes = 10;
-  const Synthetic s = MakeSynthetic(o);
+  const Synthetic s = MakePairRig(o);
   // The truth (dt - dt_ref = 3 ms) lies outside the box [dt_ref - 1 ms, dt_ref + 1 ms].
   const double lo = s.scan.time_offset_s - 0.001, hi = s.scan.time_offset_s + 0.001;
   const Outcome r = SolveFrom(s, PairSolver::kAnalytic, true, lo, hi);
@@ -363,7 +245,7 @@ TEST(SolvePairs, RowsMatchNumericDifferentiation) {
   SyntheticOptions o;
   o.varying_speed = true;
   o.planes = 40;
-  Synthetic s = MakeSynthetic(o);
+  Synthetic s = MakePairRig(o);
   std::vector<PointPair> one;
   std::vector<char> seen(s.planes.size(), 0);
   for (const PointPair& p : s.pairs)
@@ -374,7 +256,7 @@ TEST(SolvePairs, RowsMatchNumericDifferentiation) {
   SolveState x = s.start;
   x.time_offset_s += 0.002;  // a time offset away from dt_ref: its column and shift nonzero
   SolveState moved = x;
-  const SolveReport report = SolvePairs(s.Problem(), config, true, -1.0, 1.0, &moved);
+  const SolveReport report = SolvePairs({s.Problem()}, config, true, -1.0, 1.0, &moved);
   ASSERT_TRUE(report.usable) << report.message;
   ASSERT_EQ(report.scores.cols(), static_cast<Eigen::Index>(one.size()));
   double cost = 0.0;
@@ -410,11 +292,11 @@ TEST(SolvePairs, RowsMatchNumericDifferentiation) {
 }
 
 TEST(SolvePairs, SolveDispatchesToTheAnalyticSolver) {
-  const Synthetic s = MakeSynthetic({});
+  const Synthetic s = MakePairRig({});
   const Outcome via_solve = SolveFrom(s, PairSolver::kAnalytic, false);
   SolveState state = s.start;
   const SolveReport direct =
-      SolvePairs(s.Problem(), TightConfig(PairSolver::kCeres), false, -1.0, 1.0, &state);
+      SolvePairs({s.Problem()}, TightConfig(PairSolver::kCeres), false, -1.0, 1.0, &state);
   EXPECT_EQ(direct.cost_after, via_solve.report.cost_after);
   EXPECT_EQ(direct.iterations, via_solve.report.iterations);
   EXPECT_EQ(state.q_motor_lidar.coeffs(), via_solve.state.q_motor_lidar.coeffs());
@@ -428,38 +310,20 @@ TEST(SolvePairs, BitIdenticalForAnyThreadCount) {
   o.planes = 100;  // many parallel blocks
   o.points_per_plane = 30;
   o.varying_speed = true;
-  const Synthetic s = MakeSynthetic(o);
-  std::vector<SolveReport> reports;
-  std::vector<SolveState> states;
-  for (int threads : {1, 2}) {
-    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
-                                    static_cast<std::size_t>(threads));
+  const Synthetic s = MakePairRig(o);
+  solve_fixtures::ExpectSameForAnyThreadCount(s.start, [&](int threads, SolveState* state) {
     SolverConfig config = TightConfig(PairSolver::kAnalytic);
     config.threads = threads;
-    SolveState state = s.start;
-    reports.push_back(SolvePairs(s.Problem(), config, true, -1.0, 1.0, &state));
-    states.push_back(state);
-  }
-  ASSERT_TRUE(reports[0].usable);
-  EXPECT_EQ(reports[0].cost_before, reports[1].cost_before);
-  EXPECT_EQ(reports[0].cost_after, reports[1].cost_after);
-  EXPECT_EQ(reports[0].iterations, reports[1].iterations);
-  EXPECT_EQ(reports[0].iteration_costs, reports[1].iteration_costs);
-  EXPECT_EQ(reports[0].information, reports[1].information);
-  EXPECT_EQ(reports[0].sigma2, reports[1].sigma2);
-  EXPECT_EQ(reports[0].scores, reports[1].scores);
-  EXPECT_EQ(reports[0].score_information, reports[1].score_information);
-  EXPECT_EQ(states[0].q_motor_lidar.coeffs(), states[1].q_motor_lidar.coeffs());
-  EXPECT_EQ(states[0].t_motor_lidar, states[1].t_motor_lidar);
-  EXPECT_EQ(states[0].time_offset_s, states[1].time_offset_s);
+    return SolvePairs({s.Problem()}, config, true, -1.0, 1.0, state);
+  });
 }
 
 TEST(SolvePairs, NoPairsIsNotUsable) {
-  Synthetic s = MakeSynthetic({});
+  Synthetic s = MakePairRig({});
   s.pairs.clear();
   SolveState state = s.start;
   const SolveReport report =
-      SolvePairs(s.Problem(), TightConfig(PairSolver::kAnalytic), true, -1.0, 1.0, &state);
+      SolvePairs({s.Problem()}, TightConfig(PairSolver::kAnalytic), true, -1.0, 1.0, &state);
   EXPECT_FALSE(report.usable);
   EXPECT_EQ(report.residuals, 0u);
   EXPECT_EQ(report.part_residuals, (std::vector<std::size_t>{0}));

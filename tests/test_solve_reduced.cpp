@@ -4,7 +4,6 @@
 #include <ceres/ceres.h>
 #include <ceres/sphere_manifold.h>
 #include <gtest/gtest.h>
-#include <tbb/global_control.h>
 
 #include <cmath>
 #include <random>
@@ -12,99 +11,21 @@
 #include "limo/core/types.hpp"
 #include "limo/pipeline/solve.hpp"
 #include "pipeline/residuals.hpp"
+#include "solve_fixtures.hpp"
 
 namespace limo {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
-
-// Points on planar patches around the rig, each seen at random motor angles through a known rig,
-// with noise and a few outliers, as the solver receives them (PreparedScan + primitives).
-struct Synthetic {
-  PreparedScan scan;
-  std::vector<Plane> planes;
-  Neighborhoods members;
-  std::vector<std::uint32_t> selected;
-  std::vector<PointPair> pairs;  // unused by the point-to-plane solve
-  SolveState truth, start;
-  SolveProblem Problem() const { return {&scan, &planes, &members, &selected, &pairs, true}; }
-};
-
-struct SyntheticOptions {
-  int planes = 8;
-  int points_per_plane = 50;
-  bool varying_speed = false;  // omega varies per point: the time offset becomes observable
-  unsigned seed = 7;
-};
-
-Eigen::Matrix3d RotZ2(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).matrix(); }
-
-Eigen::Vector3d RandomUnit(std::mt19937* rng) {
-  std::normal_distribution<double> g(0.0, 1.0);
-  return Eigen::Vector3d(g(*rng), g(*rng), g(*rng)).normalized();
-}
-
-void AddPlane(const Eigen::Vector3d& n,
-              const SyntheticOptions& o,
-              std::mt19937* rng,
-              Synthetic* s) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0), angle(0.0, 2.0 * M_PI);
-  std::normal_distribution<double> noise(0.0, 0.002);
-  const Eigen::Vector3d centre = n * (3.0 + 1.5 * (u(*rng) + 1.0));
-  const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
-  const Eigen::Matrix3d R = s->truth.q_motor_lidar.toRotationMatrix();
-  for (int j = 0; j < o.points_per_plane; ++j) {
-    Eigen::Vector3d p_base = centre + 1.5 * u(*rng) * e1 + 1.5 * u(*rng) * e2;
-    if (j % 29 == 3) p_base += 0.05 * n;  // an outlier well outside the Huber core
-    const double theta_true = angle(*rng);
-    const double omega = o.varying_speed ? 2.5 + 1.5 * u(*rng) : 2.5;
-    const Eigen::Vector3d p_motor = RotZ2(theta_true).transpose() * p_base;
-    const Eigen::Vector3d p_lidar = R.transpose() * (p_motor - s->truth.t_motor_lidar);
-    s->scan.p_lidar.push_back(p_lidar + Eigen::Vector3d(noise(*rng), noise(*rng), noise(*rng)));
-    s->scan.omega.push_back(omega);
-    s->scan.theta.push_back(theta_true);  // corrected for the time offset below
-    s->members.index.push_back(static_cast<std::uint32_t>(s->members.index.size()));
-    s->members.sq_dist.push_back(0.0f);
-  }
-  s->members.offsets.push_back(static_cast<std::uint32_t>(s->members.index.size()));
-  Plane plane;
-  // The starting normal is a little off, as a local fit at the perturbed start would be.
-  plane.normal = (n + 0.01 * RandomUnit(rng)).normalized();
-  plane.planarity = 0.6 + 0.15 * (u(*rng) + 1.0);
-  plane.valid = true;
-  plane.neighborhood = static_cast<std::uint32_t>(s->planes.size());
-  s->selected.push_back(plane.neighborhood);
-  s->planes.push_back(plane);
-}
-
-Synthetic MakeSynthetic(const SyntheticOptions& o) {
-  Synthetic s;
-  std::mt19937 rng(o.seed);
-  s.truth.q_motor_lidar = Eigen::AngleAxisd(5.0 * kDeg, Eigen::Vector3d::UnitZ()) *
-                          Eigen::AngleAxisd(-60.0 * kDeg, Eigen::Vector3d::UnitY()) *
-                          Eigen::AngleAxisd(1.0 * kDeg, Eigen::Vector3d::UnitX());
-  s.truth.t_motor_lidar = Eigen::Vector3d(0.02, -0.03, 0.05);
-  s.truth.time_offset_s = o.varying_speed ? 0.004 : 0.001;
-  s.scan.time_offset_s = 0.001;  // dt_ref: the offset the angles were looked up with
-  for (int k = 0; k < o.planes; ++k) AddPlane(RandomUnit(&rng), o, &rng, &s);
-  double sum = 0.0;
-  for (double w : s.scan.omega) sum += w;
-  s.scan.mean_omega = sum / static_cast<double>(s.scan.omega.size());
-  // theta was looked up at dt_ref: the true angle is theta + (omega - mean) (dt - dt_ref).
-  const double ddt = s.truth.time_offset_s - s.scan.time_offset_s;
-  for (std::size_t i = 0; i < s.scan.size(); ++i) {
-    s.scan.theta[i] -= (s.scan.omega[i] - s.scan.mean_omega) * ddt;
-    s.scan.cos_theta.push_back(std::cos(s.scan.theta[i]));
-    s.scan.sin_theta.push_back(std::sin(s.scan.theta[i]));
-    s.scan.time.push_back(0.0);
-    s.scan.source.push_back(static_cast<std::uint32_t>(i));
-  }
-  s.start.q_motor_lidar =
-      Eigen::AngleAxisd(0.4 * kDeg, Eigen::Vector3d(1, -1, 0).normalized()) * s.truth.q_motor_lidar;
-  s.start.t_motor_lidar = s.truth.t_motor_lidar + Eigen::Vector3d(0.01, -0.008, 0.0);
-  s.start.time_offset_s = s.scan.time_offset_s;
-  return s;
-}
+using solve_fixtures::AngleBetween;
+using solve_fixtures::ExpectNearTruth;
+using solve_fixtures::kDeg;
+using solve_fixtures::MakeSynthetic;
+using solve_fixtures::Outcome;
+using solve_fixtures::SolveOutcome;
+using solve_fixtures::Synthetic;
+using solve_fixtures::SyntheticOptions;
+using solve_fixtures::TurnInformation;
+using solve_fixtures::Yaw;
 
 SolverConfig TightConfig(RefineSolver solver) {
   SolverConfig c;
@@ -116,26 +37,10 @@ SolverConfig TightConfig(RefineSolver solver) {
   return c;
 }
 
-double Yaw(const SolveState& s) {
-  return Extrinsic::FromRotation(s.q_motor_lidar.toRotationMatrix(), Eigen::Vector3d::Zero())
-      .yaw_rad;
-}
-
-struct Outcome {
-  SolveReport report;
-  SolveState state;  // as the solver left it
-  SolveState fixed;  // yaw brought back to the start's (as Calibrate does after every pass)
-};
-
 Outcome SolveFrom(
     const Synthetic& s, RefineSolver solver, bool dt, double lo = -1.0, double hi = 1.0) {
-  Outcome o;
-  o.state = s.start;
-  o.report =
-      Solve(s.Problem(), ResidualModel::kPointToPlane, TightConfig(solver), dt, lo, hi, &o.state);
-  o.fixed = o.state;
-  FixYawGauge(Yaw(s.start), &o.fixed);
-  return o;
+  return SolveOutcome(
+      {s.Problem()}, ResidualModel::kPointToPlane, TightConfig(solver), s.start, dt, lo, hi);
 }
 
 // The Ceres path's problem (the blocks and manifolds of solve.cpp's AddPlaneResiduals) solved to
@@ -196,22 +101,6 @@ SolveState CeresReference(
   return out;
 }
 
-// Angle between two rotations [rad].
-double AngleBetween(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  return Eigen::AngleAxisd(a.normalized() * b.normalized().conjugate()).angle();
-}
-
-// Left perturbations about motor x/y are not closed under composition: each solver's path leaves
-// its own tiny yaw (the gauge), which turns the tangent (phi_xy, t_xy) about z. `info` of one
-// state, expressed in the tangent of the gauge-equivalent state `a` [rad] further in yaw: T^T I T.
-Eigen::MatrixXd TurnInformation(const Eigen::MatrixXd& info, double a) {
-  const Eigen::Matrix2d Rz = Eigen::Rotation2Dd(a).toRotationMatrix();
-  Eigen::MatrixXd T = Eigen::MatrixXd::Identity(info.rows(), info.cols());
-  T.block<2, 2>(0, 0) = Rz.transpose();
-  T.block<2, 2>(2, 2) = Rz.transpose();
-  return T.transpose() * info * T;
-}
-
 // The reduced solve against Solve(kCeres) from the same start.
 void ExpectSameAsCeres(const Outcome& c, const Outcome& r, bool dt) {
   ASSERT_TRUE(c.report.usable) << c.report.message;
@@ -248,25 +137,13 @@ void ExpectAtReference(const Synthetic& s, const Outcome& r, bool dt, double lo,
   EXPECT_NEAR(ref.time_offset_s, r.state.time_offset_s, 1e-9);
 }
 
-void ExpectNearTruth(const Synthetic& s, const Outcome& o, bool dt) {
-  SolveState truth = s.truth;
-  FixYawGauge(Yaw(s.start), &truth);
-  EXPECT_LT(AngleBetween(o.fixed.q_motor_lidar, truth.q_motor_lidar), 0.05 * kDeg);
-  EXPECT_LT((o.fixed.t_motor_lidar - truth.t_motor_lidar).norm(), 0.003);
-  if (dt) {
-    EXPECT_NEAR(o.state.time_offset_s, s.truth.time_offset_s, 5e-4);
-  } else {
-    EXPECT_EQ(o.state.time_offset_s, s.start.time_offset_s);
-  }
-}
-
 TEST(SolveReduced, SameMinimumAsCeres) {
   const Synthetic s = MakeSynthetic({});
   const Outcome c = SolveFrom(s, RefineSolver::kCeres, false);
   const Outcome r = SolveFrom(s, RefineSolver::kReduced, false);
   ExpectSameAsCeres(c, r, false);
   ExpectAtReference(s, r, false, -1.0, 1.0);
-  ExpectNearTruth(s, r, false);
+  ExpectNearTruth(s, r, false, 0.05 * kDeg, 0.003);
 }
 
 TEST(SolveReduced, SameMinimumAsCeresWithTimeOffset) {
@@ -278,7 +155,7 @@ TEST(SolveReduced, SameMinimumAsCeresWithTimeOffset) {
   const Outcome r = SolveFrom(s, RefineSolver::kReduced, true);
   ExpectSameAsCeres(c, r, true);
   ExpectAtReference(s, r, true, -1.0, 1.0);
-  ExpectNearTruth(s, r, true);
+  ExpectNearTruth(s, r, true, 0.05 * kDeg, 0.003);
 }
 
 TEST(SolveReduced, SolveDispatchesToTheReducedSolver) {
@@ -298,26 +175,11 @@ TEST(SolveReduced, BitIdenticalForAnyThreadCount) {
   o.points_per_plane = 40;
   o.varying_speed = true;
   const Synthetic s = MakeSynthetic(o);
-  std::vector<SolveReport> reports;
-  std::vector<SolveState> states;
-  for (int threads : {1, 2}) {
-    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
-                                    static_cast<std::size_t>(threads));
+  solve_fixtures::ExpectSameForAnyThreadCount(s.start, [&](int threads, SolveState* state) {
     SolverConfig config = TightConfig(RefineSolver::kReduced);
     config.threads = threads;
-    SolveState state = s.start;
-    reports.push_back(SolveReduced(s.Problem(), config, true, -1.0, 1.0, &state));
-    states.push_back(state);
-  }
-  ASSERT_TRUE(reports[0].usable);
-  EXPECT_EQ(reports[0].cost_before, reports[1].cost_before);
-  EXPECT_EQ(reports[0].cost_after, reports[1].cost_after);
-  EXPECT_EQ(reports[0].iterations, reports[1].iterations);
-  EXPECT_EQ(reports[0].information, reports[1].information);
-  EXPECT_EQ(reports[0].sigma2, reports[1].sigma2);
-  EXPECT_EQ(states[0].q_motor_lidar.coeffs(), states[1].q_motor_lidar.coeffs());
-  EXPECT_EQ(states[0].t_motor_lidar, states[1].t_motor_lidar);
-  EXPECT_EQ(states[0].time_offset_s, states[1].time_offset_s);
+    return SolveReduced(s.Problem(), config, true, -1.0, 1.0, state);
+  });
 }
 
 TEST(SolveReduced, TimeOffsetStaysInsideItsBounds) {

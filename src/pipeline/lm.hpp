@@ -4,8 +4,14 @@
 
 // The Levenberg-Marquardt pieces shared by the solvers that replace Ceres (SolveReduced in
 // solve_reduced.cpp, SolvePairs in solve_pairs.cpp): Ceres' trust-region LM constants and
-// damping, the calibration tangent's rows, the step with the time-offset bound, the retraction
-// of the calibration and one LM iteration with its loop (gain ratio, Nielsen's damping update).
+// damping, fixed-block parallel loops, the calibration tangent's rows, the step with the
+// time-offset bound, the retraction of the calibration and one LM iteration with its loop (gain
+// ratio, Nielsen's damping update).
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -48,6 +54,19 @@ VecK<K> CalibrationRow(const Eigen::Vector3d& n, const PointJacobian& J) {
   return a;
 }
 
+// Runs body(begin, end) over [0, n) in fixed blocks of `grain` indices, one task each, inside
+// `arena`. With every index computed into its own slot and the slots summed in index order, the
+// result does not depend on the number of threads.
+template <class F>
+void ForEachBlock(tbb::task_arena* arena, std::size_t n, std::size_t grain, const F& body) {
+  arena->execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, n, grain),
+        [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); },
+        tbb::simple_partitioner());
+  });
+}
+
 // H + lambda diag(H), the diagonal clamped to [kMinDiagonal, kMaxDiagonal] (Ceres' LM damping).
 template <class M>
 M Damped(const M& H, double lambda) {
@@ -77,6 +96,21 @@ bool SolveBounded(
     }
   }
   return h->allFinite();
+}
+
+// The calibration of E (members q, R = q as a matrix, t, dt) from the state, and back.
+template <class E>
+void FromState(const SolveState& state, E* x) {
+  x->q = state.q_motor_lidar.normalized();
+  x->R = x->q.toRotationMatrix();
+  x->t = state.t_motor_lidar;
+  x->dt = state.time_offset_s;
+}
+template <class E>
+void ToState(const E& x, SolveState* state) {
+  state->q_motor_lidar = x.q.normalized();
+  state->t_motor_lidar = x.t;
+  state->time_offset_s = x.dt;
 }
 
 // The calibration of x (+) h: R <- Exp([h0, h1, 0]) R (MotorRollPitchManifold::Plus), t_xy += h,

@@ -24,9 +24,6 @@
 // blocks of kGrain primitives) and added in primitive order, so the result does not depend on
 // the number of threads. The per-primitive slots are the scores and their information.
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
 
 #include <cmath>
@@ -43,14 +40,11 @@ namespace limo {
 namespace {
 
 using detail::PointObservation;
-using detail::lm::CalibrationRow;
-using detail::lm::Damped;
-using detail::lm::kInitialLambda;
-using detail::lm::MatK;
-using detail::lm::PlusCalibration;
-using detail::lm::Run;
-using detail::lm::SolveBounded;
-using detail::lm::VecK;
+namespace lm = detail::lm;
+template <int K>
+using VecK = lm::VecK<K>;
+template <int K>
+using MatK = lm::MatK<K>;
 
 constexpr std::size_t kGrain = 16;  // primitives per parallel task (fixed blocks)
 
@@ -155,7 +149,7 @@ void LinearizePrimitive(
     const Eigen::Vector3d bm = detail::TransformPoint(s.m[k], x.R, t, ddt, &Jm);
     const Eigen::Vector3d bn = detail::TransformPoint(s.n[k], x.R, t, ddt, &Jn);
     const double r = normal.dot(bm - bn);
-    VecK<K> a = CalibrationRow<K>(normal, Jm) - CalibrationRow<K>(normal, Jn);
+    VecK<K> a = lm::CalibrationRow<K>(normal, Jm) - lm::CalibrationRow<K>(normal, Jn);
     if (s.hold[p]) a.template segment<2>(2).setZero();  // x and y held: no column
     // ScaledLoss(HuberLoss) as Ceres evaluates it: rho and rho' of s = r^2.
     const double sq = r * r;
@@ -184,14 +178,9 @@ class Linearizer {
       : s_(s), huber_(huber), arena_(threads > 0 ? threads : tbb::task_arena::automatic) {}
 
   void operator()(const Estimate& x, Linearization<K>* lin) {
-    arena_.execute([&] {
-      tbb::parallel_for(
-          tbb::blocked_range<std::size_t>(0, s_.size(), kGrain),
-          [&](const tbb::blocked_range<std::size_t>& r) {
-            for (std::size_t p = r.begin(); p != r.end(); ++p)
-              LinearizePrimitive<K>(s_, p, x, huber_, &lin->blocks[p]);
-          },
-          tbb::simple_partitioner());
+    lm::ForEachBlock(&arena_, s_.size(), kGrain, [&](std::size_t first, std::size_t last) {
+      for (std::size_t p = first; p != last; ++p)
+        LinearizePrimitive<K>(s_, p, x, huber_, &lin->blocks[p]);
     });
     lin->H.setZero();
     lin->g.setZero();
@@ -228,7 +217,8 @@ struct Lm {
         trial(s.size()),
         candidate(x) {}
   bool Solve(const Estimate& x) {
-    if (!SolveBounded<K>(Damped(lin.H, lambda), -lin.g, x.dt, dt_lo, dt_hi, &step.h)) return false;
+    if (!lm::SolveBounded<K>(lm::Damped(lin.H, lambda), -lin.g, x.dt, dt_lo, dt_hi, &step.h))
+      return false;
     step.model_decrease = -(lin.g.dot(step.h) + 0.5 * step.h.dot(lin.H * step.h));
     step.norm = step.h.norm();
     return std::isfinite(step.model_decrease) && std::isfinite(step.norm);
@@ -238,7 +228,7 @@ struct Lm {
     return std::sqrt(1.0 + x.t.squaredNorm() + (K == 5 ? x.dt * x.dt : 0.0));
   }
   void Propose(const Estimate& x) {
-    PlusCalibration<K>(x, step.h, dt_lo, dt_hi, &candidate);
+    lm::PlusCalibration<K>(x, step.h, dt_lo, dt_hi, &candidate);
     linearize(candidate, &trial);
   }
   const double dt_lo, dt_hi;
@@ -247,7 +237,7 @@ struct Lm {
   Linearization<K> lin, trial;  // at x and at the candidate (swapped on acceptance)
   Step<K> step;
   Estimate candidate;
-  double lambda = kInitialLambda, nu = 2.0;
+  double lambda = lm::kInitialLambda, nu = 2.0;
 };
 
 // The information, variances and scores at the solution, as solve.cpp's Information() computes
@@ -287,28 +277,14 @@ template <int K>
 SolveReport Minimize(
     const PairSet& s, const SolverConfig& config, double lo, double hi, Estimate* x) {
   SolveReport report;
-  Lm<K> lm(s, config, lo, hi, *x);
-  lm.linearize(*x, &lm.lin);
-  if (!Run(&lm, x, config.max_iterations, "pair LM", &report)) return report;
-  Information(lm.lin, s, &report);
+  Lm<K> solver(s, config, lo, hi, *x);
+  solver.linearize(*x, &solver.lin);
+  if (!lm::Run(&solver, x, config.max_iterations, "pair LM", &report)) return report;
+  Information(solver.lin, s, &report);
   return report;
 }
 
 }  // namespace
-
-SolveReport SolvePairs(const SolveProblem& problem,
-                       const SolverConfig& config,
-                       bool estimate_time_offset,
-                       double time_offset_lo,
-                       double time_offset_hi,
-                       SolveState* state) {
-  return SolvePairs(std::vector<SolveProblem>{problem},
-                    config,
-                    estimate_time_offset,
-                    time_offset_lo,
-                    time_offset_hi,
-                    state);
-}
 
 SolveReport SolvePairs(const std::vector<SolveProblem>& parts,
                        const SolverConfig& config,
@@ -319,10 +295,7 @@ SolveReport SolvePairs(const std::vector<SolveProblem>& parts,
   PairSet pairs = GatherPairs(parts);
   pairs.t_hold = state->t_motor_lidar;
   Estimate x;
-  x.q = state->q_motor_lidar.normalized();
-  x.R = x.q.toRotationMatrix();
-  x.t = state->t_motor_lidar;
-  x.dt = state->time_offset_s;
+  lm::FromState(*state, &x);
   SolveReport report;
   if (pairs.size() == 0) {
     report.message = "no point pairs (nothing to solve)";
@@ -337,10 +310,7 @@ SolveReport SolvePairs(const std::vector<SolveProblem>& parts,
     report.part_weight.push_back(parts[k].weight);
     begin = pairs.part_end[k];
   }
-  if (!report.usable) return report;
-  state->q_motor_lidar = x.q.normalized();
-  state->t_motor_lidar = x.t;
-  state->time_offset_s = x.dt;
+  if (report.usable) lm::ToState(x, state);
   return report;
 }
 

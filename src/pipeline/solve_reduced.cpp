@@ -32,7 +32,6 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
-#include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
 
 #include <Eigen/Cholesky>
@@ -62,11 +61,14 @@ constexpr std::size_t kGrain = 8;  // primitives per parallel task (fixed blocks
 // The shared LM pieces (lm.hpp).
 using detail::lm::CalibrationRow;
 using detail::lm::Damped;
+using detail::lm::ForEachBlock;
+using detail::lm::FromState;
 using detail::lm::kInitialLambda;
 using detail::lm::MatK;
 using detail::lm::PlusCalibration;
 using detail::lm::Run;
 using detail::lm::SolveBounded;
+using detail::lm::ToState;
 using detail::lm::VecK;
 
 // The x-independent data: the members of every primitive, one contiguous run each.
@@ -275,27 +277,22 @@ class Linearizer {
 
  private:
   void Run(const Estimate& x, Linearization<K>* lin, std::vector<std::vector<BinSum<K>>>* bins) {
-    arena_.execute([&] {
-      tbb::parallel_for(
-          tbb::blocked_range<std::size_t>(0, m_.size(), kGrain),
-          [&](const tbb::blocked_range<std::size_t>& r) {
-            Scratch<K>& s = scratch_.local();
-            for (std::size_t p = r.begin(); p != r.end(); ++p) {
-              const std::size_t begin = m_.offsets[p];
-              LinearizePrimitive<K>(m_.obs.data() + begin,
-                                    m_.offsets[p + 1] - begin,
-                                    m_.weights[p],
-                                    x.normals[p],
-                                    m_.dt_ref[p],
-                                    m_.hold[p] ? &m_.t_hold : nullptr,
-                                    x,
-                                    ctx_,
-                                    &s,
-                                    &lin->blocks[p],
-                                    bins ? &(*bins)[p] : nullptr);
-            }
-          },
-          tbb::simple_partitioner());
+    ForEachBlock(&arena_, m_.size(), kGrain, [&](std::size_t first, std::size_t last) {
+      Scratch<K>& s = scratch_.local();
+      for (std::size_t p = first; p != last; ++p) {
+        const std::size_t begin = m_.offsets[p];
+        LinearizePrimitive<K>(m_.obs.data() + begin,
+                              m_.offsets[p + 1] - begin,
+                              m_.weights[p],
+                              x.normals[p],
+                              m_.dt_ref[p],
+                              m_.hold[p] ? &m_.t_hold : nullptr,
+                              x,
+                              ctx_,
+                              &s,
+                              &lin->blocks[p],
+                              bins ? &(*bins)[p] : nullptr);
+      }
     });
   }
 
@@ -553,18 +550,12 @@ SolveReport SolveReduced(const std::vector<SolveProblem>& parts,
   }
   const Context ctx{config.huber_m, time_offset_lo, time_offset_hi, DegToRad(config.score_bin_deg)};
   Estimate x;
-  x.q = state->q_motor_lidar.normalized();
-  x.R = x.q.toRotationMatrix();
-  x.t = state->t_motor_lidar;
-  x.dt = state->time_offset_s;
+  FromState(*state, &x);
   x.normals = members.normals;
   SolveReport report = estimate_time_offset ? Minimize<5>(members, ctx, config, &x)
                                             : Minimize<4>(members, ctx, config, &x);
   for (const SolveProblem& sp : parts) report.part_weight.push_back(sp.weight);
-  if (!report.usable) return report;
-  state->q_motor_lidar = x.q.normalized();
-  state->t_motor_lidar = x.t;
-  state->time_offset_s = x.dt;
+  if (report.usable) ToState(x, state);
   return report;
 }
 

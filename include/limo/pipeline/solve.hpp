@@ -146,33 +146,25 @@ SolveReport SolveReduced(const std::vector<SolveProblem>& parts,
                          double time_offset_hi,
                          SolveState* state);
 
-/// @brief The point-pair solve (ResidualModel::kPointPair, paper eq. 4) without Ceres: minimises
-/// exactly the cost of the Ceres path, 1/2 sum_k w_p rho(r_k^2) with r_k = n_p . (b_m - b_n) over
-/// every pair k = (m, n) of primitive p, its normal n_p fixed, w_p = (planarity_weights ?
-/// planarity : 1) * weight, rho = Huber(SolverConfig::huber_m), over roll/pitch, x, y [, dt in
-/// [lo, hi]].
+/// @brief The point-pair solve (ResidualModel::kPointPair, paper eq. 4) of one or several parts
+/// (see the joint Solve) without Ceres: minimises exactly the cost of the Ceres path,
+/// 1/2 sum_k w_p rho(r_k^2) with r_k = n_p . (b_m - b_n) over every pair k = (m, n) of primitive
+/// p, its normal n_p fixed, w_p = (planarity_weights ? planarity : 1) * weight,
+/// rho = Huber(SolverConfig::huber_m), over roll/pitch, x, y [, dt in [lo, hi]].
 ///
 /// Levenberg-Marquardt (the constants and damping of SolveReduced) on the robust Gauss-Newton
 /// model Ceres builds for these residuals (rows scaled by sqrt(rho')): the k x k system (k = 4,
 /// or 5 with the time offset) is summed per primitive in parallel and added in a fixed order, so
 /// the result is bit-identical for any thread count. A time offset step leaving the box is held at
 /// the bound and the other four parameters re-solved. A part with hold_translation sees the
-/// state's translation at the start, constant. Reads problem.scan, planes, pairs and
-/// planarity_weights; SolverConfig's huber_m, max_iterations, function_tolerance and threads.
+/// state's translation at the start, constant. Reads every part's scan, planes, pairs,
+/// planarity_weights, weight and hold_translation; SolverConfig's huber_m, max_iterations,
+/// function_tolerance and threads.
 /// The report has the Ceres pair path's meaning and content: costs in Ceres' convention,
 /// information = J^T J of the corrected rows, sigma2, per part information and variance, and per
 /// primitive (one per plane with pairs, in the order planes first appear in a part's pairs, part
 /// after part) its score, information, centroid and part; no bin_scores. usable is false, with a
 /// message, when there are no pairs or the start's cost is not finite.
-SolveReport SolvePairs(const SolveProblem& problem,
-                       const SolverConfig& config,
-                       bool estimate_time_offset,
-                       double time_offset_lo,
-                       double time_offset_hi,
-                       SolveState* state);
-
-/// @brief SolvePairs over several parts (see the joint Solve): the pairs of every part in one
-/// system, summed in part then primitive order.
 SolveReport SolvePairs(const std::vector<SolveProblem>& parts,
                        const SolverConfig& config,
                        bool estimate_time_offset,

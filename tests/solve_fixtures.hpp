@@ -45,6 +45,14 @@ struct SyntheticOptions {
   double normal_scale = 1.0;   // their length (the pair residual uses them as given)
 };
 
+// The time offset observable: the motor speed varies per point; 10 planes.
+inline SyntheticOptions TimeOffsetOptions() {
+  SyntheticOptions o;
+  o.varying_speed = true;
+  o.planes = 10;
+  return o;
+}
+
 inline Eigen::Matrix3d RotZ2(double a) {
   return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).matrix();
 }
@@ -120,6 +128,15 @@ inline Synthetic MakeSynthetic(const SyntheticOptions& o) {
   return s;
 }
 
+// A box [dt_ref - 1 ms, dt_ref + 1 ms] for the time offset that the truth (dt - dt_ref = 3 ms
+// with varying_speed) lies outside.
+struct Box {
+  double lo = 0.0, hi = 0.0;
+};
+inline Box BoxWithoutTheTruth(const Synthetic& s) {
+  return {s.scan.time_offset_s - 0.001, s.scan.time_offset_s + 0.001};
+}
+
 inline double Yaw(const SolveState& s) {
   return Extrinsic::FromRotation(s.q_motor_lidar.toRotationMatrix(), Eigen::Vector3d::Zero())
       .yaw_rad;
@@ -178,17 +195,29 @@ inline void ExpectNearTruth(
   }
 }
 
-// solve(threads, &state) from `start` with TBB limited to 1 and then 2 threads: the reports and
-// states are bit-identical.
-inline void ExpectSameForAnyThreadCount(const SolveState& start,
-                                        const std::function<SolveReport(int, SolveState*)>& solve) {
+// Many planes (many parallel blocks), the time offset observable.
+inline SyntheticOptions ManyPlanesOptions(int planes, int points_per_plane) {
+  SyntheticOptions o;
+  o.planes = planes;
+  o.points_per_plane = points_per_plane;
+  o.varying_speed = true;
+  return o;
+}
+
+// solve(config, &state) from `start` with config.threads and TBB limited to 1 and then 2
+// threads: the reports and states are bit-identical.
+inline void ExpectSameForAnyThreadCount(
+    const SolveState& start,
+    SolverConfig config,
+    const std::function<SolveReport(const SolverConfig&, SolveState*)>& solve) {
   std::vector<SolveReport> reports;
   std::vector<SolveState> states;
   for (int threads : {1, 2}) {
     const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                                     static_cast<std::size_t>(threads));
     SolveState state = start;
-    reports.push_back(solve(threads, &state));
+    config.threads = threads;
+    reports.push_back(solve(config, &state));
     states.push_back(state);
   }
   ASSERT_TRUE(reports[0].usable) << reports[0].message;
@@ -203,6 +232,17 @@ inline void ExpectSameForAnyThreadCount(const SolveState& start,
   EXPECT_EQ(states[0].q_motor_lidar.coeffs(), states[1].q_motor_lidar.coeffs());
   EXPECT_EQ(states[0].t_motor_lidar, states[1].t_motor_lidar);
   EXPECT_EQ(states[0].time_offset_s, states[1].time_offset_s);
+}
+
+// A solve with nothing to solve: not usable, with a message, and the state untouched.
+inline void ExpectNothingSolved(const SolveReport& report,
+                                const SolveState& state,
+                                const SolveState& start) {
+  EXPECT_FALSE(report.usable);
+  EXPECT_EQ(report.residuals, 0u);
+  EXPECT_FALSE(report.message.empty());
+  EXPECT_EQ(state.q_motor_lidar.coeffs(), start.q_motor_lidar.coeffs());
+  EXPECT_EQ(state.t_motor_lidar, start.t_motor_lidar);
 }
 
 }  // namespace limo::solve_fixtures

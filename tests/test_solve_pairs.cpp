@@ -148,23 +148,19 @@ void ExpectNearTruth(const Synthetic& s, const Outcome& o, bool dt) {
   solve_fixtures::ExpectNearTruth(s, o, dt, 0.2 * kDeg, 0.005);
 }
 
-TEST(SolvePairs, SameMinimumAsCeres) {
-  const Synthetic s = MakePairRig({});
-  const Outcome c = SolveFrom(s, PairSolver::kCeres, false);
-  const Outcome r = SolveFrom(s, PairSolver::kAnalytic, false);
-  ExpectSameAsCeres({s.Problem()}, c, r, false);
-  ExpectNearTruth(s, r, false);
+// Both solvers from the same start on one scene: the same minimum, near the truth.
+void ExpectSameMinimum(const SyntheticOptions& o, bool dt) {
+  const Synthetic s = MakePairRig(o);
+  const Outcome c = SolveFrom(s, PairSolver::kCeres, dt);
+  const Outcome r = SolveFrom(s, PairSolver::kAnalytic, dt);
+  ExpectSameAsCeres({s.Problem()}, c, r, dt);
+  ExpectNearTruth(s, r, dt);
 }
 
+TEST(SolvePairs, SameMinimumAsCeres) { ExpectSameMinimum({}, false); }
+
 TEST(SolvePairs, SameMinimumAsCeresWithTimeOffset) {
-  SyntheticOptions o;
-  o.varying_speed = true;
-  o.planes = 10;
-  const Synthetic s = MakePairRig(o);
-  const Outcome c = SolveFrom(s, PairSolver::kCeres, true);
-  const Outcome r = SolveFrom(s, PairSolver::kAnalytic, true);
-  ExpectSameAsCeres({s.Problem()}, c, r, true);
-  ExpectNearTruth(s, r, true);
+  ExpectSameMinimum(solve_fixtures::TimeOffsetOptions(), true);
 }
 
 TEST(SolvePairs, SameMinimumAsCeresWithAPartHoldingTheTranslation) {
@@ -192,12 +188,8 @@ TEST(SolvePairs, SameMinimumAsCeresWithAPartHoldingTheTranslation) {
 }
 
 TEST(SolvePairs, TimeOffsetStopsAtItsBound) {
-  SyntheticOptions o;
-  o.varying_speed = true;
-  o.planes = 10;
-  const Synthetic s = MakePairRig(o);
-  // The truth (dt - dt_ref = 3 ms) lies outside the box [dt_ref - 1 ms, dt_ref + 1 ms].
-  const double lo = s.scan.time_offset_s - 0.001, hi = s.scan.time_offset_s + 0.001;
+  const Synthetic s = MakePairRig(solve_fixtures::TimeOffsetOptions());
+  const auto [lo, hi] = solve_fixtures::BoxWithoutTheTruth(s);
   const Outcome r = SolveFrom(s, PairSolver::kAnalytic, true, lo, hi);
   ASSERT_TRUE(r.report.usable) << r.report.message;
   EXPECT_EQ(r.state.time_offset_s, hi);
@@ -306,16 +298,11 @@ TEST(SolvePairs, SolveDispatchesToTheAnalyticSolver) {
 }
 
 TEST(SolvePairs, BitIdenticalForAnyThreadCount) {
-  SyntheticOptions o;
-  o.planes = 100;  // many parallel blocks
-  o.points_per_plane = 30;
-  o.varying_speed = true;
-  const Synthetic s = MakePairRig(o);
-  solve_fixtures::ExpectSameForAnyThreadCount(s.start, [&](int threads, SolveState* state) {
-    SolverConfig config = TightConfig(PairSolver::kAnalytic);
-    config.threads = threads;
-    return SolvePairs({s.Problem()}, config, true, -1.0, 1.0, state);
-  });
+  const Synthetic s = MakePairRig(solve_fixtures::ManyPlanesOptions(100, 30));
+  solve_fixtures::ExpectSameForAnyThreadCount(
+      s.start, TightConfig(PairSolver::kAnalytic), [&](const SolverConfig& c, SolveState* x) {
+        return SolvePairs({s.Problem()}, c, true, -1.0, 1.0, x);
+      });
 }
 
 TEST(SolvePairs, NoPairsIsNotUsable) {
@@ -324,12 +311,8 @@ TEST(SolvePairs, NoPairsIsNotUsable) {
   SolveState state = s.start;
   const SolveReport report =
       SolvePairs({s.Problem()}, TightConfig(PairSolver::kAnalytic), true, -1.0, 1.0, &state);
-  EXPECT_FALSE(report.usable);
-  EXPECT_EQ(report.residuals, 0u);
+  solve_fixtures::ExpectNothingSolved(report, state, s.start);
   EXPECT_EQ(report.part_residuals, (std::vector<std::size_t>{0}));
-  EXPECT_FALSE(report.message.empty());
-  EXPECT_EQ(state.q_motor_lidar.coeffs(), s.start.q_motor_lidar.coeffs());
-  EXPECT_EQ(state.t_motor_lidar, s.start.t_motor_lidar);
   const Outcome o = SolveFrom(s, PairSolver::kAnalytic, false);
   EXPECT_FALSE(o.report.usable);
 }

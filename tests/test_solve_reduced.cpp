@@ -147,10 +147,7 @@ TEST(SolveReduced, SameMinimumAsCeres) {
 }
 
 TEST(SolveReduced, SameMinimumAsCeresWithTimeOffset) {
-  SyntheticOptions o;
-  o.varying_speed = true;
-  o.planes = 10;
-  const Synthetic s = MakeSynthetic(o);
+  const Synthetic s = MakeSynthetic(solve_fixtures::TimeOffsetOptions());
   const Outcome c = SolveFrom(s, RefineSolver::kCeres, true);
   const Outcome r = SolveFrom(s, RefineSolver::kReduced, true);
   ExpectSameAsCeres(c, r, true);
@@ -170,25 +167,16 @@ TEST(SolveReduced, SolveDispatchesToTheReducedSolver) {
 }
 
 TEST(SolveReduced, BitIdenticalForAnyThreadCount) {
-  SyntheticOptions o;
-  o.planes = 64;  // many parallel blocks
-  o.points_per_plane = 40;
-  o.varying_speed = true;
-  const Synthetic s = MakeSynthetic(o);
-  solve_fixtures::ExpectSameForAnyThreadCount(s.start, [&](int threads, SolveState* state) {
-    SolverConfig config = TightConfig(RefineSolver::kReduced);
-    config.threads = threads;
-    return SolveReduced(s.Problem(), config, true, -1.0, 1.0, state);
-  });
+  const Synthetic s = MakeSynthetic(solve_fixtures::ManyPlanesOptions(64, 40));
+  solve_fixtures::ExpectSameForAnyThreadCount(
+      s.start, TightConfig(RefineSolver::kReduced), [&](const SolverConfig& c, SolveState* x) {
+        return SolveReduced(s.Problem(), c, true, -1.0, 1.0, x);
+      });
 }
 
 TEST(SolveReduced, TimeOffsetStaysInsideItsBounds) {
-  SyntheticOptions o;
-  o.varying_speed = true;
-  o.planes = 10;
-  const Synthetic s = MakeSynthetic(o);
-  // The truth (dt - dt_ref = 3 ms) lies outside the box [dt_ref - 1 ms, dt_ref + 1 ms].
-  const double lo = s.scan.time_offset_s - 0.001, hi = s.scan.time_offset_s + 0.001;
+  const Synthetic s = MakeSynthetic(solve_fixtures::TimeOffsetOptions());
+  const auto [lo, hi] = solve_fixtures::BoxWithoutTheTruth(s);
   const Outcome r = SolveFrom(s, RefineSolver::kReduced, true, lo, hi);
   ASSERT_TRUE(r.report.usable) << r.report.message;
   EXPECT_EQ(r.state.time_offset_s, hi);
@@ -212,11 +200,7 @@ TEST(SolveReduced, NoPrimitivesIsNotUsable) {
   SolveState state = s.start;
   const SolveReport report =
       SolveReduced(s.Problem(), TightConfig(RefineSolver::kReduced), true, -1.0, 1.0, &state);
-  EXPECT_FALSE(report.usable);
-  EXPECT_EQ(report.residuals, 0u);
-  EXPECT_FALSE(report.message.empty());
-  EXPECT_EQ(state.q_motor_lidar.coeffs(), s.start.q_motor_lidar.coeffs());
-  EXPECT_EQ(state.t_motor_lidar, s.start.t_motor_lidar);
+  solve_fixtures::ExpectNothingSolved(report, state, s.start);
   // Primitives whose member lists are empty count as none, through Solve() as well.
   Synthetic empty = MakeSynthetic({});
   empty.members.offsets.assign(empty.members.offsets.size(), 0);

@@ -180,6 +180,32 @@ inline Eigen::MatrixXd TurnInformation(const Eigen::MatrixXd& info, double a) {
   return T.transpose() * info * T;
 }
 
+// A dedicated solve r against Solve(kCeres) c from the same start: the same cost function
+// (equal at the start, within `cost_tolerance` relative at the end), the same minimum (1e-7 rad,
+// m and s: Ceres stops on its parameter tolerance ~1e-8 short of it) and information (1e-6, in
+// the tangent of c's yaw) and sigma2 (`sigma2_tolerance`), at their own solutions.
+inline void ExpectSameSolution(
+    const Outcome& c, const Outcome& r, bool dt, double cost_tolerance, double sigma2_tolerance) {
+  ASSERT_TRUE(c.report.usable) << c.report.message;
+  ASSERT_TRUE(r.report.usable) << r.report.message;
+  EXPECT_EQ(c.report.residuals, r.report.residuals);
+  EXPECT_NEAR(c.report.cost_before, r.report.cost_before, 1e-12 * c.report.cost_before);
+  EXPECT_NEAR(c.report.cost_after, r.report.cost_after, cost_tolerance * c.report.cost_after);
+  EXPECT_LT(AngleBetween(c.fixed.q_motor_lidar, r.fixed.q_motor_lidar), 1e-7);
+  EXPECT_LT((c.fixed.t_motor_lidar - r.fixed.t_motor_lidar).norm(), 1e-7);
+  EXPECT_EQ(r.fixed.t_motor_lidar.z(), c.fixed.t_motor_lidar.z());
+  EXPECT_NEAR(c.state.time_offset_s, r.state.time_offset_s, 1e-7);
+  const int k = dt ? 5 : 4;
+  ASSERT_EQ(c.report.information.rows(), k);
+  ASSERT_EQ(r.report.information.rows(), k);
+  const Eigen::MatrixXd turned = TurnInformation(r.report.information, Yaw(c.state) - Yaw(r.state));
+  EXPECT_LT((c.report.information - turned).norm(), 1e-6 * c.report.information.norm())
+      << "ceres\n"
+      << c.report.information << "\nsolver\n"
+      << turned;
+  EXPECT_NEAR(c.report.sigma2, r.report.sigma2, sigma2_tolerance * c.report.sigma2);
+}
+
 // The solution near the truth: within `rotation` [rad] and `translation` [m]; the time offset
 // near the truth when estimated, else untouched.
 inline void ExpectNearTruth(

@@ -17,14 +17,7 @@
 namespace limo {
 namespace {
 
-using solve_fixtures::AngleBetween;
-using solve_fixtures::kDeg;
-using solve_fixtures::Outcome;
-using solve_fixtures::SolveOutcome;
-using solve_fixtures::Synthetic;
-using solve_fixtures::SyntheticOptions;
-using solve_fixtures::TurnInformation;
-using solve_fixtures::Yaw;
+using namespace solve_fixtures;  // NOLINT(build/namespaces): the shared rig and checks
 
 // The shared rig with normals nearly right (fixed in the pair cost, they bias its minimum) and
 // not quite unit (the pair residual uses them as given).
@@ -119,27 +112,10 @@ void ExpectSameAsCeres(const std::vector<SolveProblem>& parts,
                        bool dt,
                        double lo = -1.0,
                        double hi = 1.0) {
-  ASSERT_TRUE(c.report.usable) << c.report.message;
-  ASSERT_TRUE(r.report.usable) << r.report.message;
-  EXPECT_EQ(c.report.residuals, r.report.residuals);
-  // The same cost function: equal at the common start, equal at the end.
-  EXPECT_NEAR(c.report.cost_before, r.report.cost_before, 1e-12 * c.report.cost_before);
-  EXPECT_NEAR(c.report.cost_after, r.report.cost_after, 1e-9 * c.report.cost_after);
+  solve_fixtures::ExpectSameSolution(c, r, dt, 1e-9, 1e-6);
   EXPECT_LE(r.report.cost_after, c.report.cost_after * (1.0 + 1e-12));
   EXPECT_LT(r.report.cost_after, 0.8 * r.report.cost_before);
-  EXPECT_LT(AngleBetween(c.fixed.q_motor_lidar, r.fixed.q_motor_lidar), 1e-7);
-  EXPECT_LT((c.fixed.t_motor_lidar - r.fixed.t_motor_lidar).norm(), 1e-7);
-  EXPECT_EQ(r.fixed.t_motor_lidar.z(), c.fixed.t_motor_lidar.z());
-  EXPECT_NEAR(c.state.time_offset_s, r.state.time_offset_s, 1e-7);
-  const int k = dt ? 5 : 4;
-  ASSERT_EQ(c.report.information.rows(), k);
-  ASSERT_EQ(r.report.information.rows(), k);
-  // Each at its own solution: the information and variance agree (the states differ ~1e-8).
-  ExpectMatrixNear(c.report.information,
-                   TurnInformation(r.report.information, Yaw(c.state) - Yaw(r.state)),
-                   1e-6,
-                   "information at the two solutions");
-  EXPECT_NEAR(c.report.sigma2, r.report.sigma2, 1e-6 * c.report.sigma2);
+  // At the same state everything agrees to rounding.
   ExpectSameReportAt(parts, c.state, dt, lo, hi);
 }
 

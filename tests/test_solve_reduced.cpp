@@ -103,28 +103,9 @@ SolveState CeresReference(
 
 // The reduced solve against Solve(kCeres) from the same start.
 void ExpectSameAsCeres(const Outcome& c, const Outcome& r, bool dt) {
-  ASSERT_TRUE(c.report.usable) << c.report.message;
-  ASSERT_TRUE(r.report.usable) << r.report.message;
-  EXPECT_EQ(c.report.residuals, r.report.residuals);
-  // The same cost function: equal at the common start, equal at the end.
-  EXPECT_NEAR(c.report.cost_before, r.report.cost_before, 1e-12 * c.report.cost_before);
-  EXPECT_NEAR(c.report.cost_after, r.report.cost_after, 1e-8 * c.report.cost_after);
+  // The 1e-9 comparison of the minimum is against CeresReference (ExpectAtReference).
+  solve_fixtures::ExpectSameSolution(c, r, dt, 1e-8, 1e-8);
   EXPECT_LT(r.report.cost_after, 0.5 * r.report.cost_before);
-  // Solve(kCeres) stops on Ceres' parameter tolerance ~1e-8 short of the minimum; the 1e-9
-  // comparison is against CeresReference (ExpectAtReference).
-  EXPECT_LT(AngleBetween(c.fixed.q_motor_lidar, r.fixed.q_motor_lidar), 1e-7);
-  EXPECT_LT((c.fixed.t_motor_lidar - r.fixed.t_motor_lidar).norm(), 1e-7);
-  EXPECT_EQ(r.fixed.t_motor_lidar.z(), c.fixed.t_motor_lidar.z());
-  EXPECT_NEAR(c.state.time_offset_s, r.state.time_offset_s, 1e-7);
-  const int k = dt ? 5 : 4;
-  ASSERT_EQ(c.report.information.rows(), k);
-  ASSERT_EQ(r.report.information.rows(), k);
-  const Eigen::MatrixXd turned = TurnInformation(r.report.information, Yaw(c.state) - Yaw(r.state));
-  EXPECT_LT((c.report.information - turned).norm(), 1e-6 * c.report.information.norm())
-      << "ceres\n"
-      << c.report.information << "\nreduced\n"
-      << turned;
-  EXPECT_NEAR(c.report.sigma2, r.report.sigma2, 1e-8 * c.report.sigma2);
 }
 
 // The reduced solve at the minimum of the same cost found by Ceres run to machine precision.

@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <utility>
+#include <vector>
 
 #include "limo/core/format.hpp"
 #include "limo/pipeline/solve.hpp"
@@ -40,6 +41,17 @@ template <int K>
 using VecK = Eigen::Matrix<double, K, 1>;
 template <int K>
 using MatK = Eigen::Matrix<double, K, K>;
+
+// The Gauss-Newton sums of every block (B: a primitive's) at one estimate, and their totals H
+// and g over the calibration tangent and the cost, added in block order.
+template <class B, int K>
+struct Linearization {
+  explicit Linearization(std::size_t n) : blocks(n) {}
+  std::vector<B> blocks;
+  MatK<K> H;
+  VecK<K> g;
+  double cost = 0.0;
+};
 
 // n^T dB/dx_c: the PointJacobian columns (phi_x, phi_y, t_x, t_y[, dt]); phi_z and t_z are the
 // gauges outside the tangent space.

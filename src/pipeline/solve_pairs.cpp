@@ -126,13 +126,7 @@ struct Block {
 };
 
 template <int K>
-struct Linearization {
-  explicit Linearization(std::size_t n) : blocks(n) {}
-  std::vector<Block<K>> blocks;
-  MatK<K> H;
-  VecK<K> g;
-  double cost = 0.0;
-};
+using Linearization = detail::lm::Linearization<Block<K>, K>;
 
 // The robust rows of primitive p's pairs, summed (see the file comment).
 template <int K>

@@ -109,13 +109,7 @@ struct Block {
 
 // All blocks plus their fixed-order sums.
 template <int K>
-struct Linearization {
-  explicit Linearization(std::size_t n) : blocks(n) {}
-  std::vector<Block<K>> blocks;
-  MatK<K> H_cc;
-  VecK<K> g_c;
-  double cost = 0.0;
-};
+using Linearization = detail::lm::Linearization<Block<K>, K>;
 
 // Per-thread rows of the primitive being linearised (sized once for the largest).
 template <int K>
@@ -297,12 +291,12 @@ class Linearizer {
   }
 
   void Sum(Linearization<K>* lin) const {
-    lin->H_cc.setZero();
-    lin->g_c.setZero();
+    lin->H.setZero();
+    lin->g.setZero();
     lin->cost = 0.0;
     for (const Block<K>& b : lin->blocks) {
-      lin->H_cc += b.H_cc;
-      lin->g_c += b.g_c;
+      lin->H += b.H_cc;
+      lin->g += b.g_c;
       lin->cost += b.cost;
     }
   }
@@ -328,8 +322,8 @@ struct Step {
 template <int K>
 bool ReduceNormals(
     const Linearization<K>& lin, double lambda, Step<K>* step, MatK<K>* S, VecK<K>* rhs) {
-  *S = Damped(lin.H_cc, lambda);
-  *rhs = -lin.g_c;
+  *S = Damped(lin.H, lambda);
+  *rhs = -lin.g;
   for (std::size_t p = 0; p < lin.blocks.size(); ++p) {
     const Block<K>& b = lin.blocks[p];
     const Eigen::Matrix2d A = Damped(b.H_nn, lambda);
@@ -347,8 +341,8 @@ bool ReduceNormals(
 template <int K>
 void BackSubstitute(const Linearization<K>& lin, Step<K>* step) {
   const VecK<K>& hc = step->h_c;
-  double gh = lin.g_c.dot(hc);
-  double hHh = hc.dot(lin.H_cc * hc);
+  double gh = lin.g.dot(hc);
+  double hHh = hc.dot(lin.H * hc);
   double sq = hc.squaredNorm();
   for (std::size_t p = 0; p < lin.blocks.size(); ++p) {
     const Block<K>& b = lin.blocks[p];
@@ -411,7 +405,7 @@ void Information(const Linearization<K>& lin,
     return b.H_nn.determinant() > 1e-300 ? MatK<K>(b.H_nc.transpose() * b.H_nn.inverse() * b.H_nc)
                                          : MatK<K>::Zero();
   };
-  MatK<K> H = lin.H_cc;
+  MatK<K> H = lin.H;
   for (const Block<K>& b : lin.blocks)
     if (b.H_nn.determinant() > 1e-300)
       H.noalias() -= b.H_nc.transpose() * b.H_nn.inverse() * b.H_nc;

@@ -60,6 +60,7 @@ solver:
   huber_m: 0.05                     # [m]
   max_iterations: 50
   function_tolerance: 1.0e-06
+  step_sigma_tolerance: 0.0
   threads: 0
   time_offset: auto
   min_speed_variation: 0.05

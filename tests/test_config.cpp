@@ -65,6 +65,7 @@ CalibrationConfig EveryFieldChanged() {
   c.solver.huber_m = 0.0314;
   c.solver.max_iterations = 77;
   c.solver.function_tolerance = 1e-9;
+  c.solver.step_sigma_tolerance = 0.125;
   c.solver.threads = 3;
   c.solver.time_offset = TimeOffsetMode::kOff;
   c.solver.min_speed_variation = 0.5;

@@ -32,6 +32,7 @@ SolverConfig TightConfig(PairSolver solver) {
   c.huber_m = 0.005;  // about 1.8 sigma of a pair residual: outliers and some noise outside
   c.max_iterations = 100;
   c.function_tolerance = 1e-15;
+  c.step_sigma_tolerance = 0.0;  // to the minimum itself: compared with Ceres
   c.threads = 2;
   c.pair_solver = solver;
   return c;

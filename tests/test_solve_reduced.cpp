@@ -32,6 +32,7 @@ SolverConfig TightConfig(RefineSolver solver) {
   c.huber_m = 0.005;  // 2.5 sigma: the outliers (and some noise) fall outside the Huber core
   c.max_iterations = 100;
   c.function_tolerance = 1e-15;
+  c.step_sigma_tolerance = 0.0;  // to the minimum itself: compared with Ceres
   c.threads = 2;
   c.refine_solver = solver;
   return c;
@@ -173,6 +174,36 @@ TEST(SolveReduced, TimeOffsetStaysInsideItsBounds) {
   const Outcome c = SolveFrom(s, RefineSolver::kCeres, true, lo, hi);
   EXPECT_NEAR(c.state.time_offset_s, hi, 1e-12);
   EXPECT_LE(r.report.cost_after, c.report.cost_after * (1.0 + 1e-12));
+}
+
+// SolverConfig::step_sigma_tolerance ends the solve once its next step is below that fraction of
+// the 1-sigma: fewer iterations, and an answer that far from the minimum at most.
+TEST(SolveReduced, EndsWithinItsStepSigmaTolerance) {
+  const Synthetic s = MakeSynthetic(solve_fixtures::TimeOffsetOptions());
+  const Outcome tight = SolveFrom(s, RefineSolver::kReduced, true);
+  SolverConfig loose = TightConfig(RefineSolver::kReduced);
+  loose.step_sigma_tolerance = 0.1;
+  const Outcome r =
+      SolveOutcome({s.Problem()}, ResidualModel::kPointToPlane, loose, s.start, true, -1.0, 1.0);
+  ASSERT_TRUE(r.report.usable) << r.report.message;
+  EXPECT_NE(r.report.message.find("tolerance in sigmas"), std::string::npos) << r.report.message;
+  EXPECT_LT(r.report.iterations, tight.report.iterations);
+  // The 1-sigma (independent residuals) of the tangent parameters at the minimum.
+  const Eigen::MatrixXd cov = tight.report.sigma2 * tight.report.information.inverse();
+  const Eigen::Vector3d dphi =
+      2.0 * (r.fixed.q_motor_lidar * tight.fixed.q_motor_lidar.conjugate()).vec();
+  const double d[5] = {dphi.x(),
+                       dphi.y(),
+                       r.fixed.t_motor_lidar.x() - tight.fixed.t_motor_lidar.x(),
+                       r.fixed.t_motor_lidar.y() - tight.fixed.t_motor_lidar.y(),
+                       r.state.time_offset_s - tight.state.time_offset_s};
+  for (int i = 0; i < 5; ++i) {
+    const double sd = std::sqrt(cov(i, i));
+    EXPECT_LT(std::abs(d[i]), 0.2 * sd) << "parameter " << i;  // a step of 0.1 sigma was left
+    EXPECT_GT(sd, 0.0);
+  }
+  // Off, the solve goes on to the function tolerance.
+  EXPECT_EQ(tight.report.message.find("tolerance in sigmas"), std::string::npos);
 }
 
 TEST(SolveReduced, NoPrimitivesIsNotUsable) {

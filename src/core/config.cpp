@@ -30,6 +30,7 @@ CalibrationConfig MakeVanillaConfig(CalibrationConfig c) {
   c.outer.relative_cost_tolerance = 1e-6;     // the paper's test
   c.starts.count = 1;                         // one start, as published
   c.solver.pair_solver = PairSolver::kCeres;  // the published solve: Ceres on the pair blocks
+  c.solver.step_sigma_tolerance = 0.0;        // and its function tolerance alone
   return c;
 }
 
@@ -135,6 +136,8 @@ void CheckSolver(const CalibrationConfig& c, Problems* p) {
   p->Check(so.max_iterations >= 1, "solver.max_iterations must be >= 1");
   p->Check(Finite(so.function_tolerance) && so.function_tolerance > 0.0,
            "solver.function_tolerance must be > 0");
+  p->Check(Finite(so.step_sigma_tolerance) && so.step_sigma_tolerance >= 0.0,
+           "solver.step_sigma_tolerance must be >= 0");
   p->Check(so.threads >= 0, "solver.threads must be >= 0 (0 = all cores)");
   p->Check(Finite(so.min_speed_variation) && so.min_speed_variation >= 0.0,
            "solver.min_speed_variation must be >= 0");

@@ -123,6 +123,7 @@ IfIs<S, SolverConfig> Fields(V& v, S& c) {
   v("huber_m", c.huber_m);
   v("max_iterations", c.max_iterations);
   v("function_tolerance", c.function_tolerance);
+  v("step_sigma_tolerance", c.step_sigma_tolerance);
   v("threads", c.threads);
   v.Choice("time_offset", c.time_offset);
   v("min_speed_variation", c.min_speed_variation);

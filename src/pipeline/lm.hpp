@@ -110,6 +110,22 @@ bool SolveBounded(
   return h->allFinite();
 }
 
+// How far the step h moves the calibration in its 1-sigma: max_i |h_i| / sqrt(sigma2 (S^-1)_ii),
+// S the (damped) information the step was solved with; infinite when S is singular.
+template <int K>
+double StepInSigmas(const MatK<K>& S, const VecK<K>& h, double sigma2) {
+  const Eigen::LDLT<MatK<K>> ldlt(S);
+  if (ldlt.info() != Eigen::Success || !(sigma2 > 0.0)) return HUGE_VAL;
+  const MatK<K> inv = ldlt.solve(MatK<K>::Identity());
+  double worst = 0.0;
+  for (int i = 0; i < K; ++i) {
+    const double sd = std::sqrt(sigma2 * inv(i, i));
+    if (!(sd > 0.0) || !std::isfinite(sd)) return HUGE_VAL;
+    worst = std::max(worst, std::abs(h(i)) / sd);
+  }
+  return worst;
+}
+
 // The calibration of E (members q, R = q as a matrix, t, dt) from the state, and back.
 template <class E>
 void FromState(const SolveState& state, E* x) {
@@ -137,8 +153,9 @@ void PlusCalibration(const E& x, const VecK<K>& h, double lo, double hi, E* out)
 }
 
 // One LM iteration from *x. L holds the linearisations `lin` at x and `trial` at the candidate
-// (each with its `cost`), `step` (with `norm` and `model_decrease`, the decrease of the undamped
-// Gauss-Newton model), `candidate`, `lambda`, `nu` and `function_tolerance`, and provides
+// (each with its `cost`), `step` (with `norm`, `model_decrease`, the decrease of the undamped
+// Gauss-Newton model, and `sigmas`, StepInSigmas), `candidate`, `lambda`, `nu`,
+// `function_tolerance` and `step_sigma_tolerance` (SolverConfig), and provides
 //   bool Solve(const X& x)       the damped step at lin into `step` (false: singular),
 //   double XNorm(const X& x)     |x| as Ceres measures it (the step tolerance's scale),
 //   void Propose(const X& x)     candidate = x (+) step, and trial linearised at it.
@@ -151,6 +168,10 @@ const char* Iterate(L* lm, X* x) {
       return "step below tolerance";
     if (step.model_decrease <= kRoundingDecrease * lm->lin.cost)
       return "model decrease at rounding level";
+    // Only an undamped-enough step (none rejected since the last accepted) says how far the
+    // minimum is.
+    if (lm->step_sigma_tolerance > 0.0 && lm->nu == 2.0 && step.sigmas <= lm->step_sigma_tolerance)
+      return "step below its tolerance in sigmas";
     lm->Propose(*x);
     const double decrease = lm->lin.cost - lm->trial.cost;
     const double gain = decrease / step.model_decrease;

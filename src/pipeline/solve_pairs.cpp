@@ -197,6 +197,7 @@ struct Step {
   VecK<K> h;
   double model_decrease = 0.0;  // L(0) - L(h) of the undamped Gauss-Newton model
   double norm = 0.0;
+  double sigmas = 0.0;  // lm::StepInSigmas
 };
 
 // The Levenberg-Marquardt state and the hooks of lm::Iterate.
@@ -206,15 +207,20 @@ struct Lm {
       : dt_lo(lo),
         dt_hi(hi),
         function_tolerance(sc.function_tolerance),
+        step_sigma_tolerance(sc.step_sigma_tolerance),
+        dof(static_cast<double>(s.m.size()) - K),
         linearize(s, sc.huber_m, sc.threads),
         lin(s.size()),
         trial(s.size()),
         candidate(x) {}
   bool Solve(const Estimate& x) {
-    if (!lm::SolveBounded<K>(lm::Damped(lin.H, lambda), -lin.g, x.dt, dt_lo, dt_hi, &step.h))
-      return false;
+    const lm::MatK<K> S = lm::Damped(lin.H, lambda);
+    if (!lm::SolveBounded<K>(S, -lin.g, x.dt, dt_lo, dt_hi, &step.h)) return false;
     step.model_decrease = -(lin.g.dot(step.h) + 0.5 * step.h.dot(lin.H * step.h));
     step.norm = step.h.norm();
+    step.sigmas = step_sigma_tolerance > 0.0 && dof > 0.0
+                      ? lm::StepInSigmas<K>(S, step.h, 2.0 * lin.cost / dof)
+                      : HUGE_VAL;
     return std::isfinite(step.model_decrease) && std::isfinite(step.norm);
   }
   // |x| as Ceres measures it over the blocks it varies (unit quaternion, t, dt).
@@ -227,6 +233,8 @@ struct Lm {
   }
   const double dt_lo, dt_hi;
   const double function_tolerance;
+  const double step_sigma_tolerance;
+  const double dof;  // rows - calibration columns: sigma^2 = 2 F / dof
   Linearizer<K> linearize;
   Linearization<K> lin, trial;  // at x and at the candidate (swapped on acceptance)
   Step<K> step;

@@ -68,6 +68,7 @@ using detail::lm::MatK;
 using detail::lm::PlusCalibration;
 using detail::lm::Run;
 using detail::lm::SolveBounded;
+using detail::lm::StepInSigmas;
 using detail::lm::ToState;
 using detail::lm::VecK;
 
@@ -334,6 +335,7 @@ struct Step {
   VecK<K> h_c;
   double model_decrease = 0.0;  // L(0) - L(h) of the undamped Gauss-Newton model
   double norm = 0.0;
+  double sigmas = 0.0;  // lm::StepInSigmas (with sigma2 > 0)
 };
 
 // Eliminates every normal: S = A_cc - sum H_nc^T A^-1 H_nc, rhs = -g_c + sum H_nc^T A^-1 g_n.
@@ -380,11 +382,13 @@ bool ComputeStep(const Linearization<K>& lin,
                  double lambda,
                  const Estimate& x,
                  const Context& ctx,
+                 double sigma2,
                  Step<K>* step) {
   MatK<K> S;
   VecK<K> rhs;
   if (!ReduceNormals(lin, lambda, step, &S, &rhs)) return false;
   if (!SolveBounded<K>(S, rhs, x.dt, ctx.dt_lo, ctx.dt_hi, &step->h_c)) return false;
+  step->sigmas = sigma2 > 0.0 ? StepInSigmas<K>(S, step->h_c, sigma2) : HUGE_VAL;
   BackSubstitute(lin, step);
   return std::isfinite(step->model_decrease) && std::isfinite(step->norm);
 }
@@ -487,6 +491,8 @@ struct Lm {
   Lm(const Members& m, const Context& c, const SolverConfig& sc, const Estimate& x)
       : ctx(c),
         function_tolerance(sc.function_tolerance),
+        step_sigma_tolerance(sc.step_sigma_tolerance),
+        dof(static_cast<double>(m.obs.size()) - static_cast<double>(K + 2 * m.size())),
         linearize(m, c, sc.threads),
         lin(m.size(), m.bin_of.size()),
         trial(m.size(), m.bin_of.size()),
@@ -494,13 +500,18 @@ struct Lm {
         candidate(x) {}
   const Context ctx;
   const double function_tolerance;
+  const double step_sigma_tolerance;
+  const double dof;  // rows - columns (calibration and two per normal): sigma^2 = 2 F / dof
   Linearizer<K> linearize;
   Linearization<K> lin, trial;  // at x and at the candidate (swapped on acceptance)
   Step<K> step;
   Estimate candidate;
   double lambda = kInitialLambda, nu = 2.0;
   // The hooks of lm::Iterate.
-  bool Solve(const Estimate& x) { return ComputeStep(lin, lambda, x, ctx, &step); }
+  bool Solve(const Estimate& x) {
+    const double sigma2 = step_sigma_tolerance > 0.0 && dof > 0.0 ? 2.0 * lin.cost / dof : 0.0;
+    return ComputeStep(lin, lambda, x, ctx, sigma2, &step);
+  }
   double XNorm(const Estimate& x) const { return Norm<K>(x); }
   void Propose(const Estimate& x) {
     ApplyStep(x, lin, step, ctx, &candidate);

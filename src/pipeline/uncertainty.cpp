@@ -41,23 +41,46 @@ Eigen::VectorXd Reported(const SolveState& s0, const Eigen::VectorXd& d, double 
 // are fewer).
 constexpr std::size_t kMinClustersPerParameter = 10;
 
-// Sums the columns of `m` by key, the groups in key order (the sums do not depend on the
-// columns' order). Sorted (key, column) pairs rather than a map: no allocation per group.
-template <class Key, class KeyOf>
-Eigen::MatrixXd GroupSums(const Eigen::MatrixXd& m, KeyOf key_of) {
-  const auto n = static_cast<std::size_t>(m.cols());
-  std::vector<std::pair<Key, Eigen::Index>> keyed(n);
-  for (std::size_t c = 0; c < n; ++c)
-    keyed[c] = {key_of(static_cast<Eigen::Index>(c)), static_cast<Eigen::Index>(c)};
-  if (!std::is_sorted(keyed.begin(), keyed.end())) std::sort(keyed.begin(), keyed.end());
-  std::vector<Eigen::Index> of(n);
-  Eigen::Index groups = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (i == 0 || keyed[i].first != keyed[i - 1].first) ++groups;
-    of[static_cast<std::size_t>(keyed[i].second)] = groups - 1;
+// Dense group ids of keys, in the order the keys first appear (the columns' order is fixed, so
+// the groups' is): ids[c] for column c, and the number of groups.
+struct Groups {
+  std::vector<Eigen::Index> ids;
+  Eigen::Index count = 0;
+};
+
+// Groups of integer keys in [0, range): a table, no sorting.
+template <class KeyOf>
+Groups GroupDense(std::size_t n, std::size_t range, KeyOf key_of) {
+  Groups g;
+  g.ids.resize(n);
+  std::vector<Eigen::Index> id(range, -1);
+  for (std::size_t c = 0; c < n; ++c) {
+    Eigen::Index& k = id[key_of(c)];
+    if (k < 0) k = g.count++;
+    g.ids[c] = k;
   }
-  Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(m.rows(), groups);
-  for (std::size_t c = 0; c < n; ++c) sums.col(of[c]) += m.col(static_cast<Eigen::Index>(c));
+  return g;
+}
+
+// Groups of arbitrary ordered keys.
+template <class Key>
+Groups GroupKeys(const std::vector<Key>& keys) {
+  std::vector<std::pair<Key, std::size_t>> keyed(keys.size());
+  for (std::size_t c = 0; c < keys.size(); ++c) keyed[c] = {keys[c], c};
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::size_t> first(keys.size());  // per column: the first column of its key
+  for (std::size_t i = 0; i < keyed.size(); ++i)
+    first[keyed[i].second] = i > 0 && keyed[i].first == keyed[i - 1].first
+                                 ? first[keyed[i - 1].second]
+                                 : keyed[i].second;
+  return GroupDense(keys.size(), keys.size(), [&](std::size_t c) { return first[c]; });
+}
+
+// Sums the columns of `m` by group (columns in order within each group).
+Eigen::MatrixXd GroupSums(const Eigen::MatrixXd& m, const Groups& g) {
+  Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(m.rows(), g.count);
+  for (Eigen::Index c = 0; c < m.cols(); ++c)
+    sums.col(g.ids[static_cast<std::size_t>(c)]) += m.col(c);
   return sums;
 }
 
@@ -113,44 +136,58 @@ bool RobustCovariance(const SolveReport& r,
   const Eigen::Index primitives = r.scores.cols();
   const std::size_t min_groups = kMinClustersPerParameter * static_cast<std::size_t>(n);
   if (r.scores.rows() != n || static_cast<std::size_t>(primitives) < min_groups) return false;
-  using Key = std::array<std::int64_t, 4>;
-  std::vector<Key> key(static_cast<std::size_t>(primitives));
+  // Clusters: each primitive alone, or the primitives of one part in one cube.
+  Groups cluster;
   const bool spatial = c.cluster_size_m > 0.0 &&
                        r.score_centroids.size() == static_cast<std::size_t>(primitives) &&
                        r.score_parts.size() == static_cast<std::size_t>(primitives);
-  for (Eigen::Index p = 0; p < primitives; ++p) {
-    const auto i = static_cast<std::size_t>(p);
-    if (spatial) {
+  if (spatial) {
+    std::vector<std::array<std::int64_t, 4>> key(static_cast<std::size_t>(primitives));
+    for (std::size_t i = 0; i < key.size(); ++i) {
       const Eigen::Vector3d cell = (r.score_centroids[i] / c.cluster_size_m).array().floor();
       key[i] = {static_cast<std::int64_t>(r.score_parts[i]),
                 static_cast<std::int64_t>(cell.x()),
                 static_cast<std::int64_t>(cell.y()),
                 static_cast<std::int64_t>(cell.z())};
-    } else {
-      key[i] = {static_cast<std::int64_t>(p), 0, 0, 0};
     }
+    cluster = GroupKeys(key);
+  } else {
+    cluster.count = primitives;
+    cluster.ids.resize(static_cast<std::size_t>(primitives));
+    for (Eigen::Index p = 0; p < primitives; ++p) cluster.ids[static_cast<std::size_t>(p)] = p;
   }
-  const auto key_of = [&](Eigen::Index p) { return key[static_cast<std::size_t>(p)]; };
-  const Eigen::MatrixXd sums = GroupSums<Key>(r.scores, key_of);
+  const Eigen::MatrixXd sums = spatial ? GroupSums(r.scores, cluster) : r.scores;
   *clusters = static_cast<std::size_t>(sums.cols());
   if (*clusters < min_groups) return false;
   const bool leverage =
       r.score_information.rows() == n * n && r.score_information.cols() == primitives;
-  *cov = leverage ? Jackknife(H, sums, GroupSums<Key>(r.score_information, key_of))
-                  : Eigen::MatrixXd(H_inv * Meat(sums) * H_inv);
+  *cov = leverage
+             ? Jackknife(
+                   H, sums, spatial ? GroupSums(r.score_information, cluster) : r.score_information)
+             : Eigen::MatrixXd(H_inv * Meat(sums) * H_inv);
   *bins = 0;
   const auto entries = static_cast<std::size_t>(r.bin_scores.cols());
   if (r.bin_scores.rows() != n || entries == 0 || r.bin_index.size() != entries ||
       r.bin_primitive.size() != entries)
     return true;
-  const Eigen::MatrixXd by_bin = GroupSums<std::int64_t>(
-      r.bin_scores, [&](Eigen::Index e) { return r.bin_index[static_cast<std::size_t>(e)]; });
+  // Motor-angle bins, and the cells (cluster, bin) the two-way estimate subtracts.
+  const auto [lo, hi] = std::minmax_element(r.bin_index.begin(), r.bin_index.end());
+  const auto bin_range = static_cast<std::size_t>(*hi - *lo) + 1;
+  const auto bin_of = [&, lo = *lo](std::size_t e) {
+    return static_cast<std::size_t>(r.bin_index[e] - lo);
+  };
+  const Eigen::MatrixXd by_bin = GroupSums(r.bin_scores, GroupDense(entries, bin_range, bin_of));
   if (static_cast<std::size_t>(by_bin.cols()) < min_groups) return true;  // clusters only
-  using CellKey = std::pair<Key, std::int64_t>;
-  const Eigen::MatrixXd by_cell = GroupSums<CellKey>(r.bin_scores, [&](Eigen::Index e) {
-    const auto i = static_cast<std::size_t>(e);
-    return CellKey{key[r.bin_primitive[i]], r.bin_index[i]};
-  });
+  // Without spatial clusters every column is its own cell (one per primitive and bin).
+  const auto cell_of = [&](std::size_t e) {
+    return static_cast<std::size_t>(cluster.ids[r.bin_primitive[e]]) * bin_range + bin_of(e);
+  };
+  const Eigen::MatrixXd by_cell =
+      spatial
+          ? GroupSums(
+                r.bin_scores,
+                GroupDense(entries, static_cast<std::size_t>(cluster.count) * bin_range, cell_of))
+          : r.bin_scores;
   const Eigen::MatrixXd two_way = *cov + H_inv * (Meat(by_bin) - Meat(by_cell)) * H_inv;
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (two_way + two_way.transpose()));
   *cov = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).asDiagonal() *

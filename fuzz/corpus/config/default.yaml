@@ -67,6 +67,9 @@ solver:                             # stage 8: the Ceres problem
   huber_m: 0.05                     # [m] Huber scale: ~2.5 sigma of a pair residual at 2 cm noise
   max_iterations: 50                # Levenberg-Marquardt iterations per solve
   function_tolerance: 1.0e-06       # relative cost change that ends a solve (paper)
+  step_sigma_tolerance: 0.1         # analytic solvers: a solve also ends when its next step
+                                    # would move no parameter by more than this x its 1-sigma
+                                    # (independent residuals); 0 = off
   threads: 0                        # 0 = hardware concurrency
   # when the encoder-to-LiDAR time offset is estimated: "off" (held at the rig's
   # motor.time_offset_s) | "on" (always) | auto (when the motor speed varies enough)

@@ -153,7 +153,12 @@ struct SolverConfig {
   double huber_m = 0.05;    ///< [m] Huber scale: about 2.5 sigma of a pair residual at 2 cm noise
   int max_iterations = 50;  ///< Levenberg-Marquardt iterations per solve
   double function_tolerance = 1e-6;  ///< relative cost change that ends a solve (paper)
-  int threads = 0;                   ///< 0 = hardware concurrency
+  /// The analytic solvers (PairSolver::kAnalytic, RefineSolver::kReduced) also end a solve when
+  /// the next step would move no calibration parameter by more than this fraction of its
+  /// 1-sigma (independent residuals, from the current linearisation): what is left of the way
+  /// to the minimum is noise. 0: off (the function tolerance alone, as Ceres).
+  double step_sigma_tolerance = 0.1;
+  int threads = 0;  ///< 0 = hardware concurrency
   TimeOffsetMode time_offset = TimeOffsetMode::kAuto;
   double min_speed_variation = 0.05;     ///< auto: std(omega)/mean|omega| needed to estimate dt
   double max_time_offset_step_s = 0.05;  ///< [s] bound of |dt - dt_initial|

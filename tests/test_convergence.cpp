@@ -100,10 +100,11 @@ TEST(Starts, AgreeOnAWellPosedSceneUnderAdverseConditions) {
   }
 }
 
-// A fifth of a turn of a 100k-point room (the matrix's `100k` condition, seed 102): the
-// displaced starts end apart even after the finer levels (a flat cost), and the result says so.
+// A fifth of a turn of a 100k-point corridor (the matrix's weak scene under its `100k`
+// condition, seed 103): the displaced starts end apart even after the finer levels (a flat
+// cost), and the result says so.
 TEST(Starts, ReallyDisagreeingStartsAreReported) {
-  const Simulation s = SimOf("100k", "room", 102, 100000);
+  const Simulation s = SimOf("100k", "corridor", 103, 100000);
   const CalibrationResult r = Calibrate(s.scan, s.encoder, s.initial, CalibrationConfig{});
   EXPECT_EQ(r.starts.total, 3);
   EXPECT_LT(r.starts.agreed, 3);

@@ -529,10 +529,8 @@ CalibrationResult CalibrateInArena(const std::vector<Input>& inputs,
   LevelRun run = RunStarts(levels[0], detail::StateOf(initial), lc, &ws, &result, &others);
   RunLevels(levels, lc, &ws, &run);
   ConfirmStarts(levels, std::move(others), run, lc, &ws, &result);
-  const Clock tail;
   MakeResult(std::move(run), lc, &result);
   Diagnose(config, travel_deg, &result);
-  ws.timings.Add("tail", tail.Seconds());
   result.timings = ws.timings.list();
   result.runtime_s = total.Seconds();
   return result;

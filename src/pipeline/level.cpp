@@ -398,7 +398,6 @@ LevelRun RunLevel(std::size_t li,
   const CalibrationConfig& config = *lc.config;
   const PreparedScan* prepared = ws->recordings.front().prepared;  // every one at one offset
   const LogCallback& log = ws->log;
-  g_level = static_cast<int>(li);
   LevelRun run;
   std::uint64_t fingerprint = 0;  // of the last pass's primitives
   for (int pass = 0; pass < level.max_outer_iterations && !run.converged; ++pass) {
@@ -445,10 +444,8 @@ LevelRun RunLevel(std::size_t li,
     rep.level = static_cast<int>(li);
     rep.estimate = ExtrinsicOf(state);
     rep.time_offset_s = state.time_offset_s;
-    const Clock uc;
     const Uncertainty pass_uncertainty =
         EstimateUncertainty(solve, state, lc.yaw0, lc.estimate_dt, config.observability);
-    ws->timings.Add("uncert", uc.Seconds());
     rep.step_sigmas = StepInSigmas(
         before, rep.estimate, state.time_offset_s - dt_before, pass_uncertainty, config.outer);
     run.converged = PassConverged(rep, level, config.outer);
@@ -475,7 +472,6 @@ LevelRun RunLevel(std::size_t li,
     // A displaced start ends as soon as it agrees with a start that already ended.
     if (stop && stop(rep.estimate)) run.converged = true;
   }
-  g_level = -1;
   run.state = state;
   run.prepared_offset_s = prepared->time_offset_s;
   run.tuning = ws->Tuning();

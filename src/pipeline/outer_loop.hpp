@@ -36,11 +36,9 @@ class Clock {
 };
 
 /// Wall time per stage, summed over passes, in first-use order.
-inline int g_level = -1;
 class Timings {
  public:
-  void Add(const std::string& name0, double s) {
-    const std::string name = (g_level >= 0 ? "L" + std::to_string(g_level) + ":" : std::string()) + name0;
+  void Add(const std::string& name, double s) {
     if (!index_.count(name)) {
       index_[name] = list_.size();
       list_.push_back({name, 0.0});

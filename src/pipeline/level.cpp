@@ -365,7 +365,9 @@ void Workspace::UseSample(double fraction, std::uint64_t level_seed) {
       s.source.push_back(full.source[i]);
     }
     s.time_offset_s = full.time_offset_s;
-    s.mean_omega = full.mean_omega;  // the reference of every omega_excess, as the full scan's
+    // The reference of every omega_excess: the full scan's until a re-look-up takes the
+    // sample's own (any constant does: its share of a time offset step is a yaw, the gauge).
+    s.mean_omega = full.mean_omega;
     rw.prepared = &s;
     rw.p_base.clear();
   }
